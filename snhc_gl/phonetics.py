@@ -1,0 +1,149 @@
+"""The paper's phoneme inventory (Table 1) and its 18 visemes (Table 2).
+
+Symbols are written exactly as the paper writes them: consonants mostly in lower case
+(`p`, `nx`, `r`), the others in upper case (`CH`, `TH`, `HH`, `AX`, ...).
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+
+class PhonemeClass(enum.Enum):
+    """Table 1's nine classes (the paper's Fig. 2 classification of US phonetics)."""
+
+    COP = "oral plosive"
+    COA = "oral affricate"
+    COF = "oral fricative"
+    CSN = "sonorant nasal"
+    CSL = "sonorant liquid"
+    CSG = "sonorant glide"
+    VC = "vowel, checked"
+    VS = "vowel, schwa"
+    VF = "vowel, free"
+
+    @property
+    def is_vowel(self) -> bool:
+        return self.name.startswith("V")
+
+
+@dataclass(frozen=True)
+class Phoneme:
+    symbol: str
+    cls: PhonemeClass
+    example: str
+    description: str
+    parts: tuple[str, ...] = ()  # Table 1's "X=A+B" decompositions (affricates, diphthongs)
+
+    @property
+    def is_vowel(self) -> bool:
+        return self.cls.is_vowel
+
+    @property
+    def is_diphthong(self) -> bool:
+        return self.is_vowel and bool(self.parts)
+
+
+_C = PhonemeClass
+#: Table 1, row by row, in the paper's order.
+TABLE1: tuple[Phoneme, ...] = (
+    Phoneme("p", _C.COP, "pin", "Voiceless bilabial plosive"),
+    Phoneme("b", _C.COP, "bin", "Voiced bilabial plosive"),
+    Phoneme("t", _C.COP, "tin meter", "Voiceless alveolar plosive & alveolar flap"),
+    Phoneme("d", _C.COP, "dig", "Voiced alveolar plosive"),
+    Phoneme("k", _C.COP, "kin", "Voiceless velar plosive"),
+    Phoneme("g", _C.COP, "give", "Voiced velar plosive"),
+    Phoneme("CH", _C.COA, "chin", "Voiceless alveolar affricate", ("t", "SH")),
+    Phoneme("JH", _C.COA, "edge", "Voiced alveolar affricate", ("d", "ZH")),
+    Phoneme("f", _C.COF, "fork", "Voiceless labiodental fricative"),
+    Phoneme("v", _C.COF, "vat", "Voiced labiodental fricative"),
+    Phoneme("TH", _C.COF, "thin", "Voiceless dental fricative"),
+    Phoneme("DH", _C.COF, "this", "Voiced dental fricative"),
+    Phoneme("s", _C.COF, "sin", "Voiceless alveolar fricative"),
+    Phoneme("z", _C.COF, "zing", "Voiced alveolar fricative"),
+    Phoneme("SH", _C.COF, "shin", "Voiceless postalveolar fricative"),
+    Phoneme("ZH", _C.COF, "azure", "Voiced postalveolar fricative"),
+    Phoneme("HH", _C.COF, "hit", "Voiceless glottal fricative"),
+    Phoneme("m", _C.CSN, "aim", "Bilabial nasal"),
+    Phoneme("n", _C.CSN, "pan", "Alveolar nasal"),
+    Phoneme("nx", _C.CSN, "thing", "Velar nasal"),
+    Phoneme("r", _C.CSL, "red", "Retroflex approximant"),
+    Phoneme("l", _C.CSL, "lid elbow",
+            "Alveolar lateral approximant Velar lateral approximant"),
+    Phoneme("w", _C.CSG, "wasp", "Labiovelar sonorant glide"),
+    Phoneme("y", _C.CSG, "yard", "Palatal sonorant glide"),
+    Phoneme("IH", _C.VC, "pit", "Front close unrounded (lax)"),
+    Phoneme("EH", _C.VC, "pet", "Front open-mid unrounded"),
+    Phoneme("AE", _C.VC, "pat", "Front open unrounded (tense)"),
+    Phoneme("OW", _C.VC, "go", "Back close-mid round"),
+    Phoneme("AH", _C.VC, "cut", "Open-mid back unrounded"),
+    Phoneme("UH", _C.VC, "book", "Back close-mid unrounded (lax)"),
+    Phoneme("AX", _C.VS, "about", "Central close mid (schwa)"),
+    Phoneme("IY", _C.VF, "ease", "Front close unrounded"),
+    Phoneme("EY", _C.VF, "ate", "Front close-mid unrounded (tense)"),
+    Phoneme("AY", _C.VF, "tie", "Diphthong", ("AA", "IH")),
+    Phoneme("OY", _C.VF, "toy", "Diphthong", ("AO", "IH")),
+    Phoneme("UW", _C.VF, "lose", "Back close round"),
+    Phoneme("AW", _C.VF, "foul", "Diphthong", ("AA", "UH")),
+    Phoneme("ER", _C.VF, "furs", "Central open-mid unrounded rhoticized"),
+    Phoneme("AA", _C.VF, "car", "Back open unrounded"),
+    Phoneme("AO", _C.VF, "cause", "Open-mid back round"),
+)
+
+PHONEMES: dict[str, Phoneme] = {p.symbol: p for p in TABLE1}
+
+#: Table 2: the 18 visemes (FAP 1 viseme_select) and the phonemes each one shows.
+#: Viseme 0 is silence (the neutral face), as in MPEG-4. The paper writes /NX/ in Table 2
+#: and `nx` in Table 1; Table 1's spelling is used throughout.
+VISEMES: dict[int, tuple[str, ...]] = {
+    0: (),
+    1: ("p", "b", "m"),
+    2: ("f", "v"),
+    3: ("TH", "DH"),
+    4: ("t", "d", "y"),
+    5: ("k", "g"),
+    6: ("CH", "JH", "SH", "ZH"),
+    7: ("s", "z"),
+    8: ("n", "l", "nx"),
+    9: ("r", "w"),
+    10: ("AA", "AH"),
+    11: ("EH", "AE", "EY", "HH"),
+    12: ("IH", "IY"),
+    13: ("OW",),
+    14: ("UH",),
+    15: ("UW",),
+    16: ("AX",),
+    17: ("ER",),
+    18: ("AO",),
+}
+
+_VISEME_OF = {sym: v for v, syms in VISEMES.items() for sym in syms}
+
+#: Share of a diphthong's duration given to its first part. The paper: "shorter duration at
+#: the beginning of the utterance and longer at the end".
+DIPHTHONG_FIRST_SHARE = 0.4
+
+#: The pseudo-phoneme for silence (pauses, the start and end of an utterance).
+SILENCE = "_"
+
+
+def viseme_of(symbol: str) -> int:
+    """Table 2's viseme number for a phoneme symbol (0 for silence)."""
+    if symbol == SILENCE:
+        return 0
+    try:
+        return _VISEME_OF[symbol]
+    except KeyError:
+        raise KeyError(f"{symbol!r} is not a phoneme of Table 1 (diphthongs are split "
+                       "first: see split_diphthong)") from None
+
+
+def split_diphthong(symbol: str, start: float, end: float) -> list[tuple[str, float, float]]:
+    """The parts of a phoneme as (symbol, start, end); a diphthong gives two, shorter first."""
+    ph = PHONEMES.get(symbol)
+    if ph is None or not ph.is_diphthong:
+        return [(symbol, start, end)]
+    first, second = ph.parts
+    mid = start + (end - start) * DIPHTHONG_FIRST_SHARE
+    return [(first, start, mid), (second, mid, end)]

@@ -1,0 +1,165 @@
+"""Speech: Table 1 phonemes in, audio samples and each phoneme's onset out (espeak-ng).
+
+The phoneme string itself is spoken (espeak's `[[ ]]` input), so the audio and the visemes
+come from one phoneme sequence; onsets are read from espeak's phoneme events and aligned
+back to that sequence.
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _espeak
+from .errors import SnhcError
+from .phonetics import SILENCE
+from .ttp import Pause, Token, Word
+
+SAMPLE_RATE = 22050
+DEFAULT_RATE_WPM = 175
+DEFAULT_PITCH = 50
+VOICE = "en-us"
+
+#: Table 1 symbol -> espeak-ng en-us mnemonic (ph_english_us; reference/lipsync_peers.md §7.3).
+ESPEAK_MNEMONIC = {
+    "p": "p", "b": "b", "t": "t", "d": "d", "k": "k", "g": "g", "CH": "tS", "JH": "dZ",
+    "f": "f", "v": "v", "TH": "T", "DH": "D", "s": "s", "z": "z", "SH": "S", "ZH": "Z",
+    "HH": "h", "m": "m", "n": "n", "nx": "N", "r": "r", "l": "l", "w": "w", "y": "j",
+    "IH": "I", "EH": "E", "AE": "a", "OW": "oU", "AH": "V", "UH": "U", "AX": "@",
+    "IY": "i:", "EY": "eI", "AY": "aI", "OY": "OI", "UW": "u:", "AW": "aU", "ER": "3:",
+    "AA": "A:", "AO": "O:",
+}
+_UNSTRESSED = {"ER": "3", "IY": "i"}  # rhotic schwa; happY-tensing
+_STRESS_MARK = {1: "'", 2: ","}
+
+
+@dataclass(frozen=True)
+class Timed:
+    """A phoneme (or silence, `_`) of the spoken utterance, times in seconds."""
+
+    symbol: str
+    start: float
+    end: float
+    word: str = ""  # the word it belongs to; "" for silence
+    stress: int | None = None
+
+
+@dataclass(frozen=True)
+class Speech:
+    samples: np.ndarray  # int16 mono
+    sample_rate: int
+    phonemes: tuple[Timed, ...]  # covers [0, duration] without gaps
+
+    @property
+    def duration(self) -> float:
+        return len(self.samples) / self.sample_rate
+
+
+def mnemonic(symbol: str, stress: int | None) -> str:
+    base = _UNSTRESSED.get(symbol, ESPEAK_MNEMONIC[symbol]) if stress == 0 else \
+        ESPEAK_MNEMONIC[symbol]
+    return _STRESS_MARK.get(stress, "") + base
+
+
+def phoneme_text(tokens: tuple[Token, ...]) -> str:
+    """espeak input for the tokens: words in `[[ ]]`, pauses as punctuation between them.
+
+    Phonemes are separated by `|` so that neighbours never fuse into another mnemonic
+    (AE + IH would otherwise read as the diphthong `aI`)."""
+    parts: list[str] = []
+    run: list[str] = []
+    for tok in tokens:
+        if isinstance(tok, Word):
+            run.append("|".join(mnemonic(s.symbol, s.stress) for s in tok.sounds))
+        else:
+            parts.append("[[" + " ".join(run) + "]]" + ("." if tok.long else ","))
+            run = []
+    if run:
+        parts.append("[[" + " ".join(run) + "]]")
+    return " ".join(parts)
+
+
+def synthesize(tokens: tuple[Token, ...], rate_wpm: int = DEFAULT_RATE_WPM,
+               pitch: int = DEFAULT_PITCH) -> Speech:
+    if not 80 <= rate_wpm <= 450:
+        raise SnhcError(f"--rate {rate_wpm} is out of range; give 80-450 words per minute")
+    if not 0 <= pitch <= 100:
+        raise SnhcError(f"--pitch {pitch} is out of range; give 0-100")
+    samples, rate, events = _espeak.synthesize(phoneme_text(tokens), VOICE, rate_wpm, pitch)
+    if rate != SAMPLE_RATE:
+        raise RuntimeError(f"espeak-ng produced {rate} Hz audio, expected {SAMPLE_RATE}")
+    expected = [(s.symbol, s.stress, w.text) for w in tokens if isinstance(w, Word)
+                for s in w.sounds]
+    return Speech(samples, rate, _timeline(expected, events, len(samples) / rate))
+
+
+def _strip(name: str) -> str:
+    return name.lstrip("',%=")
+
+
+def _timeline(expected: list[tuple[str, int | None, str]],
+              events: list[tuple[int, str, int]], duration: float) -> tuple[Timed, ...]:
+    """Align espeak's phoneme events with the expected phonemes; fill silence between."""
+    phon = [(_strip(name), sample / SAMPLE_RATE) for kind, name, sample in events
+            if kind == _espeak.EVENT_PHONEME]
+    spoken = [(n, t) for n, t in phon if n and not n.startswith("_") and n != ";"]
+    # A pause starts at the first `_` event of a run (`_:` then `_`).
+    pauses = [t for k, (n, t) in enumerate(phon)
+              if n.startswith("_") and (k == 0 or not phon[k - 1][0].startswith("_"))]
+    want = [_strip(mnemonic(sym, st)) for sym, st, _ in expected]
+    onsets: list[float | None] = [None] * len(want)
+    matcher = difflib.SequenceMatcher(None, want, [n for n, _ in spoken], autojunk=False)
+    for op, i1, i2, j1, j2 in matcher.get_opcodes():
+        if op == "equal" or (op == "replace" and i2 - i1 == j2 - j1):
+            for k in range(i2 - i1):
+                onsets[i1 + k] = spoken[j1 + k][1]
+    if not any(o is not None for o in onsets):
+        raise RuntimeError("espeak-ng reported no phoneme events for the utterance")
+    _fill_missing(onsets)
+    # Each phoneme ends at the next onset, or at the pause that follows it.
+    out: list[Timed] = []
+    cursor = 0.0
+    for k, (sym, stress, word) in enumerate(expected):
+        start = max(onsets[k], cursor)
+        nxt = onsets[k + 1] if k + 1 < len(expected) else duration
+        pause = next((p for p in pauses if start <= p < nxt), None)
+        end = pause if pause is not None else nxt
+        if start > cursor + 1e-9:
+            out.append(Timed(SILENCE, cursor, start))
+        out.append(Timed(sym, start, end, word, stress))
+        cursor = end
+    if cursor < duration:
+        out.append(Timed(SILENCE, cursor, duration))
+    return _share_zero_length(tuple(out))
+
+
+def _fill_missing(onsets: list[float | None]) -> None:
+    """Phonemes espeak merged away get onsets spread between their known neighbours."""
+    known = [i for i, o in enumerate(onsets) if o is not None]
+    for i, o in enumerate(onsets):
+        if o is None:
+            before = max((k for k in known if k < i), default=None)
+            after = min((k for k in known if k > i), default=None)
+            if before is None:
+                onsets[i] = onsets[after]
+            elif after is None:
+                onsets[i] = onsets[before]
+            else:
+                f = (i - before) / (after - before)
+                onsets[i] = onsets[before] + f * (onsets[after] - onsets[before])
+
+
+def _share_zero_length(timeline: tuple[Timed, ...]) -> tuple[Timed, ...]:
+    """espeak gives some phonemes no time of their own (the r of an en-us rhotic vowel, say);
+    such a phoneme takes the last third of the phoneme before it, so that it is shown."""
+    out = list(timeline)
+    for i in range(1, len(out)):
+        cur, prev = out[i], out[i - 1]
+        if cur.symbol != SILENCE and cur.end - cur.start < 1e-4 and prev.symbol != SILENCE:
+            cut = prev.end - (prev.end - prev.start) / 3
+            out[i - 1] = Timed(prev.symbol, prev.start, cut, prev.word, prev.stress)
+            out[i] = Timed(cur.symbol, cut, cur.end if cur.end > cut else prev.end,
+                           cur.word, cur.stress)
+    return tuple(out)

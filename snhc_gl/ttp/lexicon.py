@@ -1,0 +1,75 @@
+"""Pronunciations from the CMU Pronouncing Dictionary, in the paper's Table 1 symbols."""
+
+from __future__ import annotations
+
+import functools
+import gzip
+import json
+
+from ..paths import asset_path
+from ..phonetics import PHONEMES
+from .types import Sound
+
+#: CMUdict's ARPAbet -> Table 1. Unstressed AH (AH0) is the schwa AX; NG is `nx`.
+ARPABET_TO_PAPER = {
+    "AA": "AA", "AE": "AE", "AH": "AH", "AO": "AO", "AW": "AW", "AY": "AY", "EH": "EH",
+    "ER": "ER", "EY": "EY", "IH": "IH", "IY": "IY", "OW": "OW", "OY": "OY", "UH": "UH",
+    "UW": "UW", "B": "b", "CH": "CH", "D": "d", "DH": "DH", "F": "f", "G": "g", "HH": "HH",
+    "JH": "JH", "K": "k", "L": "l", "M": "m", "N": "n", "NG": "nx", "P": "p", "R": "r",
+    "S": "s", "SH": "SH", "T": "t", "TH": "TH", "V": "v", "W": "w", "Y": "y", "Z": "z",
+    "ZH": "ZH",
+}
+
+
+def sound_from_arpabet(token: str) -> Sound:
+    """'AH0' -> Sound('AX', 0); 'EH1' -> Sound('EH', 1); 'NG' -> Sound('nx')."""
+    base, digit = token.rstrip("012"), token[len(token.rstrip("012")):]
+    stress = int(digit) if digit else None
+    if base == "AH" and stress == 0:
+        return Sound("AX", 0)
+    return Sound(ARPABET_TO_PAPER[base], stress)
+
+
+def parse_paper(spelling: str) -> tuple[Sound, ...]:
+    """'t UH0' -> (Sound('t'), Sound('UH', 0)): Table 1 symbols, vowels with a stress digit."""
+    sounds = []
+    for tok in spelling.split():
+        base = tok.rstrip("012")
+        if base not in PHONEMES:
+            raise ValueError(f"{tok!r} is not a Table 1 phoneme")
+        sounds.append(Sound(base, int(tok[len(base):]) if tok != base else None))
+    return tuple(sounds)
+
+
+@functools.cache
+def _cmudict_text() -> bytes:
+    """The whole dictionary, one `word PH ON ES` line each (about 3.6 MB, read once)."""
+    with gzip.open(asset_path("cmudict/cmudict.dict.gz"), "rb") as fh:
+        return b"\n" + fh.read()
+
+
+@functools.cache
+def _cmudict_entry(word: str) -> tuple[Sound, ...] | None:
+    # Searching the text is faster than parsing all 135k lines when an utterance needs
+    # a few dozen words. Variants (`word(2)`) are skipped: the first entry is the main one.
+    text = _cmudict_text()
+    key = b"\n" + word.encode("utf-8") + b" "
+    at = text.find(key)
+    if at < 0:
+        return None
+    line = text[at + len(key):text.find(b"\n", at + 1)].decode("utf-8")
+    phones = line.split("#", 1)[0].split()
+    return tuple(sound_from_arpabet(p) for p in phones)
+
+
+@functools.cache
+def exceptions() -> dict[str, dict[str, tuple[Sound, ...]]]:
+    """The project's own list on top of CMUdict: weak forms of function words."""
+    data = json.loads(asset_path("lexicon_exceptions.json").read_text(encoding="utf-8"))
+    return {table: {w: parse_paper(p) for w, p in data[table].items()}
+            for table in ("weak", "weak_before_vowel")}
+
+
+def lookup(word: str) -> tuple[Sound, ...] | None:
+    """CMUdict pronunciation of a word (case-insensitive), or None."""
+    return _cmudict_entry(word.lower())
