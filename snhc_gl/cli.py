@@ -1,0 +1,133 @@
+"""Command line: parses arguments, calls the pipeline, reports errors on one line (exit 2)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from . import __version__, pipeline, speech, ttp
+from .errors import SnhcError
+from .phonetics import split_diphthong, viseme_of
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit 2, like every other user error
+        raise SnhcError(f"{message} (see snhc-gl {self.prog.split()[-1]} --help)")
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--size {text!r} is not WIDTHxHEIGHT, e.g. 512x600") \
+            from None
+    return w, h
+
+
+def _read_text(args: argparse.Namespace) -> str:
+    if args.file is not None:
+        if args.text is not None:
+            raise SnhcError("give the text either as an argument or with -f, not both")
+        if args.file == "-":
+            return sys.stdin.read()
+        try:
+            return Path(args.file).read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise SnhcError(f"cannot read -f {args.file}: {exc}") from None
+    if args.text == "-":
+        return sys.stdin.read()
+    if args.text is None:
+        raise SnhcError("no text given; pass it as an argument, with -f FILE, or - for stdin")
+    return args.text
+
+
+def _text_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("text", nargs="?", help="the text to speak ('-' reads stdin)")
+    p.add_argument("-f", "--file", help="read the text from FILE ('-' for stdin)")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="snhc-gl", description="Text-driven MPEG-4 SNHC talking head.")
+    parser.add_argument("--version", action="version", version=f"snhc-gl {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    say = sub.add_parser("say", help="render a video of the face speaking the text")
+    _text_arguments(say)
+    say.add_argument("-o", "--output", type=Path, help="MP4 file to write")
+    say.add_argument("--face", type=Path,
+                     help="face model (FACE.json), or a photo with PHOTO.face.json beside it "
+                          "(default: the bundled portrait)")
+    say.add_argument("--size", type=_size, help="output WIDTHxHEIGHT (default: the photo's)")
+    say.add_argument("--fps", type=float, default=30.0, help="frame rate (default 30, NTSC)")
+    say.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    say.add_argument("--rate", type=int, default=speech.DEFAULT_RATE_WPM,
+                     help=f"speaking rate in words per minute (default "
+                          f"{speech.DEFAULT_RATE_WPM})")
+    say.add_argument("--pitch", type=int, default=speech.DEFAULT_PITCH,
+                     help=f"voice pitch 0-100 (default {speech.DEFAULT_PITCH})")
+    say.add_argument("--trace", type=Path, help="write what was drawn, frame by frame, as JSON")
+    say.add_argument("--frames", type=Path, help="also write every frame as PNG into this folder")
+    say.add_argument("--wav", type=Path, help="also write the speech as a WAV file")
+
+    ph = sub.add_parser("phonemes", help="print each word's phonemes and visemes")
+    _text_arguments(ph)
+    ph.add_argument("--json", action="store_true", help="print JSON instead of text")
+    return parser
+
+
+def cmd_say(args: argparse.Namespace) -> int:
+    text = _read_text(args)
+    if args.output is None and args.frames is None and args.wav is None and args.trace is None:
+        raise SnhcError("say needs an output: -o OUT.mp4, --frames DIR, --wav or --trace")
+    opts = pipeline.SayOptions(output=args.output, face=args.face, size=args.size,
+                               fps=args.fps, seed=args.seed, rate_wpm=args.rate,
+                               pitch=args.pitch, trace=args.trace, frames=args.frames,
+                               wav=args.wav)
+    result = pipeline.say(text, opts, progress=pipeline.terminal_progress())
+    print(f"{result.frame_count} frames, {result.audio_seconds:.2f} s of speech, "
+          f"{result.size[0]}x{result.size[1]}, rendered at {result.real_time_factor:.1f}x "
+          f"real time", file=sys.stderr)
+    return 0
+
+
+def cmd_phonemes(args: argparse.Namespace) -> int:
+    tokens = ttp.transcribe(_read_text(args))
+    rows = []
+    for tok in tokens:
+        if isinstance(tok, ttp.Pause):
+            rows.append({"pause": tok.mark})
+            continue
+        visemes = [viseme_of(part) for s in tok.sounds
+                   for part, _, _ in split_diphthong(s.symbol, 0.0, 1.0)]
+        rows.append({"word": tok.text, "source": tok.source,
+                     "phonemes": [s.symbol for s in tok.sounds],
+                     "stress": [s.stress for s in tok.sounds], "visemes": visemes})
+    if args.json:
+        print(json.dumps(rows, indent=1))
+    else:
+        for r in rows:
+            if "pause" in r:
+                print(f"{r['pause']}")
+            else:
+                print(f"{r['word']}\t{' '.join(r['phonemes'])}\t"
+                      f"visemes {' '.join(map(str, r['visemes']))}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+        return {"say": cmd_say, "phonemes": cmd_phonemes}[args.command](args)
+    except SnhcError as exc:
+        print(f"snhc-gl: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("snhc-gl: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,181 @@
+"""The face object: a 2-D triangle mesh over a photo, FDP names, FAPU and FAP influence.
+
+A face model file (FACE.json) holds the photo reference, the 85 named neutral vertices in
+image pixels and the 144 triangles. FAPs move vertices through per-FAP influence weights
+(assets/fap_influence.json, MPEG-4's FaceDefTables in miniature): each FAP displaces the
+vertices it influences by value x FAPU x weight along its direction.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import SnhcError
+from .fap import N_FAPS, fap_table
+from .paths import asset_path
+
+N_VERTICES = 85
+N_TRIANGLES = 144
+MOUTH_LOOP = ("2.5", "2.7", "2.2", "2.6", "2.4", "2.8", "2.3", "2.9")
+
+
+@dataclass(frozen=True)
+class Fapu:
+    """FAP units' reference distances on the neutral face, in pixels (X0; 1 FAPU = X0/1024)."""
+
+    MNS0: float
+    MW0: float
+    ES0: float
+    ENS0: float
+    IRISD0: float
+
+    def unit_px(self, unit: str) -> float:
+        return getattr(self, unit + "0") / 1024.0
+
+    def as_dict(self) -> dict[str, float]:
+        return {k: round(v, 3) for k, v in self.__dict__.items()}
+
+
+def validate_mesh(vertices: np.ndarray, triangles: np.ndarray, size: tuple[int, int]) -> None:
+    """Raise SnhcError unless the mesh is 85 vertices, 144 consistently oriented,
+    non-degenerate triangles, with every vertex inside the image."""
+    if vertices.shape != (N_VERTICES, 2):
+        raise SnhcError(f"face model has {len(vertices)} vertices; it needs {N_VERTICES}")
+    if triangles.shape != (N_TRIANGLES, 3):
+        raise SnhcError(f"face model has {len(triangles)} triangles; it needs {N_TRIANGLES}")
+    if triangles.min() < 0 or triangles.max() >= N_VERTICES:
+        raise SnhcError("face model has a triangle with a vertex index outside 0-84")
+    area = signed_areas(vertices, triangles)
+    if np.any(np.abs(area) < 1e-3):
+        raise SnhcError(f"face model triangle {int(np.argmin(np.abs(area)))} has zero area")
+    if not (np.all(area < 0) or np.all(area > 0)):
+        raise SnhcError("face model triangles are not consistently oriented (one is flipped)")
+    w, h = size
+    if np.any(vertices < 0) or np.any(vertices[:, 0] > w) or np.any(vertices[:, 1] > h):
+        raise SnhcError(f"face model has vertices outside the {w}x{h} photo")
+
+
+def signed_areas(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    a, b, c = (vertices[triangles[:, i]] for i in range(3))
+    return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1])
+                  - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1]))
+
+
+@functools.cache
+def influence_table() -> dict[int, dict[str, float]]:
+    """FAP number -> {vertex name: weight} (assets/fap_influence.json)."""
+    data = json.loads(asset_path("fap_influence.json").read_text(encoding="utf-8"))
+    return {int(k): v for k, v in data["influence"].items()}
+
+
+@dataclass(frozen=True, eq=False)
+class Face:
+    photo: Path
+    names: tuple[str, ...]
+    neutral: np.ndarray  # (85, 2) image pixels
+    triangles: np.ndarray  # (144, 3) int32
+    size: tuple[int, int]  # photo width, height
+    about: str = ""
+    landmarks: np.ndarray | None = None
+
+    # ---- construction, load, save -------------------------------------------------------
+    @classmethod
+    def from_parts(cls, photo: str | Path, names, vertices, triangles, about: str = "",
+                   landmarks=None, base: Path | None = None) -> Face:
+        photo_path = Path(photo) if base is None else (base / photo)
+        if not photo_path.is_absolute() and base is None:
+            photo_path = asset_path(str(photo))
+        from PIL import Image
+        try:
+            with Image.open(photo_path) as im:
+                size = im.size
+        except (OSError, ValueError) as exc:
+            raise SnhcError(f"cannot read the face photo {photo_path}: {exc}") from None
+        face = cls(photo_path, tuple(names), np.asarray(vertices, float),
+                   np.asarray(triangles, np.int32), size, about,
+                   None if landmarks is None else np.asarray(landmarks, float))
+        validate_mesh(face.neutral, face.triangles, size)
+        if len(set(face.names)) != N_VERTICES:
+            raise SnhcError("face model vertex names are not unique")
+        return face
+
+    @classmethod
+    def load(cls, path: str | Path) -> Face:
+        path = Path(path)
+        try:
+            data = json.loads(path.read_text(encoding="utf-8"))
+            return cls.from_parts(data["photo"], data["names"], data["vertices"],
+                                  data["triangles"], data.get("about", ""),
+                                  data.get("landmarks"), base=path.parent)
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError,
+                ValueError) as exc:
+            raise SnhcError(f"cannot read the face model {path}: {exc}") from None
+
+    def save(self, path: str | Path) -> None:
+        path = Path(path)
+        data = {
+            "about": self.about,
+            "photo": self.photo.name,
+            "size": list(self.size),
+            "fapu": self.fapu.as_dict(),
+            "names": list(self.names),
+            "vertices": [[round(float(x), 3), round(float(y), 3)] for x, y in self.neutral],
+            "triangles": self.triangles.tolist(),
+        }
+        if self.landmarks is not None:
+            data["landmarks"] = self.landmarks.tolist()
+        path.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
+
+    # ---- geometry -----------------------------------------------------------------------
+    @functools.cached_property
+    def index(self) -> dict[str, int]:
+        return {n: i for i, n in enumerate(self.names)}
+
+    def point(self, name: str, vertices: np.ndarray | None = None) -> np.ndarray:
+        v = self.neutral if vertices is None else vertices
+        return v[self.index[name]]
+
+    def feature_points(self, vertices: np.ndarray) -> dict[str, list[float]]:
+        """Every MPEG-4 feature point (names like "2.2") of a frame, in image pixels."""
+        return {n: [round(float(vertices[i, 0]), 3), round(float(vertices[i, 1]), 3)]
+                for i, n in enumerate(self.names) if n[0].isdigit()}
+
+    @functools.cached_property
+    def fapu(self) -> Fapu:
+        p = self.point
+        eye_y = (p("3.5")[1] + p("3.6")[1]) / 2
+        return Fapu(
+            MNS0=float(p("2.2")[1] - p("9.15")[1]),
+            MW0=float(p("8.3")[0] - p("8.4")[0]),
+            ES0=float(p("3.5")[0] - p("3.6")[0]),
+            ENS0=float(p("9.15")[1] - eye_y),
+            IRISD0=float((p("3.3")[1] - p("3.1")[1] + p("3.4")[1] - p("3.2")[1]) / 2),
+        )
+
+    @functools.cached_property
+    def displacement_basis(self) -> np.ndarray:
+        """(69, 85, 2): pixels each vertex moves per FAPU of each FAP (index = FAP number)."""
+        basis = np.zeros((N_FAPS + 1, N_VERTICES, 2))
+        table = fap_table()
+        for number, weights in influence_table().items():
+            spec = table[number]
+            direction = spec.image_direction
+            if direction is None:
+                continue
+            step = np.array(direction) * self.fapu.unit_px(spec.unit)
+            for name, w in weights.items():
+                basis[number, self.index[name]] += w * step
+        return basis
+
+    def deform(self, faps: np.ndarray) -> np.ndarray:
+        """Vertices of a frame: neutral + sum over FAPs of value x FAPU x influence."""
+        return self.neutral + np.tensordot(faps, self.displacement_basis, axes=1)
+
+
+def default_face() -> Face:
+    return Face.load(asset_path("grace_hopper.face.json"))

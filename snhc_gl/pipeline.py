@@ -1,0 +1,229 @@
+"""The one place that wires the stages together: text -> phonemes -> speech -> keyframes ->
+tweens -> vertices -> rendered frames -> sinks (MP4, PNG frames, WAV, trace)."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import animate, speech, ttp
+from .errors import SnhcError
+from .face import Face, default_face
+from .mouth import mouth_quads
+from .phonetics import SILENCE, split_diphthong, viseme_of
+from .render import FrameGeometry, Renderer
+from .video import Mp4Sink, PngSink, check_writable, publish, write_wav
+
+MIN_SIZE, MAX_SIZE = 64, 4096
+
+
+@dataclass(frozen=True)
+class SayOptions:
+    output: Path | None = None  # MP4
+    face: Path | None = None  # a face model (FACE.json) or a photo with one beside it
+    size: tuple[int, int] | None = None  # default: the photo's size
+    fps: float = 30.0
+    seed: int = 0
+    rate_wpm: int = speech.DEFAULT_RATE_WPM
+    pitch: int = speech.DEFAULT_PITCH
+    trace: Path | None = None
+    frames: Path | None = None  # folder for PNG frames
+    wav: Path | None = None
+    renderer: str = "gl"
+
+
+@dataclass
+class SayResult:
+    frame_count: int
+    audio_seconds: float
+    render_seconds: float
+    size: tuple[int, int]
+    trace: dict = field(repr=False)
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.audio_seconds / max(self.render_seconds, 1e-9)
+
+
+def load_face(path: Path | None) -> Face:
+    if path is None:
+        return default_face()
+    path = Path(path)
+    if not path.is_file():
+        raise SnhcError(f"--face {path} does not exist or is not a file")
+    if path.suffix.lower() == ".json":
+        return Face.load(path)
+    model = path.with_suffix(".face.json")
+    from PIL import Image
+    try:
+        with Image.open(path) as im:
+            im.verify()
+    except (OSError, ValueError):
+        raise SnhcError(f"--face {path} is not a readable image or face model (FACE.json)") \
+            from None
+    if model.is_file():
+        return Face.load(model)
+    raise SnhcError(f"--face {path} has no face model beside it ({model.name}); give a face "
+                    "model made by scripts/build_face_model.py")
+
+
+def output_size(face: Face, size: tuple[int, int] | None) -> tuple[int, int]:
+    if size is None:  # the photo's own size, trimmed to even numbers for yuv420p
+        w, h = face.size
+        return w - w % 2, h - h % 2
+    w, h = size
+    for v in (w, h):
+        if not MIN_SIZE <= v <= MAX_SIZE:
+            raise SnhcError(f"--size {w}x{h} is out of range; each side must be "
+                            f"{MIN_SIZE}-{MAX_SIZE} pixels")
+    if w % 2 or h % 2:
+        raise SnhcError(f"--size {w}x{h} has an odd side; H.264 (yuv420p) needs even sides")
+    return w, h
+
+
+def make_renderer(kind: str, face: Face, size: tuple[int, int]) -> Renderer:
+    if kind == "gl":
+        from .render.gl import GlRenderer
+        return GlRenderer(face, size)
+    raise SnhcError(f"unknown renderer {kind!r}; use gl")
+
+
+def say(text: str, opts: SayOptions,
+        progress: Callable[[int, int, float, float], None] | None = None) -> SayResult:
+    """Render `text` spoken by the face into the sinks `opts` names."""
+    if not 1 <= opts.fps <= 120:
+        raise SnhcError(f"--fps {opts.fps:g} is out of range; give 1-120")
+    for target in (opts.output, opts.trace, opts.wav):
+        if target is not None:
+            check_writable(Path(target))
+    if opts.frames is not None:
+        check_writable(Path(opts.frames) / "frame_00000.png") if Path(opts.frames).is_dir() \
+            else check_writable(Path(opts.frames))
+    face = load_face(opts.face)
+    size = output_size(face, opts.size)
+    tokens = ttp.transcribe(text)
+    spoken = speech.synthesize(tokens, opts.rate_wpm, opts.pitch)
+    frames = animate.animate(spoken.phonemes, spoken.duration, opts.fps)
+
+    started = time.perf_counter()
+    renderer = make_renderer(opts.renderer, face, size)
+    sinks = []
+    wav_tmp = None
+    try:
+        if opts.output is not None:
+            fd, wav_tmp = tempfile.mkstemp(suffix=".wav")
+            os.close(fd)
+            write_wav(Path(wav_tmp), spoken.samples, spoken.sample_rate)
+            sinks.append(Mp4Sink(Path(opts.output), size, opts.fps, Path(wav_tmp)))
+        if opts.frames is not None:
+            sinks.append(PngSink(Path(opts.frames)))
+        trace_frames = []
+        for fr in frames:
+            vertices = face.deform(fr.faps)
+            image = renderer.render_frame(FrameGeometry(vertices, mouth_quads(face, vertices,
+                                                                               fr.faps)))
+            for sink in sinks:
+                sink.write(image)
+            trace_frames.append(_trace_frame(face, renderer, fr, vertices))
+            if progress is not None:
+                progress(fr.index + 1, len(frames), (fr.index + 1) / opts.fps,
+                         time.perf_counter() - started)
+        for sink in sinks:
+            sink.close()
+        sinks.clear()
+    finally:
+        for sink in sinks:
+            sink.abort()
+        renderer.close()
+        if wav_tmp:
+            Path(wav_tmp).unlink(missing_ok=True)
+    elapsed = time.perf_counter() - started
+    if opts.wav is not None:
+        write_wav(Path(opts.wav), spoken.samples, spoken.sample_rate)
+    trace = _trace(face, size, opts, spoken, trace_frames)
+    if opts.trace is not None:
+        _write_json(Path(opts.trace), trace)
+    return SayResult(len(frames), spoken.duration, elapsed, size, trace)
+
+
+def _trace_frame(face: Face, renderer: Renderer, fr: animate.Frame,
+                 vertices: np.ndarray) -> dict:
+    return {
+        "time": round(fr.time, 6),
+        "viseme_select1": fr.viseme_select1,
+        "viseme_select2": fr.viseme_select2,
+        "viseme_blend": fr.viseme_blend,
+        "expression_select": 0,
+        "expression_intensity": 0,
+        "points": face.feature_points(renderer.placement.apply(vertices)),
+    }
+
+
+def phoneme_entries(timeline: tuple[speech.Timed, ...]) -> list[dict]:
+    """The trace's phoneme list: diphthongs as their two parts, each with its viseme."""
+    out = []
+    for seg in timeline:
+        if seg.symbol == SILENCE:
+            out.append({"symbol": SILENCE, "viseme": 0, "start": round(seg.start, 6),
+                        "end": round(seg.end, 6), "word": ""})
+            continue
+        parts = split_diphthong(seg.symbol, seg.start, seg.end)
+        for part, start, end in parts:
+            entry = {"symbol": seg.symbol, "viseme": viseme_of(part),
+                     "start": round(start, 6), "end": round(end, 6), "word": seg.word,
+                     "stress": seg.stress}
+            if len(parts) > 1:
+                entry["part"] = part
+            out.append(entry)
+    return out
+
+
+def _trace(face: Face, size: tuple[int, int], opts: SayOptions, spoken: speech.Speech,
+           frames: list[dict]) -> dict:
+    scale = make_scale(face, size)
+    return {
+        "fps": opts.fps,
+        "size": list(size),
+        "seed": opts.seed,
+        "audio_seconds": round(spoken.duration, 6),
+        "frame_count": len(frames),
+        "fapu": {k: round(v * scale, 3) for k, v in face.fapu.as_dict().items()},
+        "phonemes": phoneme_entries(spoken.phonemes),
+        "frames": frames,
+    }
+
+
+def make_scale(face: Face, size: tuple[int, int]) -> float:
+    from .render import Placement
+    return Placement.fit(face.size, size).scale
+
+
+def _write_json(path: Path, data: dict) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".json", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            json.dump(data, fh, separators=(",", ":"))
+        publish(Path(tmp), path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def terminal_progress() -> Callable[[int, int, float, float], None] | None:
+    """A progress line on stderr (frames, x real time) when it is a terminal; else None."""
+    if not sys.stderr.isatty():
+        return None
+
+    def show(done: int, total: int, video_seconds: float, elapsed: float) -> None:
+        end = "\n" if done == total else ""
+        print(f"\rframe {done}/{total}  {video_seconds / max(elapsed, 1e-9):.1f}x real time",
+              end=end, file=sys.stderr, flush=True)
+    return show

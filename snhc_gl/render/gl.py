@@ -1,0 +1,110 @@
+"""GPU renderer: moderngl on a standalone EGL context (Mesa llvmpipe where there is no GPU).
+
+Per frame: the 85 vertices are written into a VBO, then three draws into an offscreen
+framebuffer: the photo as a full background quad, the mouth interior quads (alpha-blended
+teeth and tongue), and the 144 face triangles textured from the photo. The framebuffer is
+read back into one preallocated RGBA array (llvmpipe reads four channels about 30%
+faster than three).
+"""
+
+from __future__ import annotations
+
+import moderngl
+import numpy as np
+from PIL import Image
+
+from ..errors import SnhcError
+from ..face import Face
+from ..mouth import TEXTURE as MOUTH_TEXTURE
+from ..paths import asset_path, shader_source
+from . import FrameGeometry, Placement
+
+_QUAD_INDEX = np.array([0, 1, 2, 0, 2, 3], np.int32)
+
+
+def create_context() -> moderngl.Context:
+    try:
+        return moderngl.create_standalone_context(require=330, backend="egl")
+    except Exception as exc:  # glcontext raises plain Exceptions
+        raise SnhcError(f"cannot create a headless OpenGL context through EGL ({exc}); "
+                        "install Mesa's EGL (libegl1, libgl1-mesa-dri) or use "
+                        "--renderer cpu") from None
+
+
+class GlRenderer:
+    def __init__(self, face: Face, out_size: tuple[int, int], photo: np.ndarray | None = None):
+        self.face = face
+        self.placement = Placement.fit(face.size, out_size)
+        self.ctx = ctx = create_context()
+        w, h = out_size
+        self._fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer((w, h), 4)])
+        self._pixels = np.empty((h, w, 4), np.uint8)
+        self._background_drawn = False
+        self._prog = ctx.program(vertex_shader=shader_source("textured.vert"),
+                                 fragment_shader=shader_source("textured.frag"))
+        p = self.placement
+        self._prog["u_place"].value = (p.scale, p.scale, *p.offset)
+        self._prog["u_out_size"].value = (float(w), float(h))
+        self._prog["u_tex"].value = 0
+
+        if photo is None:
+            photo = np.asarray(Image.open(face.photo).convert("RGB"))
+        self._photo = self._texture(photo)
+        mouth = np.asarray(Image.open(asset_path(MOUTH_TEXTURE)).convert("RGBA"))
+        self._mouth = self._texture(mouth)
+        self._mouth.build_mipmaps()  # the teeth are drawn a few pixels tall
+        self._mouth.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+
+        pw, ph = face.size
+        corners = np.array([[0, 0], [pw, 0], [pw, ph], [0, ph]], "f4")
+        bg = np.hstack([corners, corners / [pw, ph]]).astype("f4")
+        self._bg = ctx.vertex_array(self._prog, [(ctx.buffer(bg.tobytes()), "2f 2f",
+                                                  "in_pos", "in_uv")],
+                                    index_buffer=ctx.buffer(_QUAD_INDEX.tobytes()))
+        self._mouth_vbo = ctx.buffer(reserve=16 * 4 * 4, dynamic=True)
+        quads = np.concatenate([_QUAD_INDEX + 4 * q for q in range(4)]).astype(np.int32)
+        self._mouth_vao = ctx.vertex_array(
+            self._prog, [(self._mouth_vbo, "2f 2f", "in_pos", "in_uv")],
+            index_buffer=ctx.buffer(quads.tobytes()))
+        uv = (face.neutral / [pw, ph]).astype("f4")
+        self._face_vbo = ctx.buffer(reserve=len(face.neutral) * 2 * 4, dynamic=True)
+        self._face_vao = ctx.vertex_array(
+            self._prog, [(self._face_vbo, "2f", "in_pos"), (ctx.buffer(uv.tobytes()), "2f",
+                                                            "in_uv")],
+            index_buffer=ctx.buffer(face.triangles.astype(np.int32).tobytes()))
+
+    def _texture(self, rgb: np.ndarray) -> moderngl.Texture:
+        h, w, c = rgb.shape
+        tex = self.ctx.texture((w, h), c, np.ascontiguousarray(rgb).tobytes())
+        tex.filter = (moderngl.LINEAR, moderngl.LINEAR)
+        tex.repeat_x = tex.repeat_y = False
+        return tex
+
+    def render_frame(self, geometry: FrameGeometry) -> np.ndarray:
+        ctx = self.ctx
+        self._fbo.use()
+        if not self._background_drawn:
+            # Outside the mesh's static outer ring nothing ever moves, and inside it the
+            # face triangles and the mouth layer cover every pixel each frame: the
+            # background is drawn once and kept in the framebuffer.
+            self._fbo.clear(0.0, 0.0, 0.0)
+            self._photo.use(0)
+            self._bg.render()
+            self._background_drawn = True
+        mq = geometry.mouth
+        self._mouth_vbo.write(np.concatenate([mq.positions, mq.uvs], axis=2)
+                              .astype("f4").tobytes())
+        ctx.enable(moderngl.BLEND)
+        ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,
+                          moderngl.ONE, moderngl.ONE)  # colour over, alpha stays 1
+        self._mouth.use(0)
+        self._mouth_vao.render()
+        ctx.disable(moderngl.BLEND)
+        self._photo.use(0)
+        self._face_vbo.write(geometry.vertices.astype("f4").tobytes())
+        self._face_vao.render()
+        self._fbo.read_into(self._pixels, components=4, alignment=1)
+        return self._pixels
+
+    def close(self) -> None:
+        self.ctx.release()

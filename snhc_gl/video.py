@@ -1,0 +1,128 @@
+"""Frame sinks: MP4 (H.264 yuv420p + AAC, through the ffmpeg that imageio-ffmpeg ships),
+PNG sequences and WAV files.
+
+Every sink writes to a temporary name beside its target and renames it when finished, so a
+failed run leaves nothing half-written and never destroys a file the user had.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import tempfile
+import wave
+from pathlib import Path
+
+import imageio_ffmpeg
+import numpy as np
+from PIL import Image
+
+from .errors import SnhcError
+
+
+def check_writable(path: Path) -> None:
+    """Raise SnhcError unless a file can be created at `path` (checked before any work)."""
+    parent = path.parent if str(path.parent) else Path(".")
+    if path.is_dir():
+        raise SnhcError(f"{path} is a folder; give a file name for the output")
+    if not parent.is_dir():
+        raise SnhcError(f"cannot write {path}: the folder {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise SnhcError(f"cannot write {path}: the folder {parent} is not writable")
+
+
+def _temp_beside(path: Path, suffix: str) -> Path:
+    fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=suffix, dir=path.parent)
+    os.close(fd)
+    return Path(name)
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def publish(tmp: Path, path: Path, mode: int = 0o666) -> None:
+    """Give a finished temporary file or folder its final name, with the permissions a
+    plainly created one would have (mkstemp makes them private)."""
+    os.chmod(tmp, mode & ~_umask())
+    os.replace(tmp, path)
+
+
+def write_wav(path: Path, samples: np.ndarray, rate: int) -> None:
+    tmp = _temp_beside(path, ".wav")
+    try:
+        with wave.open(str(tmp), "wb") as w:
+            w.setnchannels(1)
+            w.setsampwidth(2)
+            w.setframerate(rate)
+            w.writeframes(np.asarray(samples, "<i2").tobytes())
+        publish(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
+class Mp4Sink:
+    """Streams RGBA frames into ffmpeg: memory stays flat however long the video is."""
+
+    def __init__(self, path: Path, size: tuple[int, int], fps: float, wav: Path):
+        self.path = path
+        self._tmp = _temp_beside(path, ".mp4")
+        w, h = size
+        cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-loglevel", "error", "-y",
+               "-f", "rawvideo", "-pix_fmt", "rgba", "-s", f"{w}x{h}", "-r", f"{fps:g}",
+               "-i", "-", "-i", str(wav),
+               "-map", "0:v", "-map", "1:a",
+               "-c:v", "libx264", "-preset", "veryfast", "-crf", "18", "-pix_fmt", "yuv420p",
+               "-c:a", "aac", "-b:a", "96k", "-movflags", "+faststart",
+               "-f", "mp4", str(self._tmp)]
+        self._proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+
+    def write(self, rgba: np.ndarray) -> None:
+        try:
+            self._proc.stdin.write(memoryview(np.ascontiguousarray(rgba)).cast("B"))
+        except BrokenPipeError:
+            self.abort()
+            raise RuntimeError("ffmpeg stopped reading frames: "
+                               + self._proc.stderr.read().decode(errors="replace")) from None
+
+    def close(self) -> None:
+        self._proc.stdin.close()
+        err = self._proc.stderr.read().decode(errors="replace")
+        if self._proc.wait() != 0:
+            self._tmp.unlink(missing_ok=True)
+            raise RuntimeError(f"ffmpeg failed: {err.strip()}")
+        publish(self._tmp, self.path)
+
+    def abort(self) -> None:
+        if self._proc.poll() is None:
+            self._proc.kill()
+        self._proc.wait()
+        self._tmp.unlink(missing_ok=True)
+
+
+class PngSink:
+    """frame_00000.png, ... in a folder, which appears only when every frame is written."""
+
+    def __init__(self, folder: Path):
+        if folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
+            raise SnhcError(f"--frames {folder} already exists and is not an empty folder; "
+                            "remove it or name a new one")
+        self.folder = folder
+        self._tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
+        self._n = 0
+
+    def write(self, rgba: np.ndarray) -> None:
+        Image.fromarray(rgba[..., :3]).save(self._tmp / f"frame_{self._n:05d}.png", compress_level=1)
+        self._n += 1
+
+    def close(self) -> None:
+        if self.folder.exists():
+            self.folder.rmdir()  # empty, checked above
+        publish(self._tmp, self.folder, 0o777)
+
+    def abort(self) -> None:
+        shutil.rmtree(self._tmp, ignore_errors=True)
