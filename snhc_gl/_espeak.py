@@ -1,15 +1,22 @@
 """Thin ctypes binding to the libespeak-ng that `espeakng-loader` ships (no system espeak).
 
 Only what speech.py needs: synchronous synthesis into a callback that collects the samples
-and the phoneme events (speak_lib.h). The library holds global state, so one synthesis runs
-at a time, guarded by a lock.
+and the phoneme events (speak_lib.h).
+
+libespeak-ng keeps synthesis state in function statics that no API resets (the flutter
+phase `Flutter_ix` in wavegen.c, among others), so in one process the same phonemes give
+slightly different samples and timings each time. Speech must be reproducible (same text,
+same frames), so only the first synthesis of a process runs here, with the statics still
+at their initial values; every later one runs in a fresh child process.
 """
 
 from __future__ import annotations
 
 import ctypes
 import functools
+import multiprocessing
 import threading
+from concurrent.futures import ProcessPoolExecutor
 
 import espeakng_loader
 import numpy as np
@@ -51,10 +58,31 @@ def _library() -> tuple[ctypes.CDLL, int]:
     return lib, rate
 
 
+_used_here = False
+
+
 def synthesize(text: str, voice: str, rate_wpm: int, pitch: int
                ) -> tuple[np.ndarray, int, list[tuple[int, str, int]]]:
     """Speak `text` (flags: UTF-8, [[ ]] phonemes). Returns (int16 samples, sample rate,
     events as (type, phoneme name or "", sample index))."""
+    global _used_here
+    with _lock:
+        first, _used_here = not _used_here, True
+    if first:
+        return _synthesize_here(text, voice, rate_wpm, pitch)
+    return _fresh_process().submit(_synthesize_here, text, voice, rate_wpm, pitch).result()
+
+
+@functools.cache
+def _fresh_process() -> ProcessPoolExecutor:
+    """A pool whose every task runs in a new process forked from a clean server."""
+    methods = multiprocessing.get_all_start_methods()
+    ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    return ProcessPoolExecutor(max_workers=1, mp_context=ctx, max_tasks_per_child=1)
+
+
+def _synthesize_here(text: str, voice: str, rate_wpm: int, pitch: int
+                     ) -> tuple[np.ndarray, int, list[tuple[int, str, int]]]:
     lib, sample_rate = _library()
     chunks: list[np.ndarray] = []
     events: list[tuple[int, str, int]] = []

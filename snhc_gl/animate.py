@@ -1,7 +1,9 @@
 """Keyframes to per-frame FAPs: the paper's tweening (Eq. 1) on the viseme track.
 
 Each phoneme puts a keyframe with its viseme at its onset (a diphthong puts one per part,
-the first part shorter); silence puts the neutral face (viseme 0). The frames between two
+the first part shorter); silence puts the neutral face (viseme 0). A bilabial (/p b m/)
+keys its closure on a frame, so that it is drawn however short it is, and holds it until
+half a frame before its release. The frames between two
 keyframes are tweens by Eq. 1, t_ij = (src_i (n+1-j) + dst_i j) / (n+1), which for keys at
 arbitrary times is linear interpolation in time. Vertices are linear in FAPs, so tweening
 the FAPs is tweening the vertices. The tween is sent as FAP 1 does: viseme_select1,
@@ -59,7 +61,11 @@ def keyframes(timeline: tuple[Timed, ...], fps: float) -> list[Key]:
         for sym, start, end in split_diphthong(seg.symbol, seg.start, seg.end):
             v = viseme_of(sym)
             if v == BILABIAL:
-                keys.append(Key(_closure_frame_time(start, end, fps), v, pinned=True))
+                closed = _closure_frame_time(start, end, fps)
+                keys.append(Key(closed, v, pinned=True))
+                release = end - 0.5 / fps  # lips stay shut until the plosive release
+                if release > closed + 1e-9:
+                    keys.append(Key(release, v))
             else:
                 keys.append(Key(start, v))
     if timeline:

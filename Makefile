@@ -1,0 +1,27 @@
+# Two commands on a fresh machine: `make demo` renders the bundled face saying a sentence,
+# `make test` runs the tests. Both install what they need into .venv first.
+PYTHON ?= python3
+VENV := .venv
+TEXT ?= Welcome to here. I am the default face of snhc-gl, speaking the paper's sentence.
+
+$(VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install --quiet --upgrade pip
+	$(VENV)/bin/pip install --quiet ".[test]"
+	touch $@
+
+install: $(VENV)/.installed
+
+demo: install
+	$(VENV)/bin/snhc-gl say "$(TEXT)" -o welcome.mp4 --trace welcome.json
+	@echo "wrote welcome.mp4 and welcome.json"
+
+test: install
+	$(VENV)/bin/pip install --quiet --no-deps --force-reinstall .
+	$(VENV)/bin/pytest -q  # not `python -m`: the installed wheel is what is tested
+
+bench: install
+	$(VENV)/bin/python bench/render_bench.py
+	$(VENV)/bin/python bench/say_bench.py
+
+.PHONY: install demo test bench

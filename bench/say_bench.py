@@ -1,0 +1,59 @@
+"""End-to-end speed of `say` as "x real time" (seconds of speech per second of wall time),
+against the same run's cheaper configurations.
+
+    python bench/say_bench.py [--repeat 6]
+
+Stages measured in one process on one passage: front end + speech + tweens only;
+the same plus rendering (no video); the whole `say` to MP4. The whole run includes
+creating the EGL context, encoding H.264 and muxing AAC. Target on 2 cores with llvmpipe
+at 512x600: whole `say` >= 8x real time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from snhc_gl import animate, pipeline, speech, ttp  # noqa: E402
+
+PASSAGE = ("The quick brown fox jumps over the lazy dog, and five wizards box quickly. "
+           "Bob put my map on the car, so who knew the old blue boat would float? ")
+TARGET = 8.0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeat", type=int, default=6, help="passage repeats (default 6)")
+    a = ap.parse_args()
+    text = PASSAGE * a.repeat
+    with tempfile.TemporaryDirectory() as d:
+        t = time.perf_counter()
+        spoken = speech.synthesize(ttp.transcribe(text))
+        frames = animate.animate(spoken.phonemes, spoken.duration, 30)
+        front = time.perf_counter() - t
+        audio = spoken.duration
+
+        t = time.perf_counter()
+        pipeline.say(text, pipeline.SayOptions(trace=Path(d) / "t.json"))
+        no_video = time.perf_counter() - t
+
+        t = time.perf_counter()
+        pipeline.say(text, pipeline.SayOptions(output=Path(d) / "o.mp4"))
+        whole = time.perf_counter() - t
+    print(f"{os.cpu_count()} cores; {audio:.1f} s of speech, {len(frames)} frames at 30 fps, "
+          "512x600")
+    print(f"front end + speech + tweens: {audio / front:8.1f}x real time")
+    print(f"  + render (no video):       {audio / no_video:8.1f}x real time")
+    print(f"whole say to MP4:            {audio / whole:8.1f}x real time")
+    print(f"ratio whole / render only:   {no_video / whole:8.2f}")
+    print(f"ratio whole / target {TARGET:g}x:     {audio / whole / TARGET:8.2f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,161 @@
+"""End to end: the MP4, the frames and the trace of a real `say` run."""
+
+import subprocess
+import wave
+
+import imageio_ffmpeg
+import numpy as np
+import pytest
+from PIL import Image
+
+from conftest import SENTENCE, frames_of
+from snhc_gl import pipeline
+from snhc_gl.face import default_face
+from snhc_gl.mouth import mouth_quads
+from snhc_gl.render import FrameGeometry
+from snhc_gl.render.gl import GlRenderer
+
+VOWELS = {"IH", "EH", "AE", "OW", "AH", "UH", "AX", "IY", "EY", "AY", "OY", "UW", "AW", "ER",
+          "AA", "AO"}
+
+
+def psnr(a, b):
+    mse = np.mean((a.astype(float) - b.astype(float)) ** 2)
+    return float("inf") if mse == 0 else 10 * np.log10(255 ** 2 / mse)
+
+
+def probe(path):
+    r = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-i", str(path)],
+                       capture_output=True, text=True)
+    return r.stderr
+
+
+def test_mp4_is_30fps_h264_yuv420p_with_aac_audio(said):
+    path = said["dir"] / "talk.mp4"
+    meta = next(imageio_ffmpeg.read_frames(str(path)))
+    assert meta["fps"] == 30.0
+    assert meta["size"] == (512, 600)
+    assert meta["codec"] == "h264" and meta["pix_fmt"].startswith("yuv420p")
+    assert meta["audio_codec"] == "aac"
+    assert "22050 Hz, mono" in probe(path)
+
+
+def test_video_frame_count_matches_the_audio(said):
+    n, _ = imageio_ffmpeg.count_frames_and_secs(str(said["dir"] / "talk.mp4"))
+    with wave.open(str(said["dir"] / "talk.wav")) as w:
+        audio = w.getnframes() / w.getframerate()
+    assert n == said["trace"]["frame_count"] == len(said["trace"]["frames"])
+    assert abs(n / 30 - audio) <= 1 / 30
+    assert said["trace"]["audio_seconds"] == pytest.approx(audio, abs=1e-4)
+
+
+def test_decoded_video_shows_the_rendered_frames(said):
+    rendered = frames_of(said["dir"] / "frames")
+    decoded = [f for f in imageio_ffmpeg.read_frames(str(said["dir"] / "talk.mp4"))][1:]
+    assert len(decoded) == len(rendered)
+    k = len(rendered) // 2
+    video = np.frombuffer(decoded[k], np.uint8).reshape(rendered[k].shape)
+    assert psnr(video, rendered[k]) > 35
+
+
+def test_trace_has_every_field(said):
+    t = said["trace"]
+    assert t["fps"] == 30 and t["size"] == [512, 600]
+    assert set(t["fapu"]) == {"MNS0", "MW0", "ES0", "ENS0", "IRISD0"}
+    for p in t["phonemes"]:
+        assert set(p) >= {"symbol", "viseme", "start", "end", "word"}
+        assert 0 <= p["viseme"] <= 18 and p["start"] <= p["end"]
+    names = set(t["frames"][0]["points"])
+    assert {"2.2", "2.3", "8.3", "8.4", "3.1", "3.3", "4.1", "9.15"} <= names
+    for i, f in enumerate(t["frames"]):
+        assert f["time"] == pytest.approx(i / 30, abs=1e-5)
+        assert 0 <= f["viseme_blend"] <= 63
+        assert f["expression_select"] == 0 and f["expression_intensity"] == 0
+        assert set(f["points"]) == names
+
+
+def gap(frame):
+    return frame["points"]["2.3"][1] - frame["points"]["2.2"][1]
+
+
+def width(frame):
+    return frame["points"]["8.3"][0] - frame["points"]["8.4"][0]
+
+
+def frames_inside(trace, ph):
+    """Frames shown while the phoneme sounds; the nearest one if it is shorter than a frame."""
+    inside = [f for f in trace["frames"] if ph["start"] - 1e-9 <= f["time"] < ph["end"]]
+    if inside:
+        return inside
+    mid = (ph["start"] + ph["end"]) / 2
+    return [min(trace["frames"], key=lambda f: abs(f["time"] - mid))]
+
+
+def test_lips_close_inside_every_bilabial(said):
+    t = said["trace"]
+    bilabials = [p for p in t["phonemes"] if p["symbol"] in ("p", "b", "m")]
+    assert len(bilabials) >= 5
+    for ph in bilabials:
+        gaps = [gap(f) for f in frames_inside(t, ph)]
+        assert min(gaps) <= 0.05 * t["fapu"]["MNS0"], (ph, gaps)
+
+
+def test_widest_opening_is_on_AA(said):
+    t = said["trace"]
+    widest = {}
+    for ph in t["phonemes"]:
+        if ph["symbol"] in VOWELS and "part" not in ph:
+            g = max(gap(f) for f in frames_inside(t, ph))
+            widest[ph["symbol"]] = max(widest.get(ph["symbol"], 0), g)
+    assert "AA" in widest and len(widest) >= 4
+    assert widest["AA"] == max(widest.values())
+    assert widest["AA"] > 0.3 * t["fapu"]["MNS0"]
+
+
+def test_rounded_vowels_are_narrower_than_neutral(said):
+    t = said["trace"]
+    rounded = [p for p in t["phonemes"] if p["symbol"] in ("UW", "OW")]
+    assert len(rounded) >= 4
+    for ph in rounded:
+        assert min(width(f) for f in frames_inside(t, ph)) < t["fapu"]["MW0"]
+
+
+def test_the_neutral_frame_renders_the_photo_back():
+    face = default_face()
+    photo = np.asarray(Image.open(face.photo).convert("RGB"))
+    r = GlRenderer(face, face.size)
+    try:
+        faps = np.zeros(69)
+        img = r.render_frame(FrameGeometry(face.neutral, mouth_quads(face, face.neutral, faps)))
+        assert img.shape == (600, 512, 4) and (img[..., 3] == 255).all()
+        assert psnr(img[..., :3], photo) >= 40
+    finally:
+        r.close()
+
+
+def test_the_mouth_opening_shows_the_dark_interior_not_stretched_lips(said):
+    t = said["trace"]
+    frames = frames_of(said["dir"] / "frames")
+    k = max(range(len(t["frames"])), key=lambda i: gap(t["frames"][i]))
+    p = t["frames"][k]["points"]
+    x = int(round(p["2.2"][0]))
+    y_top, y_bottom = p["2.2"][1], p["2.3"][1]
+    column = frames[k][int(np.ceil(y_top)) + 1:int(y_bottom) - 1, x - 2:x + 3, :3]
+    lips = frames[0][int(y_top) - 4:int(y_top), x - 2:x + 3, :3]
+    assert column.size and column.mean() < 0.75 * lips.mean()  # cavity or teeth, not skin
+
+
+def test_same_text_and_seed_give_identical_frames(said, tmp_path):
+    opts = pipeline.SayOptions(frames=tmp_path / "again", seed=said["opts"].seed)
+    pipeline.say(SENTENCE, opts)
+    first, again = frames_of(said["dir"] / "frames"), frames_of(tmp_path / "again")
+    assert len(first) == len(again)
+    assert all(np.array_equal(a, b) for a, b in zip(first, again))
+
+
+@pytest.mark.parametrize("size", [(256, 300), (640, 480)])
+def test_size_option(tmp_path, size):
+    out = tmp_path / "s.mp4"
+    res = pipeline.say("Hi", pipeline.SayOptions(output=out, size=size))
+    meta = next(imageio_ffmpeg.read_frames(str(out)))
+    assert meta["size"] == size == res.size

@@ -1,0 +1,71 @@
+"""espeak-ng speech: audio and phoneme onsets from one phoneme sequence."""
+
+import numpy as np
+import pytest
+
+from snhc_gl import speech
+from snhc_gl.errors import SnhcError
+from snhc_gl.ttp import transcribe, words_of
+
+
+@pytest.fixture(scope="module")
+def spoken():
+    return speech.synthesize(transcribe("Welcome to here. My boy likes apples, and pie!"))
+
+
+def test_audio_is_22050_hz_mono_int16(spoken):
+    assert spoken.sample_rate == 22050
+    assert spoken.samples.dtype == np.int16 and spoken.samples.ndim == 1
+    assert 2.0 < spoken.duration < 6.0
+    assert np.abs(spoken.samples).max() > 3000  # it is speech, not silence
+
+
+def test_onsets_are_monotonic_and_inside_the_audio(spoken):
+    starts = [p.start for p in spoken.phonemes]
+    assert starts == sorted(starts)
+    assert spoken.phonemes[0].start == 0.0
+    assert spoken.phonemes[-1].end == pytest.approx(spoken.duration)
+    for a, b in zip(spoken.phonemes, spoken.phonemes[1:]):
+        assert a.end == pytest.approx(b.start)  # no gaps, no overlaps
+        assert a.end > a.start
+
+
+def test_every_phoneme_of_the_text_is_timed_in_order(spoken):
+    tokens = transcribe("Welcome to here. My boy likes apples, and pie!")
+    want = [s.symbol for w in words_of(tokens) for s in w.sounds]
+    got = [p.symbol for p in spoken.phonemes if p.symbol != "_"]
+    assert got == want
+
+
+def test_punctuation_pauses_are_silence(spoken):
+    silences = [p for p in spoken.phonemes if p.symbol == "_"]
+    long_ones = [p for p in silences if p.end - p.start > 0.1]
+    assert len(long_ones) >= 2  # after "here." and after "apples,"
+    for p in long_ones[:2]:
+        a, b = (int(t * spoken.sample_rate) for t in (p.start + 0.03, p.end - 0.03))
+        assert np.abs(spoken.samples[a:b].astype(int)).mean() < 200
+
+
+def test_stress_marks_reach_espeak():
+    text = speech.phoneme_text(transcribe("Welcome to here"))
+    assert text == "[[w|'E|l|k|@|m t|U h|'i:|r]]"
+
+
+def test_rate_changes_the_duration():
+    toks = transcribe("This sentence is spoken at two different rates.")
+    slow, fast = speech.synthesize(toks, rate_wpm=120), speech.synthesize(toks, rate_wpm=260)
+    assert slow.duration > 1.5 * fast.duration
+
+
+def test_pitch_changes_the_voice_not_the_words():
+    toks = transcribe("Pitch test")
+    low, high = speech.synthesize(toks, pitch=10), speech.synthesize(toks, pitch=90)
+    assert [p.symbol for p in low.phonemes] == [p.symbol for p in high.phonemes]
+    assert not np.array_equal(low.samples[:len(high.samples)], high.samples[:len(low.samples)])
+
+
+@pytest.mark.parametrize("kw", [{"rate_wpm": 10}, {"rate_wpm": 1000}, {"pitch": -1},
+                                {"pitch": 101}])
+def test_out_of_range_settings_are_bad_input(kw):
+    with pytest.raises(SnhcError):
+        speech.synthesize(transcribe("hello"), **kw)
