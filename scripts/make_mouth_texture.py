@@ -44,13 +44,13 @@ def teeth(h: int, widths: list[float], shade: float, edge_at_bottom: bool) -> np
     length = 0.95 - 0.1 * k / len(widths)
     corner = 0.12 * (1 - np.sin(np.pi * u)) ** 2
     inside = y[:, None] < (length - corner)[None, :]
-    base = np.array([214, 205, 186]) * shade
-    light = (0.78 + 0.22 * np.sin(np.pi * u)) * (1 - 0.35 * ax)  # rounded, darker outward
+    base = np.array([236, 226, 204]) * shade
+    light = (0.85 + 0.15 * np.sin(np.pi * u)) * (1 - 0.3 * ax)  # rounded, darker outward
     gum = np.clip((0.18 - y) / 0.18, 0, 1)[:, None]  # gum colour at the root
     rgb = base[None, None, :] * light[None, :, None]
     rgb = rgb * (1 - gum[..., None]) + np.array([150, 70, 75]) * shade * gum[..., None]
     gap = np.exp(-(np.minimum(u, 1 - u) / 0.05) ** 2)[None, :]  # soft line between teeth
-    rgb = rgb * (1 - 0.3 * gap[..., None])
+    rgb = rgb * (1 - 0.22 * gap[..., None])
     band[..., :3] = rgb
     band[..., 3] = np.where(inside, 255, 0)
     return band
@@ -61,7 +61,7 @@ def tongue(h: int) -> np.ndarray:
     x = (np.arange(W) + 0.5) / W * 2 - 1
     top = 0.9 * x ** 2  # parabola: rounded tip
     inside = y[:, None] > top[None, :]
-    col = np.array([176, 82, 88]) * (0.8 + 0.2 * (1 - np.abs(x)))[None, :, None]
+    col = np.array([200, 96, 104]) * (0.8 + 0.2 * (1 - np.abs(x)))[None, :, None]
     col = col * np.ones((h, 1, 1))
     col = col * (1 - 0.25 * y)[:, None, None]
     band = np.zeros((h, W, 4))
