@@ -26,7 +26,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from snhc_gl import fit  # noqa: E402
-from snhc_gl.face import Face, validate_mesh  # noqa: E402
+from snhc_gl.face import LIP_PAIRS, MOUTH_LOOP, Face, validate_mesh  # noqa: E402
 
 PHOTO = ROOT / "assets" / "grace_hopper.jpg"
 
@@ -53,11 +53,11 @@ def triangulate(names: list[str], pos: dict[str, np.ndarray]) -> list[list[int]]
     idx = {n: i for i, n in enumerate(names)}
     mouth_h = np.linalg.norm(pos["8.1"] - pos["8.2"])
     opened = pts.copy()
-    for upper, lower in fit.LIP_PAIRS:  # part the lips so the opening is a real polygon
+    for upper, lower in LIP_PAIRS:  # part the lips so the opening is a real polygon
         opened[idx[upper], 1] -= 0.15 * mouth_h
         opened[idx[lower], 1] += 0.15 * mouth_h
     tri = [tuple(map(int, t)) for t in Delaunay(opened).simplices]
-    loop = [idx[n] for n in fit.MOUTH_LOOP]
+    loop = [idx[n] for n in MOUTH_LOOP]
     for a, b in zip(loop, loop[1:] + loop[:1]):
         tri = _force_edge(tri, opened, a, b)
     hole = set(loop)
@@ -139,10 +139,10 @@ def main() -> None:
         "names": names,
         "positions": symmetric_generic(names, pos),
         "triangles": triangles,
-        "mouth_loop": list(fit.MOUTH_LOOP),
+        "mouth_loop": list(MOUTH_LOOP),
     }
     (ROOT / "assets" / "generic_face.json").write_text(json.dumps(generic, indent=1) + "\n")
-    face = Face.from_parts(photo="grace_hopper.jpg", names=names,
+    face = Face.from_parts(photo=PHOTO, names=names,
                            vertices=np.array(vertices), triangles=np.array(triangles),
                            about="Default face: the 1984 U.S. Navy portrait of Grace Hopper "
                                  "(public domain). Fitted by scripts/build_face_model.py "

@@ -6,6 +6,7 @@ sentence, "Welcome to here", each labelled with its time and the phoneme soundin
 
 from __future__ import annotations
 
+import json
 import sys
 import tempfile
 from pathlib import Path
@@ -23,8 +24,9 @@ COLS, CELL = 7, 180
 
 def main() -> None:
     with tempfile.TemporaryDirectory() as d:
-        res = pipeline.say("Welcome to here", pipeline.SayOptions(frames=Path(d) / "f"))
-        trace = res.trace
+        pipeline.say("Welcome to here", pipeline.SayOptions(frames=Path(d) / "f",
+                                                            trace=Path(d) / "t.json"))
+        trace = json.loads((Path(d) / "t.json").read_text())
         files = sorted((Path(d) / "f").glob("frame_*.png"))
         rows = (len(files) + COLS - 1) // COLS
         sheet = Image.new("RGB", (COLS * CELL, rows * (CELL + 16)), "white")

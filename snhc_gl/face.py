@@ -21,7 +21,10 @@ from .paths import asset_path
 
 N_VERTICES = 85
 N_TRIANGLES = 144
+#: The inner-lip loop around the mouth opening, in order; no triangle covers it.
 MOUTH_LOOP = ("2.5", "2.7", "2.2", "2.6", "2.4", "2.8", "2.3", "2.9")
+#: Upper/lower inner-lip pairs that coincide on a neutral (closed) mouth.
+LIP_PAIRS = (("2.7", "2.9"), ("2.2", "2.3"), ("2.6", "2.8"))
 
 
 @dataclass(frozen=True)
@@ -85,18 +88,16 @@ class Face:
 
     # ---- construction, load, save -------------------------------------------------------
     @classmethod
-    def from_parts(cls, photo: str | Path, names, vertices, triangles, about: str = "",
-                   landmarks=None, base: Path | None = None) -> Face:
-        photo_path = Path(photo) if base is None else (base / photo)
-        if not photo_path.is_absolute() and base is None:
-            photo_path = asset_path(str(photo))
+    def from_parts(cls, photo: Path, names, vertices, triangles, about: str = "",
+                   landmarks=None) -> Face:
+        """A validated face; raises SnhcError if the photo or the mesh is unusable."""
         from PIL import Image
         try:
-            with Image.open(photo_path) as im:
+            with Image.open(photo) as im:
                 size = im.size
         except (OSError, ValueError) as exc:
-            raise SnhcError(f"cannot read the face photo {photo_path}: {exc}") from None
-        face = cls(photo_path, tuple(names), np.asarray(vertices, float),
+            raise SnhcError(f"cannot read the face photo {photo}: {exc}") from None
+        face = cls(Path(photo), tuple(names), np.asarray(vertices, float),
                    np.asarray(triangles, np.int32), size, about,
                    None if landmarks is None else np.asarray(landmarks, float))
         validate_mesh(face.neutral, face.triangles, size)
@@ -109,9 +110,9 @@ class Face:
         path = Path(path)
         try:
             data = json.loads(path.read_text(encoding="utf-8"))
-            return cls.from_parts(data["photo"], data["names"], data["vertices"],
-                                  data["triangles"], data.get("about", ""),
-                                  data.get("landmarks"), base=path.parent)
+            return cls.from_parts(path.parent / data["photo"], data["names"],
+                                  data["vertices"], data["triangles"], data.get("about", ""),
+                                  data.get("landmarks"))
         except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError,
                 ValueError) as exc:
             raise SnhcError(f"cannot read the face model {path}: {exc}") from None

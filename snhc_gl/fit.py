@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .face import LIP_PAIRS
+
 #: Vertices taken directly from one landmark (0-based iBUG-68 index).
 FROM_LANDMARK: dict[str, int] = {
     # jaw contour (subject's right = image left first)
@@ -44,10 +46,6 @@ FROM_COMBINATION: dict[str, dict[int, float]] = {
 }
 
 RING_SIZE = 18
-#: The inner-lip loop around the mouth opening, in order; no triangle covers it.
-MOUTH_LOOP = ("2.5", "2.7", "2.2", "2.6", "2.4", "2.8", "2.3", "2.9")
-#: Upper/lower inner-lip pairs that coincide on a neutral (closed) mouth.
-LIP_PAIRS = (("2.7", "2.9"), ("2.2", "2.3"), ("2.6", "2.8"))
 
 
 def ring_names() -> list[str]:

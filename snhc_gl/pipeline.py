@@ -9,7 +9,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +19,7 @@ from .errors import SnhcError
 from .face import Face, default_face
 from .mouth import mouth_quads
 from .phonetics import SILENCE, split_diphthong, viseme_of
-from .render import FrameGeometry, Renderer
+from .render import FrameGeometry, Placement, Renderer
 from .video import Mp4Sink, PngSink, check_writable, publish, write_wav
 
 MIN_SIZE, MAX_SIZE = 64, 4096
@@ -40,13 +40,12 @@ class SayOptions:
     renderer: str = "gl"
 
 
-@dataclass
+@dataclass(frozen=True)
 class SayResult:
     frame_count: int
     audio_seconds: float
     render_seconds: float
     size: tuple[int, int]
-    trace: dict = field(repr=False)
 
     @property
     def real_time_factor(self) -> float:
@@ -98,15 +97,18 @@ def make_renderer(kind: str, face: Face, size: tuple[int, int]) -> Renderer:
 
 def say(text: str, opts: SayOptions,
         progress: Callable[[int, int, float, float], None] | None = None) -> SayResult:
-    """Render `text` spoken by the face into the sinks `opts` names."""
+    """Render `text` spoken by the face into the sinks `opts` names.
+
+    Everything the user gave is checked before any work, and every output is written under
+    a temporary name and renamed when complete."""
     if not 1 <= opts.fps <= 120:
         raise SnhcError(f"--fps {opts.fps:g} is out of range; give 1-120")
     for target in (opts.output, opts.trace, opts.wav):
         if target is not None:
             check_writable(Path(target))
     if opts.frames is not None:
-        check_writable(Path(opts.frames) / "frame_00000.png") if Path(opts.frames).is_dir() \
-            else check_writable(Path(opts.frames))
+        check_writable(Path(opts.frames) / "frame_00000.png" if Path(opts.frames).is_dir()
+                       else Path(opts.frames))
     face = load_face(opts.face)
     size = output_size(face, opts.size)
     tokens = ttp.transcribe(text)
@@ -115,46 +117,44 @@ def say(text: str, opts: SayOptions,
 
     started = time.perf_counter()
     renderer = make_renderer(opts.renderer, face, size)
-    sinks = []
-    wav_tmp = None
-    try:
-        if opts.output is not None:
-            fd, wav_tmp = tempfile.mkstemp(suffix=".wav")
-            os.close(fd)
-            write_wav(Path(wav_tmp), spoken.samples, spoken.sample_rate)
-            sinks.append(Mp4Sink(Path(opts.output), size, opts.fps, Path(wav_tmp)))
-        if opts.frames is not None:
-            sinks.append(PngSink(Path(opts.frames)))
-        trace_frames = []
-        for fr in frames:
-            vertices = face.deform(fr.faps)
-            image = renderer.render_frame(FrameGeometry(vertices, mouth_quads(face, vertices,
-                                                                               fr.faps)))
+    sinks: list = []
+    trace_frames: list[dict] | None = [] if opts.trace is not None else None
+    with tempfile.TemporaryDirectory() as scratch:
+        try:
+            if opts.output is not None:
+                wav = Path(scratch) / "speech.wav"
+                write_wav(wav, spoken.samples, spoken.sample_rate)
+                sinks.append(Mp4Sink(Path(opts.output), size, opts.fps, wav))
+            if opts.frames is not None:
+                sinks.append(PngSink(Path(opts.frames)))
+            for fr in frames:
+                vertices = face.deform(fr.faps)
+                image = renderer.render_frame(
+                    FrameGeometry(vertices, mouth_quads(face, vertices, fr.faps)))
+                for sink in sinks:
+                    sink.write(image)
+                if trace_frames is not None:
+                    trace_frames.append(_trace_frame(face, renderer.placement, fr, vertices))
+                if progress is not None:
+                    progress(fr.index + 1, len(frames), (fr.index + 1) / opts.fps,
+                             time.perf_counter() - started)
+            while sinks:
+                sinks[0].close()
+                sinks.pop(0)
+        finally:
             for sink in sinks:
-                sink.write(image)
-            trace_frames.append(_trace_frame(face, renderer, fr, vertices))
-            if progress is not None:
-                progress(fr.index + 1, len(frames), (fr.index + 1) / opts.fps,
-                         time.perf_counter() - started)
-        for sink in sinks:
-            sink.close()
-        sinks.clear()
-    finally:
-        for sink in sinks:
-            sink.abort()
-        renderer.close()
-        if wav_tmp:
-            Path(wav_tmp).unlink(missing_ok=True)
+                sink.abort()
+            renderer.close()
     elapsed = time.perf_counter() - started
     if opts.wav is not None:
         write_wav(Path(opts.wav), spoken.samples, spoken.sample_rate)
-    trace = _trace(face, size, opts, spoken, trace_frames)
-    if opts.trace is not None:
-        _write_json(Path(opts.trace), trace)
-    return SayResult(len(frames), spoken.duration, elapsed, size, trace)
+    if trace_frames is not None:
+        _write_json(Path(opts.trace), _trace(face, renderer.placement, opts, spoken,
+                                             trace_frames))
+    return SayResult(len(frames), spoken.duration, elapsed, size)
 
 
-def _trace_frame(face: Face, renderer: Renderer, fr: animate.Frame,
+def _trace_frame(face: Face, placement: Placement, fr: animate.Frame,
                  vertices: np.ndarray) -> dict:
     return {
         "time": round(fr.time, 6),
@@ -163,7 +163,7 @@ def _trace_frame(face: Face, renderer: Renderer, fr: animate.Frame,
         "viseme_blend": fr.viseme_blend,
         "expression_select": 0,
         "expression_intensity": 0,
-        "points": face.feature_points(renderer.placement.apply(vertices)),
+        "points": face.feature_points(placement.apply(vertices)),
     }
 
 
@@ -186,24 +186,19 @@ def phoneme_entries(timeline: tuple[speech.Timed, ...]) -> list[dict]:
     return out
 
 
-def _trace(face: Face, size: tuple[int, int], opts: SayOptions, spoken: speech.Speech,
+def _trace(face: Face, placement: Placement, opts: SayOptions, spoken: speech.Speech,
            frames: list[dict]) -> dict:
-    scale = make_scale(face, size)
+    """The machine-readable truth of what was drawn (README: The trace)."""
     return {
         "fps": opts.fps,
-        "size": list(size),
+        "size": list(placement.out_size),
         "seed": opts.seed,
         "audio_seconds": round(spoken.duration, 6),
         "frame_count": len(frames),
-        "fapu": {k: round(v * scale, 3) for k, v in face.fapu.as_dict().items()},
+        "fapu": {k: round(v * placement.scale, 3) for k, v in face.fapu.as_dict().items()},
         "phonemes": phoneme_entries(spoken.phonemes),
         "frames": frames,
     }
-
-
-def make_scale(face: Face, size: tuple[int, int]) -> float:
-    from .render import Placement
-    return Placement.fit(face.size, size).scale
 
 
 def _write_json(path: Path, data: dict) -> None:
