@@ -1,4 +1,5 @@
-"""Keyframes to per-frame FAPs: the paper's tweening (Eq. 1) on the viseme track.
+"""Keyframes to per-frame FAPs: the paper's tweening (Eq. 1) on the viseme track, then the
+expression, blinks and brow raises added on top (`compose`).
 
 Each phoneme puts a keyframe with its viseme at its onset (a diphthong puts one per part,
 the first part shorter); silence puts the neutral face (viseme 0). A bilabial (/p b m/)
@@ -9,6 +10,11 @@ arbitrary times is linear interpolation in time. Vertices are linear in FAPs, so
 the FAPs is tweening the vertices. The tween is sent as FAP 1 does: viseme_select1,
 viseme_select2 and viseme_blend (0-63, 63 = select1 alone), and the low-level FAPs are
 computed from exactly that blend.
+
+`compose` adds the layers' FAPs (viseme + expression + brow raise, then the blink, which
+closes the upper lids from wherever the rest put them) and clamps the sum to the model's
+limits. During /p b m/ and /f v/ the expression's lip-opening FAPs give way, so a smiling
+speaker still closes the lips on /p b m/ (and still opens them on /AA/).
 """
 
 from __future__ import annotations
@@ -17,12 +23,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fap import viseme_faps
+from . import expression as expr
+from . import idle
+from .face import constrain
+from .fap import fap_vector, viseme_faps
 from .phonetics import SILENCE, split_diphthong, viseme_of
 from .speech import Timed
 
 BLEND_MAX = 63
 BILABIAL = 1  # viseme of /p b m/: its closure must be seen
+#: Visemes whose lip contact wins over an expression: /p b m/ and /f v/.
+CONTACT_VISEMES = (1, 2)
+#: The FAPs that open the lips (jaw, inner and outer lip heights). An expression's share of
+#: them yields to a contact viseme, as Greta weighs speech against expression on the lips;
+#: its corners (the smile itself) stay.
+LIP_OPENING_FAPS = (3, 4, 5, 8, 9, 10, 11, 51, 52, 55, 56, 57, 58)
 #: A pause longer than this holds the neutral face until shortly before the next phoneme.
 HOLD_PAUSE = 0.25
 REOPEN_LEAD = 0.12
@@ -36,13 +51,33 @@ class Key:
 
 
 @dataclass(frozen=True)
-class Frame:
-    index: int
-    time: float
+class VisemeFrame:
+    """FAP 1 of a frame and the low-level FAPs it stands for."""
+
     viseme_select1: int
     viseme_select2: int
     viseme_blend: int
     faps: np.ndarray  # low-level FAP vector (index = FAP number), integer FAPU
+
+    @property
+    def contact(self) -> float:
+        """0-1: how much of the blend is a lip-contact viseme (/p b m/, /f v/)."""
+        w = self.viseme_blend / BLEND_MAX
+        return (w if self.viseme_select1 in CONTACT_VISEMES else 0.0) + \
+            ((1 - w) if self.viseme_select2 in CONTACT_VISEMES else 0.0)
+
+
+@dataclass(frozen=True)
+class Frame:
+    """Everything that drew one frame."""
+
+    index: int
+    time: float
+    viseme: VisemeFrame
+    expression: expr.Expression
+    blink: float  # 0 open .. 1 shut
+    brow: float  # 0 .. 1 of a brow raise
+    faps: np.ndarray  # the sum of all layers, clamped: what the face is deformed by
 
 
 def frame_count(duration: float, fps: float) -> int:
@@ -95,7 +130,7 @@ def _monotonic(keys: list[Key]) -> list[Key]:
     return kept
 
 
-def tween(keys: list[Key], fps: float, n_frames: int) -> list[Frame]:
+def tween(keys: list[Key], fps: float, n_frames: int) -> list[VisemeFrame]:
     """Eq. 1 between consecutive keyframes, sampled at t = frame / fps."""
     table = viseme_faps()
     times = np.array([k.time for k in keys])
@@ -117,9 +152,37 @@ def tween(keys: list[Key], fps: float, n_frames: int) -> list[Frame]:
             v1, v2 = a.viseme, b.viseme
         w = blend / BLEND_MAX
         faps = np.rint(w * table[v1] + (1 - w) * table[v2])
-        frames.append(Frame(f, t, v1, v2, blend, faps))
+        frames.append(VisemeFrame(v1, v2, blend, faps))
     return frames
 
 
-def animate(timeline: tuple[Timed, ...], duration: float, fps: float) -> list[Frame]:
-    return tween(keyframes(timeline, fps), fps, frame_count(duration, fps))
+@dataclass(frozen=True)
+class Life:
+    """The non-speech layers of an utterance."""
+
+    start: expr.Expression = expr.NEUTRAL
+    changes: tuple[tuple[float, expr.Expression], ...] = ()  # (time, expression)
+    blinks: tuple[idle.Blink, ...] = ()
+    brows: tuple[idle.BrowRaise, ...] = ()
+
+
+def compose(visemes: list[VisemeFrame], life: Life, fps: float) -> list[Frame]:
+    expressions = expr.track(life.start, list(life.changes), fps, len(visemes))
+    brow_faps = fap_vector(idle.BROW_FAPS)
+    frames = []
+    for f, (vis, ex) in enumerate(zip(visemes, expressions)):
+        t = f / fps
+        brow = max((b.level(t) for b in life.brows), default=0.0)
+        blink = max((b.closure(t, fps) for b in life.blinks), default=0.0)
+        face_faps = expr.faps_of(ex)
+        face_faps[list(LIP_OPENING_FAPS)] *= 1.0 - vis.contact
+        faps = constrain(vis.faps + face_faps + brow * brow_faps)
+        faps = constrain(np.rint(faps + idle.blink_faps(blink, faps)))
+        frames.append(Frame(f, t, vis, ex, blink, brow, faps))
+    return frames
+
+
+def animate(timeline: tuple[Timed, ...], duration: float, fps: float,
+            life: Life = Life()) -> list[Frame]:
+    visemes = tween(keyframes(timeline, fps), fps, frame_count(duration, fps))
+    return compose(visemes, life, fps)

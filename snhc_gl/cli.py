@@ -7,7 +7,7 @@ import json
 import sys
 from pathlib import Path
 
-from . import __version__, pipeline, speech, ttp
+from . import __version__, expression, pipeline, speech, ttp
 from .errors import SnhcError
 from .phonetics import split_diphthong, viseme_of
 
@@ -67,9 +67,20 @@ def build_parser() -> argparse.ArgumentParser:
                           f"{speech.DEFAULT_RATE_WPM})")
     say.add_argument("--pitch", type=int, default=speech.DEFAULT_PITCH,
                      help=f"voice pitch 0-100 (default {speech.DEFAULT_PITCH})")
+    say.add_argument("--expression", default="neutral",
+                     help="starting expression NAME[:0-15]: neutral, joy, sadness, anger, "
+                          "fear, disgust, surprise (inline tags like [joy 12] change it)")
+    say.add_argument("--no-blinks", action="store_true", help="no random blinks")
+    say.add_argument("--no-brows", action="store_true",
+                     help="no brow raises on stressed words")
     say.add_argument("--trace", type=Path, help="write what was drawn, frame by frame, as JSON")
     say.add_argument("--frames", type=Path, help="also write every frame as PNG into this folder")
     say.add_argument("--wav", type=Path, help="also write the speech as a WAV file")
+
+    sh = sub.add_parser("sheet", help="render contact sheets: visemes, expressions, a blink")
+    sh.add_argument("-o", "--output", type=Path, default=Path("."),
+                    help="folder for visemes.png, expressions.png, blink.png (default: here)")
+    sh.add_argument("--face", type=Path, help="face model or photo (default: the bundled one)")
 
     ph = sub.add_parser("phonemes", help="print each word's phonemes and visemes")
     _text_arguments(ph)
@@ -84,11 +95,21 @@ def cmd_say(args: argparse.Namespace) -> int:
     opts = pipeline.SayOptions(output=args.output, face=args.face, size=args.size,
                                fps=args.fps, seed=args.seed, rate_wpm=args.rate,
                                pitch=args.pitch, trace=args.trace, frames=args.frames,
-                               wav=args.wav)
+                               wav=args.wav, expression=expression.parse(args.expression),
+                               blinks=not args.no_blinks, brows=not args.no_brows)
     result = pipeline.say(text, opts, progress=pipeline.terminal_progress())
     print(f"{result.frame_count} frames, {result.audio_seconds:.2f} s of speech, "
           f"{result.size[0]}x{result.size[1]}, rendered at {result.real_time_factor:.1f}x "
           f"real time", file=sys.stderr)
+    return 0
+
+
+def cmd_sheet(args: argparse.Namespace) -> int:
+    if not args.output.is_dir():
+        raise SnhcError(f"-o {args.output} is not a folder; give an existing folder")
+    from .sheet import write_sheets
+    for path in write_sheets(pipeline.load_face(args.face), args.output):
+        print(path)
     return 0
 
 
@@ -98,6 +119,10 @@ def cmd_phonemes(args: argparse.Namespace) -> int:
     for tok in tokens:
         if isinstance(tok, ttp.Pause):
             rows.append({"pause": tok.mark})
+            continue
+        if isinstance(tok, ttp.Mark):
+            rows.append({"expression": tok.expression.name,
+                         "intensity": tok.expression.intensity})
             continue
         visemes = [viseme_of(part) for s in tok.sounds
                    for part, _, _ in split_diphthong(s.symbol, 0.0, 1.0)]
@@ -110,6 +135,8 @@ def cmd_phonemes(args: argparse.Namespace) -> int:
         for r in rows:
             if "pause" in r:
                 print(f"{r['pause']}")
+            elif "expression" in r:
+                print(f"[{r['expression']} {r['intensity']}]")
             else:
                 print(f"{r['word']}\t{' '.join(r['phonemes'])}\t"
                       f"visemes {' '.join(map(str, r['visemes']))}")
@@ -120,7 +147,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
-        return {"say": cmd_say, "phonemes": cmd_phonemes}[args.command](args)
+        commands = {"say": cmd_say, "sheet": cmd_sheet, "phonemes": cmd_phonemes}
+        return commands[args.command](args)
     except SnhcError as exc:
         print(f"snhc-gl: {exc}", file=sys.stderr)
         return 2

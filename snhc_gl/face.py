@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SnhcError
-from .fap import N_FAPS, fap_table
+from .fap import N_FAPS, fap_table, limits
 from .paths import asset_path
 
 N_VERTICES = 85
@@ -70,10 +70,38 @@ def signed_areas(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
 
 
 @functools.cache
+def _influence_data() -> dict:
+    return json.loads(asset_path("fap_influence.json").read_text(encoding="utf-8"))
+
+
 def influence_table() -> dict[int, dict[str, float]]:
     """FAP number -> {vertex name: weight} (assets/fap_influence.json)."""
-    data = json.loads(asset_path("fap_influence.json").read_text(encoding="utf-8"))
-    return {int(k): v for k, v in data["influence"].items()}
+    return {int(k): v for k, v in _influence_data()["influence"].items()}
+
+
+@functools.cache
+def model_limits() -> tuple[np.ndarray, np.ndarray]:
+    """Per-FAP (min, max) vectors: the model's limits where it sets them, MPEG-4's elsewhere."""
+    hi = limits()
+    lo = -hi
+    for k, (a, b) in _influence_data()["limits"].items():
+        lo[int(k)], hi[int(k)] = a, b
+    return lo, hi
+
+
+#: (upper, lower) eyelid FAPs of each eye: together they can close the eye, no further.
+EYELID_FAPS = ((19, 21), (20, 22))
+EYE_CLOSED = 1024  # IRISD0 is the neutral lid gap, so 1024 IRISD closes it
+
+
+def constrain(faps: np.ndarray) -> np.ndarray:
+    """Summed FAPs clamped to the model's limits; an upper lid stops at the lower lid."""
+    lo, hi = model_limits()
+    f = np.clip(faps, lo, hi)
+    for upper, lower in EYELID_FAPS:
+        if f[upper] + f[lower] > EYE_CLOSED:
+            f[upper] = EYE_CLOSED - f[lower]
+    return f
 
 
 @dataclass(frozen=True, eq=False)
@@ -173,9 +201,24 @@ class Face:
                 basis[number, self.index[name]] += w * step
         return basis
 
+    @functools.cached_property
+    def _lip_pairs(self) -> tuple[np.ndarray, np.ndarray]:
+        return (np.array([self.index[u] for u, _ in LIP_PAIRS]),
+                np.array([self.index[lo] for _, lo in LIP_PAIRS]))
+
     def deform(self, faps: np.ndarray) -> np.ndarray:
-        """Vertices of a frame: neutral + sum over FAPs of value x FAPU x influence."""
-        return self.neutral + np.tensordot(faps, self.displacement_basis, axes=1)
+        """Vertices of a frame: neutral + sum over FAPs of value x FAPU x influence.
+
+        Lips cannot pass through each other: where an inner lower-lip point would rise above
+        its upper partner (a pressed closure under a smile, say) the two meet halfway."""
+        v = self.neutral + np.tensordot(faps, self.displacement_basis, axes=1)
+        upper, lower = self._lip_pairs
+        crossed = v[lower, 1] < v[upper, 1]
+        if crossed.any():
+            meet = (v[upper, 1] + v[lower, 1]) / 2
+            v[upper[crossed], 1] = meet[crossed]
+            v[lower[crossed], 1] = meet[crossed]
+        return v
 
 
 def default_face() -> Face:

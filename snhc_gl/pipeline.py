@@ -14,8 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import animate, speech, ttp
+from . import animate, idle, speech, ttp
 from .errors import SnhcError
+from .expression import NEUTRAL, Expression
 from .face import Face, default_face
 from .mouth import mouth_quads
 from .phonetics import SILENCE, split_diphthong, viseme_of
@@ -38,6 +39,9 @@ class SayOptions:
     frames: Path | None = None  # folder for PNG frames
     wav: Path | None = None
     renderer: str = "gl"
+    expression: Expression = NEUTRAL  # at the start; inline tags change it
+    blinks: bool = True
+    brows: bool = True  # brow raises on stressed words
 
 
 @dataclass(frozen=True)
@@ -113,7 +117,8 @@ def say(text: str, opts: SayOptions,
     size = output_size(face, opts.size)
     tokens = ttp.transcribe(text)
     spoken = speech.synthesize(tokens, opts.rate_wpm, opts.pitch)
-    frames = animate.animate(spoken.phonemes, spoken.duration, opts.fps)
+    frames = animate.animate(spoken.phonemes, spoken.duration, opts.fps,
+                             life_of(tokens, spoken, opts))
 
     started = time.perf_counter()
     renderer = make_renderer(opts.renderer, face, size)
@@ -154,16 +159,45 @@ def say(text: str, opts: SayOptions,
     return SayResult(len(frames), spoken.duration, elapsed, size)
 
 
+def life_of(tokens: tuple[ttp.Token, ...], spoken: speech.Speech, opts: SayOptions
+            ) -> animate.Life:
+    """The expression script (start + inline tags), blinks and brow raises of an utterance."""
+    first_phoneme: dict[int, float] = {}
+    for seg in spoken.phonemes:
+        first_phoneme.setdefault(seg.word_index, seg.start)
+    speech_end = max((p.end for p in spoken.phonemes if p.word_index >= 0), default=0.0)
+    changes = []
+    words_seen = 0
+    for tok in tokens:
+        if isinstance(tok, ttp.Mark):  # the expression starts with the next word
+            changes.append((first_phoneme.get(words_seen, speech_end), tok.expression))
+        elif isinstance(tok, ttp.Word):
+            words_seen += 1
+    content = {i for i, w in enumerate(ttp.words_of(tokens))
+               if w.source != "weak form" and len(w.sounds) >= 3}
+    return animate.Life(
+        start=opts.expression, changes=tuple(changes),
+        blinks=tuple(idle.blinks(opts.seed, spoken.duration)) if opts.blinks else (),
+        brows=tuple(idle.brow_raises(opts.seed, spoken.phonemes, content)) if opts.brows
+        else ())
+
+
 def _trace_frame(face: Face, placement: Placement, fr: animate.Frame,
                  vertices: np.ndarray) -> dict:
+    points = placement.apply(vertices)
+    gap = [float(face.point(lower, points)[1] - face.point(upper, points)[1])
+           for upper, lower in (("3.1", "3.3"), ("3.2", "3.4"))]
     return {
         "time": round(fr.time, 6),
-        "viseme_select1": fr.viseme_select1,
-        "viseme_select2": fr.viseme_select2,
-        "viseme_blend": fr.viseme_blend,
-        "expression_select": 0,
-        "expression_intensity": 0,
-        "points": face.feature_points(placement.apply(vertices)),
+        "viseme_select1": fr.viseme.viseme_select1,
+        "viseme_select2": fr.viseme.viseme_select2,
+        "viseme_blend": fr.viseme.viseme_blend,
+        "expression_select": fr.expression.select,
+        "expression_intensity": fr.expression.intensity,
+        "blink": round(fr.blink, 4),
+        "brow_raise": round(fr.brow, 4),
+        "eyelid_gap": [round(g, 3) for g in gap],
+        "points": face.feature_points(points),
     }
 
 

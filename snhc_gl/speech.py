@@ -8,14 +8,14 @@ back to that sequence.
 from __future__ import annotations
 
 import difflib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from . import _espeak
 from .errors import SnhcError
 from .phonetics import SILENCE
-from .ttp import Pause, Token, Word
+from .ttp import Mark, Pause, Token, Word
 
 SAMPLE_RATE = 22050
 DEFAULT_RATE_WPM = 175
@@ -44,6 +44,7 @@ class Timed:
     end: float
     word: str = ""  # the word it belongs to; "" for silence
     stress: int | None = None
+    word_index: int = -1  # which word of the utterance (0-based); -1 for silence
 
 
 @dataclass(frozen=True)
@@ -73,7 +74,7 @@ def phoneme_text(tokens: tuple[Token, ...]) -> str:
     for tok in tokens:
         if isinstance(tok, Word):
             run.append("|".join(mnemonic(s.symbol, s.stress) for s in tok.sounds))
-        else:
+        elif isinstance(tok, Pause):
             parts.append("[[" + " ".join(run) + "]]" + ("." if tok.long else ","))
             run = []
     if run:
@@ -90,8 +91,8 @@ def synthesize(tokens: tuple[Token, ...], rate_wpm: int = DEFAULT_RATE_WPM,
     samples, rate, events = _espeak.synthesize(phoneme_text(tokens), VOICE, rate_wpm, pitch)
     if rate != SAMPLE_RATE:
         raise RuntimeError(f"espeak-ng produced {rate} Hz audio, expected {SAMPLE_RATE}")
-    expected = [(s.symbol, s.stress, w.text) for w in tokens if isinstance(w, Word)
-                for s in w.sounds]
+    words = [t for t in tokens if isinstance(t, Word)]
+    expected = [(s.symbol, s.stress, w.text, i) for i, w in enumerate(words) for s in w.sounds]
     return Speech(samples, rate, _timeline(expected, events, len(samples) / rate))
 
 
@@ -99,7 +100,7 @@ def _strip(name: str) -> str:
     return name.lstrip("',%=")
 
 
-def _timeline(expected: list[tuple[str, int | None, str]],
+def _timeline(expected: list[tuple[str, int | None, str, int]],
               events: list[tuple[int, str, int]], duration: float) -> tuple[Timed, ...]:
     """Align espeak's phoneme events with the expected phonemes; fill silence between."""
     phon = [(_strip(name), sample / SAMPLE_RATE) for kind, name, sample in events
@@ -108,7 +109,7 @@ def _timeline(expected: list[tuple[str, int | None, str]],
     # A pause starts at the first `_` event of a run (`_:` then `_`).
     pauses = [t for k, (n, t) in enumerate(phon)
               if n.startswith("_") and (k == 0 or not phon[k - 1][0].startswith("_"))]
-    want = [_strip(mnemonic(sym, st)) for sym, st, _ in expected]
+    want = [_strip(mnemonic(sym, st)) for sym, st, _, _ in expected]
     onsets: list[float | None] = [None] * len(want)
     matcher = difflib.SequenceMatcher(None, want, [n for n, _ in spoken], autojunk=False)
     for op, i1, i2, j1, j2 in matcher.get_opcodes():
@@ -121,14 +122,14 @@ def _timeline(expected: list[tuple[str, int | None, str]],
     # Each phoneme ends at the next onset, or at the pause that follows it.
     out: list[Timed] = []
     cursor = 0.0
-    for k, (sym, stress, word) in enumerate(expected):
+    for k, (sym, stress, word, index) in enumerate(expected):
         start = max(onsets[k], cursor)
         nxt = onsets[k + 1] if k + 1 < len(expected) else duration
         pause = next((p for p in pauses if start <= p < nxt), None)
         end = pause if pause is not None else nxt
         if start > cursor + 1e-9:
             out.append(Timed(SILENCE, cursor, start))
-        out.append(Timed(sym, start, end, word, stress))
+        out.append(Timed(sym, start, end, word, stress, index))
         cursor = end
     if cursor < duration:
         out.append(Timed(SILENCE, cursor, duration))
@@ -159,7 +160,6 @@ def _share_zero_length(timeline: tuple[Timed, ...]) -> tuple[Timed, ...]:
         cur, prev = out[i], out[i - 1]
         if cur.symbol != SILENCE and cur.end - cur.start < 1e-4 and prev.symbol != SILENCE:
             cut = prev.end - (prev.end - prev.start) / 3
-            out[i - 1] = Timed(prev.symbol, prev.start, cut, prev.word, prev.stress)
-            out[i] = Timed(cur.symbol, cut, cur.end if cur.end > cut else prev.end,
-                           cur.word, cur.stress)
+            out[i - 1] = replace(prev, end=cut)
+            out[i] = replace(cur, start=cut, end=max(cur.end, prev.end))
     return tuple(out)

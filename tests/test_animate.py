@@ -47,7 +47,7 @@ def test_a_bilabial_shorter_than_a_frame_still_closes_on_a_frame(offset):
     tl = timeline(("_", 0.2 + offset), ("AA", 0.15), ("b", 0.012), ("AA", 0.2), ("_", 0.1))
     frames = animate.animate(tl, tl[-1].end, FPS)
     b = tl[2]
-    closed = [f for f in frames if f.viseme_select1 == 1 and f.viseme_blend == 63]
+    closed = [f for f in frames if f.viseme.viseme_select1 == 1 and f.viseme.viseme_blend == 63]
     assert len(closed) >= 1
     nearest = min(frames, key=lambda f: abs(f.time - (b.start + b.end) / 2))
     assert abs(closed[0].time - nearest.time) <= 1 / FPS + 1e-9
@@ -57,7 +57,7 @@ def test_a_long_bilabial_closes_on_its_first_frame_inside():
     tl = timeline(("_", 0.1), ("m", 0.2), ("AA", 0.2))
     frames = animate.animate(tl, tl[-1].end, FPS)
     first_inside = next(f for f in frames if f.time >= 0.1 - 1e-9)
-    assert first_inside.viseme_select1 == 1 and first_inside.viseme_blend == 63
+    assert first_inside.viseme.viseme_select1 == 1 and first_inside.viseme.viseme_blend == 63
 
 
 def test_silence_returns_to_neutral_and_long_pauses_hold_it():

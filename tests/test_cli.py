@@ -4,6 +4,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from snhc_gl.cli import main
@@ -102,3 +103,36 @@ def test_say_writes_mp4_trace_wav_and_frames(tmp_path, capsys):
     assert len(list((tmp_path / "fr").glob("frame_*.png"))) == trace["frame_count"]
     assert (tmp_path / "a.mp4").stat().st_size > 1000 and (tmp_path / "a.wav").exists()
     assert (tmp_path / "a.mp4").stat().st_mode & 0o044  # readable like any new file
+
+
+@pytest.mark.parametrize("args,message", [
+    (["say", "hi", "-o", "{d}/o.mp4", "--expression", "happy"], "unknown expression"),
+    (["say", "hi", "-o", "{d}/o.mp4", "--expression", "joy:16"], "out of range"),
+    (["say", "[joy 20] hi", "-o", "{d}/o.mp4"], "out of range"),
+    (["say", "[grumpy] hi", "-o", "{d}/o.mp4"], "unknown expression"),
+    (["say", "[joy hi", "-o", "{d}/o.mp4"], "unmatched"),
+    (["say", "[joy]", "-o", "{d}/o.mp4"], "no words"),
+    (["sheet", "-o", "{d}/nofolder"], "not a folder"),
+])
+def test_bad_expressions_and_tags(tmp_path, capsys, args, message):
+    code, _, err = run(capsys, *[a.format(d=tmp_path) for a in args])
+    assert code == 2 and message in err and err.count("\n") == 1
+    assert not (tmp_path / "o.mp4").exists()
+
+
+def test_sheet_writes_three_labelled_contact_sheets(tmp_path, capsys):
+    from PIL import Image
+    code, out, _ = run(capsys, "sheet", "-o", str(tmp_path))
+    assert code == 0
+    names = sorted(p.name for p in tmp_path.glob("*.png"))
+    assert names == ["blink.png", "expressions.png", "visemes.png"]
+    vis = np.asarray(Image.open(tmp_path / "visemes.png").convert("L"), float)
+    # 19 cells in 5 columns: 4 rows; each cell differs from the neutral cell (0)
+    rows, cols = 4, 5
+    h, w = vis.shape[0] // rows, vis.shape[1] // cols
+    cells = [vis[r * h + 20:(r + 1) * h, c * w:(c + 1) * w] for r in range(rows)
+             for c in range(cols)][:19]
+    for k in range(1, 19):
+        assert np.abs(cells[k] - cells[0]).mean() > 1.0, f"viseme {k} looks neutral"
+    ex = Image.open(tmp_path / "expressions.png")
+    assert ex.width == 6 * 200 and ex.height > 3 * 150  # 6 expressions x 3 intensities

@@ -9,20 +9,24 @@ from __future__ import annotations
 
 import re
 
+from .. import expression
 from ..errors import SnhcError
 from . import fallback, lexicon
-from .types import Pause, Sound, Token, Word
+from .types import Mark, Pause, Sound, Token, Word
 
-__all__ = ["Pause", "Sound", "Token", "Word", "transcribe", "words_of"]
+__all__ = ["Mark", "Pause", "Sound", "Token", "Word", "transcribe", "words_of"]
 
 _DIGITS = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine")
-# A word (letters, inner apostrophes), a run of digits, or a punctuation mark that pauses.
-_TOKEN = re.compile(r"[A-Za-z]+(?:'[A-Za-z]+)*|\d+|[.!?;:,]")
+# An expression tag, a word (letters, inner apostrophes), a run of digits, or a punctuation
+# mark that pauses.
+_TOKEN = re.compile(r"\[[^\[\]]*\]|[A-Za-z]+(?:'[A-Za-z]+)*|\d+|[.!?;:,]")
 _LONG_PAUSE = ".!?"
 
 
 def _tokens(text: str) -> list[str]:
     out: list[str] = []
+    if "[" in _TOKEN.sub(" ", text) or "]" in _TOKEN.sub(" ", text):
+        raise SnhcError("the text has an unmatched [ or ]; expression tags look like [joy 12]")
     for tok in _TOKEN.findall(text):
         if tok.isdigit():
             out.extend(_DIGITS[int(d)] for d in tok)  # interim: digit by digit
@@ -36,15 +40,18 @@ def transcribe(text: str) -> tuple[Token, ...]:
     raw = _tokens(text)
     tokens: list[Token] = []
     for i, tok in enumerate(raw):
+        if tok.startswith("["):
+            tokens.append(Mark(expression.parse(tok[1:-1])))
+            continue
         if not tok[0].isalnum():
             if tokens and isinstance(tokens[-1], Word):  # no pause at the start, none doubled
                 tokens.append(Pause(tok, tok in _LONG_PAUSE))
             continue
-        nxt = raw[i + 1] if i + 1 < len(raw) else None
+        nxt = next((r for r in raw[i + 1:] if not r.startswith("[")), None)
         tokens.append(_word(tok, nxt))
     while tokens and isinstance(tokens[-1], Pause):
         tokens.pop()
-    if not tokens:
+    if not any(isinstance(t, Word) for t in tokens):
         raise SnhcError("the text has no words to speak; give a sentence with letters in it")
     return tuple(tokens)
 

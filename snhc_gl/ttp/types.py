@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..expression import Expression
+
 
 @dataclass(frozen=True)
 class Sound:
@@ -32,4 +34,12 @@ class Pause:
     long: bool
 
 
-Token = Word | Pause
+@dataclass(frozen=True)
+class Mark:
+    """An inline expression tag, e.g. `[joy 12]`: not spoken; the expression starts with the
+    next word."""
+
+    expression: Expression
+
+
+Token = Word | Pause | Mark

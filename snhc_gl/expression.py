@@ -1,0 +1,106 @@
+"""FAP 2: the six expressions, their intensity and how they change over time.
+
+Each expression is a set of low-level FAPs at intensity 15 (assets/expressions.json); an
+intensity i in 0-15 (the paper's 4 bits) scales it by i/15, so 0 is the neutral face exactly.
+A change of expression never jumps: the old one eases out and the new one eases in, each
+over half of RAMP, in whole intensity steps, so the traced (select, intensity) pair is exactly
+what drew the frame.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import SnhcError
+from .fap import fap_vector
+from .paths import asset_path
+
+NAMES = ("neutral", "joy", "sadness", "anger", "fear", "disgust", "surprise")
+MAX_INTENSITY = 15
+RAMP = 0.4  # seconds for a whole change: the old one eases out, the new one in
+DEFAULT_INTENSITY = 10  # a tag without a number, e.g. [joy]
+
+
+@dataclass(frozen=True)
+class Expression:
+    select: int  # 0 neutral, 1 joy ... 6 surprise (FAP 2 expression_select)
+    intensity: int  # 0-15
+
+    @property
+    def name(self) -> str:
+        return NAMES[self.select]
+
+
+NEUTRAL = Expression(0, 0)
+
+
+def parse(text: str) -> Expression:
+    """'joy:12', 'joy 12', 'joy' or 'neutral' -> Expression; SnhcError if unknown or out of range."""
+    parts = text.replace(":", " ").split()
+    if not parts or parts[0].lower() not in NAMES or len(parts) > 2:
+        raise SnhcError(f"unknown expression {text!r}; use one of {', '.join(NAMES)}, "
+                        "optionally with an intensity 0-15 (joy:12)")
+    select = NAMES.index(parts[0].lower())
+    if len(parts) == 1:
+        return Expression(select, DEFAULT_INTENSITY if select else 0)
+    try:
+        intensity = int(parts[1])
+    except ValueError:
+        raise SnhcError(f"expression intensity {parts[1]!r} is not a whole number 0-15") \
+            from None
+    if not 0 <= intensity <= MAX_INTENSITY:
+        raise SnhcError(f"expression intensity {intensity} is out of range; give 0-15")
+    return Expression(select, intensity if select else 0)
+
+
+@functools.cache
+def expression_faps() -> dict[int, np.ndarray]:
+    """Expression number (1-6) -> its low-level FAP vector at intensity 15."""
+    data = json.loads(asset_path("expressions.json").read_text(encoding="utf-8"))
+    table = {0: fap_vector({})}
+    for k, d in data["expressions"].items():
+        assert NAMES[int(k)] == d["name"], "expressions.json is out of order"
+        table[int(k)] = fap_vector({int(n): v for n, v in d["faps"].items()})
+    return table
+
+
+def faps_of(expr: Expression) -> np.ndarray:
+    return expression_faps()[expr.select] * (expr.intensity / MAX_INTENSITY)
+
+
+def track(start: Expression, changes: list[tuple[float, Expression]], fps: float,
+          n_frames: int) -> list[Expression]:
+    """The expression of every frame: `start`, then each (time, expression) change."""
+    changes = sorted(changes, key=lambda c: c[0])
+    return [at(f / fps, start, changes) for f in range(n_frames)]
+
+
+def at(t: float, start: Expression, changes: list[tuple[float, Expression]]) -> Expression:
+    """The expression shown at time t. A change at T eases the new expression in over
+    [T, T + RAMP/2], from the first frame of the tagged word on (intensity at least 1 there);
+    when it replaces another expression, the old one has eased out over [T - RAMP/2, T].
+    An intensity change of the same expression ramps straight from the old level."""
+    half = RAMP / 2
+    prev = start
+    shown = start
+    for when, new in changes:
+        cross = prev.intensity and new.intensity and prev.select != new.select
+        if t < when:
+            if cross and t >= when - half:  # anticipation: the old expression eases out
+                level = min(shown.intensity, round(prev.intensity * (when - t) / half))
+                shown = Expression(prev.select if level else 0, level)
+            return shown
+        a = min((t - when) / half, 1.0)
+        if new.intensity == 0:  # to neutral: the old one eases out
+            level = round(prev.intensity * (1 - a))
+            shown = Expression(prev.select if level else 0, level)
+        else:
+            base = prev.intensity if prev.select == new.select else 0
+            level = max(1, round(base + (new.intensity - base) * a))
+            shown = Expression(new.select, level)
+        prev = new
+    return shown

@@ -1,0 +1,237 @@
+"""FAP 2 expressions, blinks, brow raises and expression scripts (from traces)."""
+
+import json
+
+import numpy as np
+import pytest
+
+from snhc_gl import expression as E
+from snhc_gl import idle, pipeline
+from snhc_gl.errors import SnhcError
+from snhc_gl.face import default_face
+from snhc_gl.fap import N_FAPS
+from snhc_gl.ttp import Mark, transcribe
+
+FACE = default_face()
+
+
+def say_trace(tmp_path, text, name="t.json", **kw):
+    opts = pipeline.SayOptions(trace=tmp_path / name, **kw)
+    pipeline.say(text, opts)
+    return json.loads((tmp_path / name).read_text())
+
+
+def pts(frame, name):
+    return np.array(frame["points"][name])
+
+
+def neutral(name):
+    return FACE.point(name)
+
+
+# ---- the six expressions on the face ------------------------------------------------------
+
+def deformed(expr_text):
+    return FACE.deform(E.faps_of(E.parse(expr_text)))
+
+
+def test_intensity_zero_is_exactly_neutral():
+    for name in E.NAMES[1:]:
+        assert not E.faps_of(E.Expression(E.NAMES.index(name), 0)).any()
+        assert np.array_equal(deformed(f"{name}:0"), FACE.neutral)
+
+
+def test_intensity_scales_smoothly():
+    for select in range(1, 7):
+        full = E.faps_of(E.Expression(select, 15))
+        for i in range(16):
+            assert np.allclose(E.faps_of(E.Expression(select, i)), full * i / 15)
+
+
+def test_surprise_raises_every_brow_point_by_a_tenth_of_ens0():
+    v = deformed("surprise:15")
+    for n in ("4.1", "4.2", "4.3", "4.4", "4.5", "4.6"):
+        assert FACE.point(n)[1] - v[FACE.index[n]][1] >= 0.1 * FACE.fapu.ENS0
+
+
+def test_sadness_raises_inner_brows_against_outer():
+    v = deformed("sadness:15")
+    rise = {n: FACE.point(n)[1] - v[FACE.index[n]][1] for n in ("4.1", "4.2", "4.5", "4.6")}
+    assert rise["4.1"] > rise["4.5"] + 2 and rise["4.2"] > rise["4.6"] + 2
+
+
+def test_joy_raises_the_lip_corners():
+    v = deformed("joy:15")
+    for n in ("8.3", "8.4"):
+        assert FACE.point(n)[1] - v[FACE.index[n]][1] >= 0.15 * FACE.fapu.MNS0
+
+
+def test_anger_lowers_and_squeezes_the_brows():
+    v = deformed("anger:15")
+    assert v[FACE.index["4.1"]][1] > FACE.point("4.1")[1] + 3
+    assert v[FACE.index["4.1"]][0] < FACE.point("4.1")[0]  # toward the midline
+    assert v[FACE.index["4.2"]][0] > FACE.point("4.2")[0]
+
+
+def test_parse_and_bad_expressions():
+    assert E.parse("joy:12") == E.Expression(1, 12)
+    assert E.parse("Surprise 3") == E.Expression(6, 3)
+    assert E.parse("neutral") == E.NEUTRAL
+    for bad in ("happy", "joy:16", "joy:-1", "joy:x", "", "joy 1 2"):
+        with pytest.raises(SnhcError):
+            E.parse(bad)
+
+
+# ---- expression over time ---------------------------------------------------------------
+
+def test_changes_ease_in_and_out_never_jump():
+    changes = [(0.5, E.Expression(1, 15)), (1.5, E.Expression(2, 15)), (2.5, E.NEUTRAL)]
+    track = E.track(E.NEUTRAL, changes, 30, 100)
+    levels = [e.intensity for e in track]
+    assert max(abs(a - b) for a, b in zip(levels, levels[1:])) <= 5
+    assert track[15].select == 1 and track[14].select == 0  # joy from its tagged frame
+    assert track[45] == E.Expression(2, 1) and track[44].select == 1  # joy eased out first
+    assert track[99] == E.NEUTRAL
+
+
+# ---- expression with speech ---------------------------------------------------------------
+
+def gap(frame):
+    return frame["points"]["2.3"][1] - frame["points"]["2.2"][1]
+
+
+def inside(trace, ph):
+    fr = [f for f in trace["frames"] if ph["start"] - 1e-9 <= f["time"] < ph["end"]]
+    return fr or [min(trace["frames"], key=lambda f: abs(f["time"] - ph["start"]))]
+
+
+def test_bilabials_still_close_under_joy_15_and_aa_still_opens(tmp_path):
+    t = say_trace(tmp_path, "Bob put my map on the car, maybe a pub.",
+                  expression=E.Expression(1, 15))
+    mns = t["fapu"]["MNS0"]
+    bilabials = [p for p in t["phonemes"] if p["symbol"] in ("p", "b", "m")]
+    assert len(bilabials) >= 6
+    for ph in bilabials:
+        assert min(gap(f) for f in inside(t, ph)) <= 0.05 * mns, ph
+    aa = [p for p in t["phonemes"] if p["symbol"] == "AA"]
+    assert max(gap(f) for p in aa for f in inside(t, p)) > 0.4 * mns
+    assert all(f["expression_select"] == 1 and f["expression_intensity"] == 15
+               for f in t["frames"])
+
+
+def test_tag_changes_the_expression_at_the_tagged_words_first_phoneme(tmp_path):
+    t = say_trace(tmp_path, "Good morning. [surprise 12] The news today is big.")
+    the = next(p for p in t["phonemes"] if p["word"] == "The")
+    frames = t["frames"]
+    first = next(f for f in frames if f["time"] >= the["start"] - 1e-9)
+    before = frames[frames.index(first) - 1]
+    assert before["expression_select"] == 0
+    assert first["expression_select"] == 6 and first["expression_intensity"] >= 1
+    assert frames[-1]["expression_select"] == 6 and frames[-1]["expression_intensity"] == 12
+    assert all(p["word"] != "surprise" for p in t["phonemes"])  # tags are not spoken
+
+
+def test_expression_at_zero_renders_the_same_frames_as_neutral(tmp_path):
+    a = say_trace(tmp_path, "Hello there, my friend.", "a.json", expression=E.Expression(3, 0))
+    b = say_trace(tmp_path, "Hello there, my friend.", "b.json")
+    assert [f["points"] for f in a["frames"]] == [f["points"] for f in b["frames"]]
+
+
+def test_tags_are_tokens_and_bad_tags_are_bad_input():
+    toks = transcribe("[joy 12] Good [neutral] morning")
+    assert [type(t).__name__ for t in toks] == ["Mark", "Word", "Mark", "Word"]
+    assert toks[0] == Mark(E.Expression(1, 12))
+    for bad in ("[happy] hi", "[joy 16] hi", "[joy 12 hi", "hi ] there", "[] hi"):
+        with pytest.raises(SnhcError):
+            transcribe(bad)
+
+
+# ---- blinks -----------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def long_trace(tmp_path_factory):
+    text = ("The committee met on Tuesday to discuss the budget for next year. After a long "
+            "debate, the members agreed to fund the new library, repair the old bridge, and "
+            "plant two hundred trees along the river. The mayor thanked everyone for their "
+            "patience and promised a full report within a month. Work on the bridge begins in "
+            "the spring, when the water is low and the weather is kind to the builders.")
+    d = tmp_path_factory.mktemp("blink")
+    return say_trace(d, text, seed=11)
+
+
+def blink_runs(trace):
+    neutral_gap = FACE.fapu.IRISD0
+    runs, cur = [], []
+    for f in trace["frames"]:
+        if f["blink"] > 0:
+            cur.append(f)
+        elif cur:
+            runs.append(cur)
+            cur = []
+    if cur:
+        runs.append(cur)
+    return runs, neutral_gap
+
+
+def test_each_blink_closes_the_eyes(long_trace):
+    runs, neutral_gap = blink_runs(long_trace)
+    assert runs
+    for run in runs:
+        for side in (0, 1):
+            assert min(f["eyelid_gap"][side] for f in run) <= 0.1 * neutral_gap
+        assert 0.1 - 1 / 30 <= len(run) / 30 <= 0.3 + 2 / 30  # 100-300 ms
+
+
+def test_blinks_come_at_a_natural_rate(long_trace):
+    assert long_trace["audio_seconds"] >= 20
+    runs, _ = blink_runs(long_trace)
+    starts = [run[0]["time"] for run in runs]
+    gaps = np.diff(starts)
+    assert 20 / 6 - 1 <= len(starts) <= 20 / 2 + 2
+    assert gaps.min() >= 2.0 - 0.1 and gaps.max() <= 6.0 + 0.1
+
+
+def test_blink_schedule_is_seeded_and_never_overlaps():
+    a, b, c = idle.blinks(5, 60), idle.blinks(5, 60), idle.blinks(6, 60)
+    assert a == b and a != c
+    for x, y in zip(a, a[1:]):
+        assert x.start + x.length < y.start
+        assert 2.0 <= y.start - x.start <= 6.0 and 0.1 <= x.length <= 0.3
+
+
+def test_eyelid_points_move_with_the_blink(long_trace):
+    shut = max(long_trace["frames"], key=lambda f: f["blink"])
+    assert shut["blink"] == 1.0
+    for upper, lower in (("3.1", "3.3"), ("3.2", "3.4")):
+        assert abs(pts(shut, lower)[1] - pts(shut, upper)[1]) < 0.5
+        assert pts(shut, upper)[1] > neutral(upper)[1] + 0.8 * FACE.fapu.IRISD0
+
+
+def test_blink_under_surprise_still_closes():
+    faps = E.faps_of(E.Expression(6, 15))
+    closed = faps + idle.blink_faps(1.0, faps)
+    v = FACE.deform(closed)
+    assert abs(v[FACE.index["3.3"]][1] - v[FACE.index["3.1"]][1]) < 1e-6
+
+
+# ---- brow raises ------------------------------------------------------------------------
+
+def test_brow_raises_on_stressed_words_and_can_be_turned_off(long_trace, tmp_path):
+    raised = [f for f in long_trace["frames"] if f["brow_raise"] > 0]
+    assert raised
+    for f in raised:
+        if f["brow_raise"] == 1.0:
+            assert pts(f, "4.3")[1] < neutral("4.3")[1] - 2
+    text = "The committee met on Tuesday to discuss the budget for next year."
+    off = say_trace(tmp_path, text, seed=11, brows=False)
+    assert all(f["brow_raise"] == 0 for f in off["frames"])
+    peaks = [f for f in long_trace["frames"] if f["brow_raise"] == 1.0]
+    phonemes = long_trace["phonemes"]
+    for f in peaks:  # the peak sits on a primary-stressed vowel
+        ph = next(p for p in phonemes if p["start"] <= f["time"] < p["end"])
+        assert ph["stress"] == 1
+
+
+def test_no_blinks_option(tmp_path):
+    t = say_trace(tmp_path, "A short line with no blinking at all, please.", blinks=False)
+    assert all(f["blink"] == 0 for f in t["frames"])
