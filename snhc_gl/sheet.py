@@ -28,7 +28,7 @@ INTENSITIES = (5, 10, 15)
 def _crop_box(face: Face, names: list[str], margin: float) -> tuple[int, int, int, int]:
     pts = np.array([face.point(n) for n in names])
     (x0, y0), (x1, y1) = pts.min(axis=0), pts.max(axis=0)
-    mx, my = (x1 - x0) * margin, (y1 - y0) * margin
+    mx = my = max(x1 - x0, y1 - y0) * margin
     w, h = face.size
     return (int(max(0, x0 - mx)), int(max(0, y0 - my)), int(min(w, x1 + mx)),
             int(min(h, y1 + my)))
@@ -92,10 +92,10 @@ def write_sheets(face: Face, folder: Path) -> list[Path]:
     eyes = ["3.7", "3.8", "3.11", "3.12", "4.1", "4.2", "4.5", "4.6", "3.3", "3.4"]
     try:
         sheets = {
-            "visemes.png": _sheet(viseme_cells(renderer, face), _crop_box(face, mouth, 0.35), 5),
+            "visemes.png": _sheet(viseme_cells(renderer, face), _crop_box(face, mouth, 0.25), 5),
             "expressions.png": _sheet(expression_cells(renderer, face),
                                       _crop_box(face, head, 0.0), 6),
-            "blink.png": _sheet(blink_cells(renderer, face), _crop_box(face, eyes, 0.25), 5),
+            "blink.png": _sheet(blink_cells(renderer, face), _crop_box(face, eyes, 0.12), 5),
         }
     finally:
         renderer.close()
