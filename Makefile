@@ -23,5 +23,6 @@ test: install
 bench: install
 	$(VENV)/bin/python bench/render_bench.py
 	$(VENV)/bin/python bench/say_bench.py
+	$(VENV)/bin/python bench/ttp_eval.py
 
 .PHONY: install demo test bench

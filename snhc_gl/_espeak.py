@@ -113,3 +113,23 @@ def _synthesize_here(text: str, voice: str, rate_wpm: int, pitch: int
         raise RuntimeError(f"espeak_Synth failed with status {status}")
     samples = np.concatenate(chunks) if chunks else np.zeros(0, np.int16)
     return samples.astype(np.int16), sample_rate, events
+
+
+def text_to_phonemes(text: str, voice: str) -> str:
+    """espeak-ng's own front end: the phoneme mnemonics of `text`, space-separated
+    (espeak_TextToPhonemes); used to compare front ends, not for speech."""
+    lib, _ = _library()
+    lib.espeak_TextToPhonemes.restype = ctypes.c_char_p
+    lib.espeak_TextToPhonemes.argtypes = [ctypes.POINTER(ctypes.c_char_p), ctypes.c_int,
+                                          ctypes.c_int]
+    out = []
+    with _lock:
+        if lib.espeak_SetVoiceByName(voice.encode()) != 0:
+            raise ValueError(f"espeak-ng has no voice {voice!r}")
+        buf = ctypes.c_char_p(text.encode("utf-8"))
+        ptr = ctypes.pointer(buf)
+        while ptr.contents.value:
+            res = lib.espeak_TextToPhonemes(ptr, CHARS_UTF8, ord(" ") << 8)
+            if res:
+                out.append(res.decode("utf-8", "replace"))
+    return " ".join(out)

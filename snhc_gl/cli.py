@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import sys
 from pathlib import Path
 
@@ -85,6 +86,8 @@ def build_parser() -> argparse.ArgumentParser:
     ph = sub.add_parser("phonemes", help="print each word's phonemes and visemes")
     _text_arguments(ph)
     ph.add_argument("--json", action="store_true", help="print JSON instead of text")
+    ph.add_argument("--no-lexicon", action="store_true",
+                    help="pronounce every word by the letter-to-sound rules alone")
     return parser
 
 
@@ -114,7 +117,7 @@ def cmd_sheet(args: argparse.Namespace) -> int:
 
 
 def cmd_phonemes(args: argparse.Namespace) -> int:
-    tokens = ttp.transcribe(_read_text(args))
+    tokens = ttp.transcribe(_read_text(args), use_lexicon=not args.no_lexicon)
     rows = []
     for tok in tokens:
         if isinstance(tok, ttp.Pause):
@@ -126,9 +129,12 @@ def cmd_phonemes(args: argparse.Namespace) -> int:
             continue
         visemes = [viseme_of(part) for s in tok.sounds
                    for part, _, _ in split_diphthong(s.symbol, 0.0, 1.0)]
-        rows.append({"word": tok.text, "source": tok.source,
-                     "phonemes": [s.symbol for s in tok.sounds],
-                     "stress": [s.stress for s in tok.sounds], "visemes": visemes})
+        row = {"word": tok.text, "source": tok.source,
+               "phonemes": [s.symbol for s in tok.sounds],
+               "stress": [s.stress for s in tok.sounds], "visemes": visemes}
+        if tok.origin:
+            row["from"] = tok.origin
+        rows.append(row)
     if args.json:
         print(json.dumps(rows, indent=1))
     else:
@@ -143,7 +149,17 @@ def cmd_phonemes(args: argparse.Namespace) -> int:
     return 0
 
 
+class _WarningFormat(logging.Formatter):
+    def format(self, record: logging.LogRecord) -> str:
+        return f"snhc-gl: warning: {record.getMessage()}"
+
+
 def main(argv: list[str] | None = None) -> int:
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(_WarningFormat())
+    log = logging.getLogger("snhc_gl")
+    log.addHandler(handler)
+    log.propagate = False
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -155,6 +171,8 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("snhc-gl: interrupted", file=sys.stderr)
         return 130
+    finally:
+        log.removeHandler(handler)
 
 
 if __name__ == "__main__":

@@ -1,4 +1,4 @@
-"""Text to phonemes: CMUdict in the paper's symbols, weak forms, stress, fallback."""
+"""Text to phonemes: CMUdict in the paper's symbols, weak forms, stress, rules for the rest."""
 
 import pytest
 
@@ -50,10 +50,10 @@ def test_punctuation_becomes_pauses_of_two_lengths():
     assert kinds == ["One", False, "two", True, "Three"]
 
 
-def test_unknown_words_fall_back_to_spelling_rules():
+def test_unknown_words_go_through_the_rules():
     word = words_of(transcribe("zorbleflax"))[0]
-    assert word.source == "fallback"
-    assert word.symbols[:3] == ("z", "AO", "r")
+    assert word.source == "rules"
+    assert word.symbols[0] == "z" and word.symbols[-2:] == ("k", "s")
     assert sum(1 for s in word.sounds if s.stress == 1) == 1
 
 

@@ -1,79 +1,84 @@
-"""Text to phonemes: the front end of the paper's RB-TTP stage.
+"""Text to phonemes: the paper's rule-based text-to-phoneme engine (RB-TTP).
 
-`transcribe(text)` returns words (each a tuple of Table 1 sounds with lexical stress) and
-pauses from punctuation. Words come from CMUdict, function words take their weak forms
-inside a phrase, and words outside the lexicon fall back to `fallback.spell`.
+`transcribe(text)` normalises the text (`normalise.py`: numbers, abbreviations, acronyms,
+addresses, punctuation as pauses, inline expression tags), then pronounces each word: a
+function word inside a phrase takes its weak form, a word in the lexicon (CMUdict, with
+possessives and plurals of known words) its dictionary pronunciation, and every other word
+goes through the letter-to-sound rules (`rules.py`). With `use_lexicon=False` the rules
+alone pronounce every word.
 """
 
 from __future__ import annotations
 
-import re
+import logging
 
 from .. import expression
 from ..errors import SnhcError
-from . import fallback, lexicon
+from . import lexicon, normalise, rules
 from .types import Mark, Pause, Sound, Token, Word
 
 __all__ = ["Mark", "Pause", "Sound", "Token", "Word", "transcribe", "words_of"]
 
-_DIGITS = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine")
-# An expression tag, a word (letters, inner apostrophes), a run of digits, or a punctuation
-# mark that pauses.
-_TOKEN = re.compile(r"\[[^\[\]]*\]|[A-Za-z]+(?:'[A-Za-z]+)*|\d+|[.!?;:,]")
-_LONG_PAUSE = ".!?"
+log = logging.getLogger("snhc_gl")
 
 
-def _tokens(text: str) -> list[str]:
-    out: list[str] = []
-    if "[" in _TOKEN.sub(" ", text) or "]" in _TOKEN.sub(" ", text):
+def transcribe(text: str, use_lexicon: bool = True) -> tuple[Token, ...]:
+    """Words, pauses and expression marks of a text; SnhcError if nothing can be spoken."""
+    known = (lambda w: lexicon.lookup(w) is not None) if use_lexicon else (lambda w: False)
+    if "[" in _outside_tags(text) or "]" in _outside_tags(text):
         raise SnhcError("the text has an unmatched [ or ]; expression tags look like [joy 12]")
-    for tok in _TOKEN.findall(text):
-        if tok.isdigit():
-            out.extend(_DIGITS[int(d)] for d in tok)  # interim: digit by digit
-        else:
-            out.append(tok)
-    return out
-
-
-def transcribe(text: str) -> tuple[Token, ...]:
-    """Words and pauses of a text; raises SnhcError when nothing in it can be spoken."""
-    raw = _tokens(text)
+    norm = normalise.normalise(text, known)
+    if norm.dropped:
+        sample = "".join(dict.fromkeys(norm.dropped))[:10]
+        log.warning("dropped %d character%s that cannot be spoken: %s", len(norm.dropped),
+                    "" if len(norm.dropped) == 1 else "s", sample)
+    pieces = norm.pieces
     tokens: list[Token] = []
-    for i, tok in enumerate(raw):
-        if tok.startswith("["):
-            tokens.append(Mark(expression.parse(tok[1:-1])))
-            continue
-        if not tok[0].isalnum():
-            if tokens and isinstance(tokens[-1], Word):  # no pause at the start, none doubled
-                tokens.append(Pause(tok, tok in _LONG_PAUSE))
-            continue
-        nxt = next((r for r in raw[i + 1:] if not r.startswith("[")), None)
-        tokens.append(_word(tok, nxt))
+    for i, piece in enumerate(pieces):
+        if piece.kind == "tag":
+            tokens.append(Mark(expression.parse(piece.text)))
+        elif piece.kind == "pause":
+            if tokens and isinstance(tokens[-1], Pause):  # never two in a row: keep the longer
+                tokens[-1] = Pause(tokens[-1].mark, tokens[-1].long or piece.long)
+            elif any(isinstance(t, Word) for t in tokens):  # no pause before the first word
+                tokens.append(Pause(piece.text, piece.long))
+        else:
+            nxt = next((p for p in pieces[i + 1:] if p.kind != "tag"), None)
+            tokens.append(_word(piece, nxt, use_lexicon))
     while tokens and isinstance(tokens[-1], Pause):
         tokens.pop()
-    if not any(isinstance(t, Word) for t in tokens):
+    if not any(isinstance(t, Word) and t.sounds for t in tokens):
         raise SnhcError("the text has no words to speak; give a sentence with letters in it")
-    return tuple(tokens)
+    return tuple(t for t in tokens if not isinstance(t, Word) or t.sounds)
 
 
 def words_of(tokens: tuple[Token, ...]) -> tuple[Word, ...]:
     return tuple(t for t in tokens if isinstance(t, Word))
 
 
-def _word(tok: str, following: str | None) -> Word:
-    key = tok.lower()
-    weak = lexicon.exceptions()
-    in_phrase = following is not None and following[0].isalnum()
-    if in_phrase and key in weak["weak"]:
-        before_vowel = key in weak["weak_before_vowel"] and _starts_with_vowel(following)
-        table = "weak_before_vowel" if before_vowel else "weak"
-        return Word(tok, weak[table][key], "weak form")
-    sounds = lexicon.lookup(key)
-    if sounds:
-        return Word(tok, sounds, "lexicon")
-    return Word(tok, fallback.spell(tok), "fallback")
+def _outside_tags(text: str) -> str:
+    return normalise.TAG.sub(" ", text)
 
 
-def _starts_with_vowel(word: str) -> bool:
-    sounds = lexicon.lookup(word) or fallback.spell(word)
+def _word(piece: normalise.Piece, following: normalise.Piece | None, use_lexicon: bool) -> Word:
+    text, origin = piece.text, piece.origin
+    if piece.spelled:
+        return Word(text, lexicon.parse_paper(normalise.LETTER_NAMES[text]), "normaliser", origin)
+    source = "normaliser" if piece.normalised else None
+    if use_lexicon:
+        key = text.lower()
+        weak = lexicon.exceptions()
+        in_phrase = following is not None and following.kind == "word"
+        if in_phrase and key in weak["weak"]:
+            before_vowel = key in weak["weak_before_vowel"] and _starts_with_vowel(following)
+            table = "weak_before_vowel" if before_vowel else "weak"
+            return Word(text, weak[table][key], source or "weak form", origin)
+        sounds = lexicon.lookup(key)
+        if sounds:
+            return Word(text, sounds, source or "lexicon", origin)
+    return Word(text, rules.letters_to_sounds(text), source or "rules", origin)
+
+
+def _starts_with_vowel(piece: normalise.Piece) -> bool:
+    sounds = lexicon.lookup(piece.text) or rules.letters_to_sounds(piece.text)
     return bool(sounds) and sounds[0].stress is not None

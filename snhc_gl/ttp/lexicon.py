@@ -70,6 +70,27 @@ def exceptions() -> dict[str, dict[str, tuple[Sound, ...]]]:
             for table in ("weak", "weak_before_vowel")}
 
 
+_VOICELESS = {"p", "t", "k", "f", "TH"}
+_SIBILANT = {"s", "z", "SH", "ZH", "CH", "JH"}
+
+
 def lookup(word: str) -> tuple[Sound, ...] | None:
-    """CMUdict pronunciation of a word (case-insensitive), or None."""
-    return _cmudict_entry(word.lower())
+    """CMUdict pronunciation of a word (case-insensitive), or None. A possessive or plural
+    of a known word that CMUdict lacks is the word plus /s/, /z/ or /IH z/, as its last
+    sound asks."""
+    w = word.lower()
+    found = _cmudict_entry(w)
+    if found or len(w) < 3:
+        return found
+    for suffix, base_cut in (("'s", 2), ("s'", 2), ("'", 1), ("es", 2), ("s", 1)):
+        if w.endswith(suffix):
+            base = _cmudict_entry(w[:-base_cut])
+            if base and (suffix != "es" or base[-1].symbol in _SIBILANT):
+                return base + _plural_ending(base[-1].symbol)
+    return None
+
+
+def _plural_ending(last: str) -> tuple[Sound, ...]:
+    if last in _SIBILANT:
+        return (Sound("IH", 0), Sound("z"))
+    return (Sound("s"),) if last in _VOICELESS else (Sound("z"),)

@@ -19,7 +19,8 @@ class Sound:
 class Word:
     text: str
     sounds: tuple[Sound, ...]
-    source: str  # "lexicon", "weak form" or "fallback"
+    source: str  # "lexicon", "weak form", "rules" or "normaliser"
+    origin: str = ""  # the written token it was read from, where the normaliser changed it
 
     @property
     def symbols(self) -> tuple[str, ...]:
