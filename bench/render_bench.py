@@ -1,12 +1,19 @@
-"""GPU-path render throughput, readback included, against a naive GL loop in the same run.
+"""Render throughput at 512x600 (readback included) for every path, as ratios to the GPU path,
+with two warping baselines run in the same process.
 
-    python bench/render_bench.py [--size 512x600] [--frames 600]
+    python bench/render_bench.py [--frames 300]
 
-The frames cycle through all 19 visemes. "snhc-gl" is GlRenderer.render_frame as the
-pipeline calls it (background kept in the framebuffer, RGBA readback into one preallocated
-array). The baseline is the straightforward loop: clear and redraw the background every
-frame, read back RGB into a new array each time. Target on 2 cores with llvmpipe at
-512x600: >= 400 frames/s.
+* gl: GlRenderer.render_frame as the pipeline calls it (moderngl on EGL; llvmpipe here).
+* gl naive: the same draws, but the background redrawn every frame and read back as RGB into
+  a new array (what the GPU path does without its two optimisations).
+* cpu forward: the paper's forward mapping + NSAT (bilinear splat), cpu inverse: inverse
+  mapping with bilinear sampling (render/cpu.py).
+* scikit-image: PiecewiseAffineTransform estimated on the frame's vertices + warp, the usual
+  Python recipe; OpenCV: the face-morph loop, one warpAffine per triangle with a mask
+  (both bench-only: pip install '.[bench]').
+
+Also the share of pixels the paper's rounding forward mapping leaves null before NSAT, per
+frame. Targets on 2 cores: gl >= 100x scikit-image and >= 5x OpenCV; cpu forward >= 10 fps.
 """
 
 from __future__ import annotations
@@ -19,30 +26,38 @@ from pathlib import Path
 
 import moderngl
 import numpy as np
+from PIL import Image
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from snhc_gl.face import default_face  # noqa: E402
+from snhc_gl import expression as E  # noqa: E402
+from snhc_gl.face import constrain, default_face  # noqa: E402
 from snhc_gl.fap import viseme_faps  # noqa: E402
 from snhc_gl.mouth import mouth_quads  # noqa: E402
 from snhc_gl.render import FrameGeometry  # noqa: E402
+from snhc_gl.render.cpu import CpuRenderer  # noqa: E402
 from snhc_gl.render.gl import GlRenderer  # noqa: E402
 
 TARGET_FPS = 400
 
 
-def geometries(face, n):
-    table = viseme_faps()
+def frame_faps(n):
+    """The visemes in turn, then joy and surprise at 15."""
+    table = [viseme_faps()[v] for v in range(19)]
+    table += [E.faps_of(E.Expression(1, 15)), E.faps_of(E.Expression(6, 15))]
+    return [constrain(table[i % len(table)]) for i in range(n)]
+
+
+def geometries(face, faps_list):
     out = []
-    for i in range(n):
-        faps = table[i % 19]
+    for faps in faps_list:
         v = face.deform(faps)
         out.append(FrameGeometry(v, mouth_quads(face, v, faps)))
     return out
 
 
-def run(render, frames) -> float:
-    for g in frames[:20]:
+def fps(render, frames, warm=5) -> float:
+    for g in frames[:warm]:
         render(g)
     t = time.perf_counter()
     for g in frames:
@@ -50,7 +65,7 @@ def run(render, frames) -> float:
     return len(frames) / (time.perf_counter() - t)
 
 
-def naive(r: GlRenderer):
+def gl_naive(r: GlRenderer):
     w, h = r.placement.out_size
 
     def render(g):
@@ -60,24 +75,76 @@ def naive(r: GlRenderer):
     return render
 
 
+def skimage_warp(face, photo):
+    from skimage.transform import PiecewiseAffineTransform, warp
+    src = face.neutral
+
+    def render(g):
+        t = PiecewiseAffineTransform.from_estimate(g.vertices, src)  # output -> input
+        return warp(photo, t, output_shape=photo.shape[:2], preserve_range=True)
+    return render
+
+
+def opencv_loop(face, photo):
+    import cv2
+    src_tris = face.neutral[face.triangles].astype(np.float32)
+
+    def render(g):
+        out = photo.copy()
+        for s, d in zip(src_tris, g.vertices[face.triangles].astype(np.float32)):
+            x, y, w, h = cv2.boundingRect(d)
+            if w == 0 or h == 0:
+                continue
+            sx, sy, sw, sh = cv2.boundingRect(s)
+            m = cv2.getAffineTransform(np.float32(s - [sx, sy]), np.float32(d - [x, y]))
+            patch = cv2.warpAffine(photo[sy:sy + sh, sx:sx + sw], m, (w, h),
+                                   flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT_101)
+            mask = np.zeros((h, w, 3), np.float32)
+            cv2.fillConvexPoly(mask, np.int32(d - [x, y]), (1, 1, 1), 16, 0)
+            region = out[y:y + h, x:x + w]
+            region[:] = region * (1 - mask[:region.shape[0], :region.shape[1]]) + \
+                patch[:region.shape[0], :region.shape[1]] * mask[:region.shape[0], :region.shape[1]]
+        return out
+    return render
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--size", default="512x600")
-    ap.add_argument("--frames", type=int, default=600)
+    ap.add_argument("--frames", type=int, default=300)
     a = ap.parse_args()
-    size = tuple(int(v) for v in a.size.split("x"))
     face = default_face()
-    frames = geometries(face, a.frames)
-    r = GlRenderer(face, size)
-    print(f"GL_RENDERER {r.ctx.info['GL_RENDERER']}; {os.cpu_count()} cores; "
-          f"{size[0]}x{size[1]}; {a.frames} frames; moderngl {moderngl.__version__}")
-    base = run(naive(r), frames)
-    ours = run(r.render_frame, frames)
-    r.close()
-    print(f"baseline (redraw all, RGB read, new array): {base:8.1f} frames/s")
-    print(f"snhc-gl render_frame:                       {ours:8.1f} frames/s")
-    print(f"ratio snhc-gl / baseline:                   {ours / base:8.2f}x")
-    print(f"ratio snhc-gl / target {TARGET_FPS} frames/s:          {ours / TARGET_FPS:8.2f}x")
+    photo = np.asarray(Image.open(face.photo).convert("RGB"))
+    faps_list = frame_faps(a.frames)
+    frames = geometries(face, faps_list)
+    gl = GlRenderer(face, face.size)
+    print(f"{gl.ctx.info['GL_RENDERER']}; {os.cpu_count()} cores; {face.size[0]}x{face.size[1]}; "
+          f"moderngl {moderngl.__version__}")
+    results = {"gl": fps(gl.render_frame, frames), "gl naive": fps(gl_naive(gl), frames)}
+    few = frames[:max(21, a.frames // 10)]
+    results["cpu forward+NSAT"] = fps(CpuRenderer(face, face.size).render_frame, few, 2)
+    results["cpu inverse"] = fps(CpuRenderer(face, face.size, "inverse").render_frame, few, 2)
+    for name, make in (("scikit-image PWA+warp", skimage_warp), ("OpenCV per-triangle", opencv_loop)):
+        try:
+            results[name] = fps(make(face, photo.astype(np.float64 if "scikit" in name
+                                                          else np.float32)),
+                                frames[:21] if "scikit" in name else few, 1)
+        except ImportError:
+            print(f"{name}: not installed (pip install '.[bench]'), skipped")
+    gl.close()
+    base = results["gl"]
+    print(f"{'path':24s} {'frames/s':>10s} {'gl / path':>10s}")
+    for name, value in results.items():
+        print(f"{name:24s} {value:10.1f} {base / value:10.1f}x")
+    print(f"gl vs target {TARGET_FPS} frames/s: {base / TARGET_FPS:.2f}x")
+
+    paper = CpuRenderer(face, face.size, splat="nearest")
+    splat = CpuRenderer(face, face.size)
+    names = [f"viseme {v}" for v in range(19)] + ["joy 15", "surprise 15"]
+    print("\nnull pixels before NSAT (share of the face), paper's rounding / bilinear splat:")
+    for name, g in zip(names, frames[:21]):
+        paper.render_frame(g)
+        splat.render_frame(g)
+        print(f"  {name:12s} {paper.last_null_fraction:7.2%} {splat.last_null_fraction:7.2%}")
 
 
 if __name__ == "__main__":

@@ -74,6 +74,9 @@ def build_parser() -> argparse.ArgumentParser:
     say.add_argument("--no-blinks", action="store_true", help="no random blinks")
     say.add_argument("--no-brows", action="store_true",
                      help="no brow raises on stressed words")
+    say.add_argument("--renderer", choices=pipeline.RENDERERS, default="gl",
+                     help="gl: OpenGL through EGL (default); cpu: the paper's forward affine "
+                          "mapping with NSAT hole filling; cpu-inverse: inverse mapping")
     say.add_argument("--trace", type=Path, help="write what was drawn, frame by frame, as JSON")
     say.add_argument("--frames", type=Path, help="also write every frame as PNG into this folder")
     say.add_argument("--wav", type=Path, help="also write the speech as a WAV file")
@@ -99,7 +102,8 @@ def cmd_say(args: argparse.Namespace) -> int:
                                fps=args.fps, seed=args.seed, rate_wpm=args.rate,
                                pitch=args.pitch, trace=args.trace, frames=args.frames,
                                wav=args.wav, expression=expression.parse(args.expression),
-                               blinks=not args.no_blinks, brows=not args.no_brows)
+                               blinks=not args.no_blinks, brows=not args.no_brows,
+                               renderer=args.renderer)
     result = pipeline.say(text, opts, progress=pipeline.terminal_progress())
     print(f"{result.frame_count} frames, {result.audio_seconds:.2f} s of speech, "
           f"{result.size[0]}x{result.size[1]}, rendered at {result.real_time_factor:.1f}x "

@@ -92,11 +92,19 @@ def output_size(face: Face, size: tuple[int, int] | None) -> tuple[int, int]:
     return w, h
 
 
+RENDERERS = ("gl", "cpu", "cpu-inverse")
+
+
 def make_renderer(kind: str, face: Face, size: tuple[int, int]) -> Renderer:
+    """gl: moderngl (the default); cpu: the paper's forward mapping + NSAT; cpu-inverse:
+    inverse mapping with bilinear sampling. The pipeline does not care which."""
     if kind == "gl":
         from .render.gl import GlRenderer
         return GlRenderer(face, size)
-    raise SnhcError(f"unknown renderer {kind!r}; use gl")
+    if kind in ("cpu", "cpu-inverse"):
+        from .render.cpu import CpuRenderer
+        return CpuRenderer(face, size, "forward" if kind == "cpu" else "inverse")
+    raise SnhcError(f"unknown renderer {kind!r}; use one of {', '.join(RENDERERS)}")
 
 
 def say(text: str, opts: SayOptions,

@@ -1,0 +1,313 @@
+"""CPU reference renderers: the paper's forward affine mapping with NSAT hole filling, and an
+inverse-mapping variant. Same interface, layers and frame layout as the GPU path
+(render/gl.py), and numpy only: no OpenGL at all.
+
+Both draw what the GPU draws, in the same order: the photo as background, the mouth
+interior quads (alpha-blended), the 144 face triangles. Nothing outside the mesh's static
+outer ring ever moves, so the background outside it is the photo itself.
+
+* forward (the paper's method): every source pixel of a triangle is carried with its colour
+  through that triangle's affine (Eq. 2-4) to the destination frame. Where a small triangle
+  maps onto a larger one, destination pixels receive nothing: they stay null and the
+  Neighbourhood Spatial Averaging Technique fills them (`nsat`). `splat` says how a carried
+  pixel lands: "nearest" rounds it to one destination pixel, exactly as the paper does (on a
+  detailed face this resamples like nearest-neighbour: moire, 1-4% null pixels, 28-36 dB
+  against the GPU); "bilinear" (the default) shares it among the four pixels around where it
+  lands, by overlap, and normalises, which keeps sub-pixel positions (35-49 dB).
+* inverse: every destination pixel finds its triangle, goes back through the inverse affine
+  and samples the source bilinearly, the way a modern CPU warper (or the GPU) works.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from PIL import Image
+
+from .. import affine
+from ..face import MOUTH_LOOP, Face
+from ..mouth import BANDS, TEXTURE as MOUTH_TEXTURE, TEXTURE_HEIGHT
+from ..paths import asset_path
+from . import FrameGeometry, Placement
+
+QUAD_TRIANGLES = ((0, 1, 2), (0, 2, 3))
+
+
+def nsat(image: np.ndarray, null: np.ndarray, region: np.ndarray) -> int:
+    """Neighbourhood Spatial Averaging (the paper's hole filling), in place.
+
+    Each null pixel inside `region` takes the mean colour of the non-null pixels of its 5x5
+    neighbourhood; then each one still null, of its 3x3 neighbourhood; the two passes repeat
+    until no null pixel is left in the region (or none can be reached). Pixels that are not
+    null are never changed. Returns the number of passes run."""
+    passes = 0
+    while True:
+        progress = False
+        for size in (5, 3):
+            todo = null & region
+            if not todo.any():
+                return passes
+            passes += 1
+            ys, xs = np.nonzero(todo)
+            r = size // 2
+            y0, y1 = max(ys.min() - r, 0), min(ys.max() + r + 1, null.shape[0])
+            x0, x1 = max(xs.min() - r, 0), min(xs.max() + r + 1, null.shape[1])
+            valid = ~null[y0:y1, x0:x1]
+            sums = _box_sum(image[y0:y1, x0:x1] * valid[..., None], r)
+            counts = _box_sum(valid.astype(np.float64), r)
+            fill = todo[y0:y1, x0:x1] & (counts > 0)
+            if fill.any():
+                progress = True
+                patch = image[y0:y1, x0:x1]
+                patch[fill] = sums[fill] / counts[fill][:, None]
+                null[y0:y1, x0:x1][fill] = False
+        if not progress:
+            return passes
+
+
+def _box_sum(a: np.ndarray, r: int) -> np.ndarray:
+    """Sum over the (2r+1)^2 window around each pixel (zero outside), by integral image."""
+    pad = np.pad(a, ((r + 1, r), (r + 1, r)) + ((0, 0),) * (a.ndim - 2))
+    c = pad.cumsum(0).cumsum(1)
+    k = 2 * r + 1
+    return c[k:, k:] - c[:-k, k:] - c[k:, :-k] + c[:-k, :-k]
+
+
+def _inside(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
+    """Which points (n, 2) lie inside the triangle (3, 2), edges included."""
+    a, b, c = tri
+    def side(p, q):
+        return (q[0] - p[0]) * (points[:, 1] - p[1]) - (q[1] - p[1]) * (points[:, 0] - p[0])
+    s1, s2, s3 = side(a, b), side(b, c), side(c, a)
+    eps = 1e-9
+    return ((s1 >= -eps) & (s2 >= -eps) & (s3 >= -eps)) | ((s1 <= eps) & (s2 <= eps) & (s3 <= eps))
+
+
+def rasterise(triangles: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """Index of the triangle whose inside holds each pixel centre; -1 where none does.
+    Later triangles win on shared edges."""
+    h, w = shape
+    ids = np.full((h, w), -1, np.int32)
+    for t, tri in enumerate(triangles):
+        x0, y0 = np.floor(tri.min(axis=0) - 0.5).astype(int)
+        x1, y1 = np.ceil(tri.max(axis=0) + 0.5).astype(int)
+        x0, y0, x1, y1 = max(x0, 0), max(y0, 0), min(x1, w), min(y1, h)
+        if x0 >= x1 or y0 >= y1:
+            continue
+        gy, gx = np.mgrid[y0:y1, x0:x1]
+        pts = np.stack([gx.ravel() + 0.5, gy.ravel() + 0.5], axis=1)
+        hit = _inside(pts, tri).reshape(gy.shape)
+        ids[y0:y1, x0:x1][hit] = t
+    return ids
+
+
+def bilinear(texture: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Sample an (h, w, c) float texture at texel coordinates (pixel centres at i + 0.5),
+    clamped to the edge, as GL_LINEAR does."""
+    h, w = texture.shape[:2]
+    fx, fy = np.clip(x - 0.5, 0, w - 1), np.clip(y - 0.5, 0, h - 1)
+    x0, y0 = np.floor(fx).astype(int), np.floor(fy).astype(int)
+    x1, y1 = np.minimum(x0 + 1, w - 1), np.minimum(y0 + 1, h - 1)
+    ax, ay = (fx - x0)[:, None], (fy - y0)[:, None]
+    top = texture[y0, x0] * (1 - ax) + texture[y0, x1] * ax
+    bottom = texture[y1, x0] * (1 - ax) + texture[y1, x1] * ax
+    return top * (1 - ay) + bottom * ay
+
+
+def mip_levels(rgba: np.ndarray) -> list[np.ndarray]:
+    """A mipmap pyramid by 2x2 averaging, as glGenerateMipmap builds for the GPU path."""
+    levels = [rgba]
+    while min(levels[-1].shape[:2]) > 1:
+        a = levels[-1]
+        h, w = a.shape[0] // 2 * 2, a.shape[1] // 2 * 2
+        a = a[:h, :w]
+        levels.append((a[0::2, 0::2] + a[1::2, 0::2] + a[0::2, 1::2] + a[1::2, 1::2]) / 4)
+    return levels
+
+
+class CpuRenderer:
+    """`method` is "forward" (the paper's forward mapping + NSAT) or "inverse"; `splat` is
+    "bilinear" or "nearest" (forward only)."""
+
+    def __init__(self, face: Face, out_size: tuple[int, int], method: str = "forward",
+                 photo: np.ndarray | None = None, splat: str = "bilinear"):
+        if method not in ("forward", "inverse") or splat not in ("bilinear", "nearest"):
+            raise ValueError(f"unknown CPU method {method!r} / splat {splat!r}")
+        self.face, self.method, self.splat = face, method, splat
+        self.placement = p = Placement.fit(face.size, out_size)
+        w, h = out_size
+        if photo is None:
+            photo = np.asarray(Image.open(face.photo).convert("RGB"))
+        self._photo = photo.astype(np.float64)
+        self._mips = mip_levels(np.asarray(Image.open(asset_path(MOUTH_TEXTURE))
+                                           .convert("RGBA"), np.float64))
+        # The background: the photo placed in the frame, black around it (letterbox).
+        gy, gx = np.mgrid[0:h, 0:w]
+        sx = (gx.ravel() + 0.5 - p.offset[0]) / p.scale
+        sy = (gy.ravel() + 0.5 - p.offset[1]) / p.scale
+        inside = (sx >= 0) & (sx < face.size[0]) & (sy >= 0) & (sy < face.size[1])
+        bg = np.zeros((h * w, 3))
+        bg[inside] = bilinear(self._photo, sx[inside], sy[inside])
+        self._background = bg.reshape(h, w, 3)
+        # Pixels inside the static outer ring: the region the mesh and mouth layer cover.
+        ring = p.apply(np.array([face.point(n) for n in face.names if n.startswith("ring.")]))
+        self._region = self._polygon_mask(ring, (h, w))
+        self._src_triangles = face.neutral[face.triangles]  # photo pixels
+        self._loop = [face.index[n] for n in MOUTH_LOOP]
+        if method == "forward":
+            self._prepare_forward()
+        self._out = np.empty((h, w, 4), np.uint8)
+        self._out[..., 3] = 255
+        self.last_null_fraction = 0.0  # share of the ring's pixels null before NSAT
+        self.last_null_mask = np.zeros((h, w), bool)  # which ones
+        self.last_null_left = 0  # null pixels NSAT could not fill (always 0 in practice)
+
+    # ---- set-up ---------------------------------------------------------------------------
+    @staticmethod
+    def _polygon_mask(polygon: np.ndarray, shape) -> np.ndarray:
+        centre = polygon.mean(axis=0)
+        fan = np.array([[centre, polygon[i], polygon[(i + 1) % len(polygon)]]
+                        for i in range(len(polygon))])
+        return rasterise(fan, shape) >= 0
+
+    def _prepare_forward(self) -> None:
+        """Source pixels of every face triangle (photo pixel centres and colours), and the
+        texels of every mip level of the mouth texture."""
+        ids = rasterise(self._src_triangles, (self.face.size[1], self.face.size[0]))
+        ys, xs = np.nonzero(ids >= 0)
+        self._src_xy = np.stack([xs + 0.5, ys + 0.5], axis=1)
+        self._src_tri = ids[ys, xs]
+        self._src_rgb = self._photo[ys, xs]
+
+    # ---- per frame ------------------------------------------------------------------------
+    def render_frame(self, geometry: FrameGeometry) -> np.ndarray:
+        frame = self._background.copy()
+        dst = self.placement.apply(geometry.vertices)[self.face.triangles]
+        quads = self.placement.apply(geometry.mouth.positions)
+        if self.method == "forward":
+            # A pixel is null unless a face pixel landed on it, or it lies in the mouth
+            # opening and the mouth layer reached it: the mouth layer drawn under the lips
+            # must not plug holes in the lip triangles.
+            mouth_hit = np.zeros(self._region.shape, bool)
+            face_hit = np.zeros(self._region.shape, bool)
+            self._forward_mouth(frame, mouth_hit, quads)
+            self._forward_face(frame, face_hit, dst)
+            loop = self.placement.apply(geometry.vertices[self._loop])
+            opening = self._polygon_mask(loop, self._region.shape)
+            null = self._region & ~face_hit & ~(opening & mouth_hit)
+            self.last_null_fraction = float(null.sum()) / max(int(self._region.sum()), 1)
+            self.last_null_mask = null.copy()
+            nsat(frame, null, self._region)
+            self.last_null_left = int((null & self._region).sum())
+        else:
+            self._inverse(frame, dst, quads)
+        np.clip(np.rint(frame), 0, 255, out=frame)
+        self._out[..., :3] = frame
+        return self._out
+
+    def _scatter(self, frame, hit, xy, rgb, alpha=None) -> None:
+        """The paper's mapping: each carried pixel lands on the one pixel it falls in."""
+        h, w = hit.shape
+        ix, iy = np.floor(xy[:, 0]).astype(int), np.floor(xy[:, 1]).astype(int)
+        ok = (ix >= 0) & (ix < w) & (iy >= 0) & (iy < h)
+        ix, iy, rgb = ix[ok], iy[ok], rgb[ok]
+        if alpha is None:
+            frame[iy, ix] = rgb
+            hit[iy, ix] = True
+            return
+        a = alpha[ok][:, None]
+        frame[iy, ix] = rgb * a + frame[iy, ix] * (1 - a)
+        hit[iy[a[:, 0] > 0.5], ix[a[:, 0] > 0.5]] = True
+
+    def _forward_face(self, frame, hit, dst) -> None:
+        T, _ = affine.local_transforms(self._src_triangles, dst)
+        moved = np.einsum("ni,nij->nj", affine.homogeneous(self._src_xy), T[self._src_tri])
+        if self.splat == "nearest":
+            self._scatter(frame, hit, moved, self._src_rgb)
+        else:
+            self._splat(frame, hit, moved, self._src_rgb)
+
+    def _splat(self, frame, hit, xy, rgb) -> None:
+        """Carry each source pixel to the four destination pixels around where it lands,
+        weighted by overlap (bilinear), and normalise: sub-pixel positions are kept instead
+        of rounded away. Pixels no source pixel reaches stay null."""
+        h, w = hit.shape
+        fx, fy = xy[:, 0] - 0.5, xy[:, 1] - 0.5
+        x0, y0 = np.floor(fx).astype(int), np.floor(fy).astype(int)
+        ax, ay = fx - x0, fy - y0
+        weight = np.zeros(h * w)
+        acc = np.zeros((h * w, 3))
+        for dx, dy, wt in ((0, 0, (1 - ax) * (1 - ay)), (1, 0, ax * (1 - ay)),
+                           (0, 1, (1 - ax) * ay), (1, 1, ax * ay)):
+            cx, cy = x0 + dx, y0 + dy
+            ok = (cx >= 0) & (cx < w) & (cy >= 0) & (cy < h) & (wt > 1e-9)
+            idx = cy[ok] * w + cx[ok]
+            weight += np.bincount(idx, wt[ok], h * w)
+            for c in range(3):
+                acc[:, c] += np.bincount(idx, wt[ok] * rgb[ok, c], h * w)
+        flat = frame.reshape(-1, 3)
+        reached = weight > 1e-6
+        flat[reached] = acc[reached] / weight[reached][:, None]
+        hit.reshape(-1)[reached] = True
+
+    def _mip_for(self, quad: np.ndarray, band: tuple[int, int]) -> int:
+        tex_w, tex_h = 256, band[1] - band[0]
+        dst_w = np.linalg.norm(quad[1] - quad[0])
+        dst_h = np.linalg.norm(quad[3] - quad[0])
+        rho = max(tex_w / max(dst_w, 1e-6), tex_h / max(dst_h, 1e-6))
+        return int(np.clip(np.floor(np.log2(max(rho, 1.0))), 0, len(self._mips) - 1))
+
+    def _band_texels(self, level: int, band: tuple[int, int]):
+        tex = self._mips[level]
+        k = 2 ** level
+        top, bottom = band[0] // k, max(band[1] // k, band[0] // k + 1)
+        ys, xs = np.mgrid[top:bottom, 0:tex.shape[1]]
+        xy = np.stack([xs.ravel() + 0.5, ys.ravel() + 0.5], axis=1)
+        return xy, tex[ys.ravel(), xs.ravel()], tex.shape[1], tex.shape[0]
+
+    def _forward_mouth(self, frame, hit, quads) -> None:
+        for quad, band in zip(quads, BANDS.values()):
+            level = self._mip_for(quad, band)
+            xy, rgba, tw, th = self._band_texels(level, band)
+            v0, v1 = band[0] / TEXTURE_HEIGHT * th, band[1] / TEXTURE_HEIGHT * th
+            src_quad = np.array([[0, v0], [tw, v0], [tw, v1], [0, v1]], float)
+            for tri in QUAD_TRIANGLES:
+                s, d = src_quad[list(tri)], quad[list(tri)]
+                T, ok = affine.local_transforms(s[None], d[None])
+                if not ok[0]:
+                    continue
+                inside = _inside(xy, s)
+                moved = affine.apply(T[0], xy[inside])
+                self._scatter(frame, hit, moved, rgba[inside, :3], rgba[inside, 3] / 255)
+
+    def _inverse(self, frame, dst, quads) -> None:
+        h, w = frame.shape[:2]
+        ids = rasterise(dst, (h, w))
+        # The mouth layer where the face leaves a hole, then the face triangles.
+        hole = self._region & (ids < 0)
+        for quad, band in zip(quads, BANDS.values()):
+            if not hole.any():
+                break
+            level = self._mip_for(quad, band)
+            tex = self._mips[level]
+            th, tw = tex.shape[:2]
+            v0, v1 = band[0] / TEXTURE_HEIGHT * th, band[1] / TEXTURE_HEIGHT * th
+            src_quad = np.array([[0, v0], [tw, v0], [tw, v1], [0, v1]], float)
+            qids = rasterise(quad[np.array(QUAD_TRIANGLES)], (h, w))
+            for t, tri in enumerate(QUAD_TRIANGLES):
+                pick = hole & (qids == t)
+                if not pick.any():
+                    continue
+                T, ok = affine.local_transforms(quad[list(tri)][None], src_quad[list(tri)][None])
+                ys, xs = np.nonzero(pick)
+                uv = affine.apply(T[0], np.stack([xs + 0.5, ys + 0.5], axis=1))
+                rgba = bilinear(tex, uv[:, 0], uv[:, 1])
+                a = rgba[:, 3:] / 255
+                frame[ys, xs] = rgba[:, :3] * a + frame[ys, xs] * (1 - a)
+        ys, xs = np.nonzero(ids >= 0)
+        back, _ = affine.local_transforms(dst, self._src_triangles)  # Eq. 4, frame -> photo
+        src = np.einsum("ni,nij->nj", affine.homogeneous(np.stack([xs + 0.5, ys + 0.5], 1)),
+                        back[ids[ys, xs]])
+        frame[ys, xs] = bilinear(self._photo, src[:, 0], src[:, 1])
+
+    def close(self) -> None:
+        pass
