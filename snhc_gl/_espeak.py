@@ -73,6 +73,16 @@ def synthesize(text: str, voice: str, rate_wpm: int, pitch: int
     return _fresh_process().submit(_synthesize_here, text, voice, rate_wpm, pitch).result()
 
 
+def _nothing() -> None:
+    return None
+
+
+def warm_up() -> None:
+    """Start the fresh-process pool now (a few hundred ms), so that no later synthesis
+    waits for it; for interactive use, where the first utterance must start at once."""
+    _fresh_process().submit(_nothing).result()
+
+
 @functools.cache
 def _fresh_process() -> ProcessPoolExecutor:
     """A pool whose every task runs in a new process forked from a clean server."""

@@ -86,6 +86,14 @@ def build_parser() -> argparse.ArgumentParser:
                     help="folder for visemes.png, expressions.png, blink.png (default: here)")
     sh.add_argument("--face", type=Path, help="face model or photo (default: the bundled one)")
 
+    pv = sub.add_parser("preview", help="open a window: type a line, watch the face say it")
+    pv.add_argument("text", nargs="?", help="a line to speak at once")
+    pv.add_argument("--face", type=Path, help="face model or photo (default: the bundled one)")
+    pv.add_argument("--expression", default="neutral", help="starting expression NAME[:0-15]")
+    pv.add_argument("--seed", type=int, default=0, help="random seed for blinks")
+    pv.add_argument("--frames", type=int, help="run for N frames, then close (scripts, tests)")
+    pv.add_argument("--screenshot", type=Path, help="with --frames: save the last frame as PNG")
+
     ph = sub.add_parser("phonemes", help="print each word's phonemes and visemes")
     _text_arguments(ph)
     ph.add_argument("--json", action="store_true", help="print JSON instead of text")
@@ -117,6 +125,27 @@ def cmd_sheet(args: argparse.Namespace) -> int:
     from .sheet import write_sheets
     for path in write_sheets(pipeline.load_face(args.face), args.output):
         print(path)
+    return 0
+
+
+def cmd_preview(args: argparse.Namespace) -> int:
+    if args.screenshot is not None and args.frames is None:
+        raise SnhcError("--screenshot needs --frames N (the frame to save)")
+    if args.frames is not None and args.frames < 1:
+        raise SnhcError(f"--frames {args.frames} must be at least 1")
+    if args.screenshot is not None:
+        from .video import check_writable
+        check_writable(args.screenshot)
+    face = pipeline.load_face(args.face)
+    start = expression.parse(args.expression)
+    from .preview import Preview
+    app = Preview(face, start, args.seed)
+    try:
+        if args.text:
+            app.speak(args.text)
+        app.run(args.frames, args.screenshot)
+    finally:
+        app.close()
     return 0
 
 
@@ -167,7 +196,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
-        commands = {"say": cmd_say, "sheet": cmd_sheet, "phonemes": cmd_phonemes}
+        commands = {"say": cmd_say, "sheet": cmd_sheet, "preview": cmd_preview,
+                    "phonemes": cmd_phonemes}
         return commands[args.command](args)
     except SnhcError as exc:
         print(f"snhc-gl: {exc}", file=sys.stderr)

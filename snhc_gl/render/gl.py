@@ -32,12 +32,18 @@ def create_context() -> moderngl.Context:
 
 
 class GlRenderer:
-    def __init__(self, face: Face, out_size: tuple[int, int], photo: np.ndarray | None = None):
+    """Renders offscreen into `texture` (RGBA, image row 0 at the bottom) and reads it back.
+    `ctx`: an existing moderngl context (a preview window's); default, a headless EGL one."""
+
+    def __init__(self, face: Face, out_size: tuple[int, int], photo: np.ndarray | None = None,
+                 ctx: moderngl.Context | None = None):
         self.face = face
         self.placement = Placement.fit(face.size, out_size)
-        self.ctx = ctx = create_context()
+        self._own_context = ctx is None
+        self.ctx = ctx = create_context() if ctx is None else ctx
         w, h = out_size
-        self._fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer((w, h), 4)])
+        self.texture = ctx.texture((w, h), 4)
+        self._fbo = ctx.framebuffer(color_attachments=[self.texture])
         self._pixels = np.empty((h, w, 4), np.uint8)
         self._background_drawn = False
         self._prog = ctx.program(vertex_shader=shader_source("textured.vert"),
@@ -81,6 +87,12 @@ class GlRenderer:
         return tex
 
     def render_frame(self, geometry: FrameGeometry) -> np.ndarray:
+        self.draw(geometry)
+        self._fbo.read_into(self._pixels, components=4, alignment=1)
+        return self._pixels
+
+    def draw(self, geometry: FrameGeometry) -> None:
+        """Render a frame into `texture` without reading it back (for a window)."""
         ctx = self.ctx
         self._fbo.use()
         if not self._background_drawn:
@@ -103,8 +115,7 @@ class GlRenderer:
         self._photo.use(0)
         self._face_vbo.write(geometry.vertices.astype("f4").tobytes())
         self._face_vao.render()
-        self._fbo.read_into(self._pixels, components=4, alignment=1)
-        return self._pixels
 
     def close(self) -> None:
-        self.ctx.release()
+        if self._own_context:
+            self.ctx.release()

@@ -1,0 +1,321 @@
+"""The real-time preview window: type a line, watch and hear the face say it.
+
+Same renderer and animation as `say`; only the sink differs. The face idles (blinks at the
+current expression) until a line is spoken. The animation runs on the audio clock: every
+drawn frame shows the tween for the audio's current time, so lips and sound stay together
+even when frames are dropped. pyglet opens the window (the `preview` extra); moderngl
+renders into it.
+
+Keys: printable keys type into the line; Backspace deletes; Enter speaks the line; Ctrl+0-6
+pick an expression (0 neutral ... 6 surprise) and Up/Down change its intensity; Ctrl+R
+replays; Ctrl+S saves the last utterance as an MP4 in the working folder; Esc quits.
+"""
+
+from __future__ import annotations
+
+import io
+import sys
+import time
+import wave
+from dataclasses import dataclass
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+
+from . import animate, expression, idle, pipeline, speech, ttp
+from .errors import SnhcError
+from .face import Face, constrain
+from .mouth import mouth_quads
+from .render import FrameGeometry, Placement
+
+STATUS_HEIGHT = 28  # the on-screen line below the face
+IDLE_SECONDS = 3600.0  # the idle blink schedule repeats after this
+FPS = 30.0
+
+
+@dataclass
+class Utterance:
+    text: str
+    start: expression.Expression
+    spoken: speech.Speech
+    frames: list[animate.Frame]
+
+
+def _open_window(size: tuple[int, int], visible: bool):
+    try:
+        import pyglet
+    except ImportError:
+        raise SnhcError("the preview needs pyglet: pip install 'snhc-gl[preview]'") from None
+    try:
+        config = pyglet.gl.Config(double_buffer=True, major_version=3, minor_version=3)
+        return pyglet.window.Window(size[0], size[1], caption="snhc-gl preview",
+                                    resizable=True, vsync=False, visible=visible,
+                                    config=config)
+    except Exception as exc:  # NoSuchDisplayException and friends
+        raise SnhcError(f"no display available for the preview window ({exc}); use "
+                        "`snhc-gl say TEXT -o OUT.mp4` for headless output") from None
+
+
+class Preview:
+    """The preview app around one pyglet window."""
+
+    def __init__(self, face: Face, start: expression.Expression = expression.NEUTRAL,
+                 seed: int = 0, visible: bool = True, out=sys.stderr):
+        import moderngl
+        import pyglet
+
+        self.face, self.seed, self.out = face, seed, out
+        self.expression = start  # the one picked for idling and the next utterance
+        self.shown = start  # the one on screen
+        w, h = face.size
+        self.window = _open_window((w, h + STATUS_HEIGHT), visible)
+        self.ctx = moderngl.create_context()
+        from .render.gl import GlRenderer
+        self.renderer = GlRenderer(face, face.size, ctx=self.ctx)
+        self._display = self._display_program()
+        self.label = pyglet.text.Label("", x=6, y=8, font_size=11, color=(230, 230, 230, 255))
+        self.keys = pyglet.window.key
+        self.line = ""
+        self.utterance: Utterance | None = None
+        self.speaking_since: float | None = None
+        self.player = None
+        self.frames_drawn = 0
+        self.last_frame_index = -1
+        self._fps_times: list[float] = []
+        self._blinks = idle.blinks(seed, IDLE_SECONDS)
+        self._started = time.perf_counter()
+        self._ctrl = False
+        self.quit = False
+        self._closed = False
+        self.audio = self._audio_driver()
+        from . import _espeak
+        _espeak.warm_up()  # so that Enter is answered within a frame or two
+        self.window.push_handlers(on_text=self.on_text, on_key_press=self.on_key_press,
+                                  on_key_release=self.on_key_release, on_close=self.on_close,
+                                  on_resize=self.on_resize)
+
+    # ---- set-up -------------------------------------------------------------------------
+    def _audio_driver(self):
+        import pyglet
+        try:
+            driver = pyglet.media.get_audio_driver()
+        except Exception:
+            driver = None
+        silent = driver is None or type(driver).__name__ == "SilentDriver"
+        if silent:
+            print("snhc-gl: no audio device; the preview is silent (its clock still runs)",
+                  file=self.out)
+        return None if silent else driver
+
+    def _display_program(self):
+        ctx = self.ctx
+        prog = ctx.program(
+            vertex_shader="""#version 330
+in vec2 in_pos; in vec2 in_uv; out vec2 v_uv;
+void main() { gl_Position = vec4(in_pos, 0.0, 1.0); v_uv = in_uv; }""",
+            fragment_shader="""#version 330
+uniform sampler2D u_tex; in vec2 v_uv; out vec4 f_color;
+void main() { f_color = texture(u_tex, v_uv); }""")
+        # The offscreen frame has image row 0 at its bottom: the screen's top shows v = 0.
+        quad = np.array([[-1, -1, 0, 1], [1, -1, 1, 1], [1, 1, 1, 0], [-1, 1, 0, 0]], "f4")
+        index = np.array([0, 1, 2, 0, 2, 3], "i4")
+        vao = ctx.vertex_array(prog, [(ctx.buffer(quad.tobytes()), "2f 2f", "in_pos", "in_uv")],
+                               index_buffer=ctx.buffer(index.tobytes()))
+        return vao
+
+    # ---- speaking ----------------------------------------------------------------------
+    def prepare(self, text: str) -> Utterance:
+        tokens = ttp.transcribe(text)
+        spoken = speech.synthesize(tokens)
+        opts = pipeline.SayOptions(expression=self.expression, seed=self.seed)
+        frames = animate.animate(spoken.phonemes, spoken.duration, FPS,
+                                 pipeline.life_of(tokens, spoken, opts))
+        return Utterance(text, self.expression, spoken, frames)
+
+    def speak(self, text: str) -> None:
+        try:
+            self.utterance = self.prepare(text)
+        except SnhcError as exc:
+            print(f"snhc-gl: {exc}", file=self.out)
+            return
+        self.replay()
+
+    def replay(self) -> None:
+        if self.utterance is None:
+            return
+        self.player = self._play(self.utterance.spoken) if self.audio else None
+        self.speaking_since = time.perf_counter()
+        self.last_frame_index = -1
+
+    def _play(self, spoken: speech.Speech):
+        import pyglet
+        buf = io.BytesIO()
+        with wave.open(buf, "wb") as w:
+            w.setnchannels(1)
+            w.setsampwidth(2)
+            w.setframerate(spoken.sample_rate)
+            w.writeframes(spoken.samples.astype("<i2").tobytes())
+        buf.seek(0)
+        source = pyglet.media.load("speech.wav", file=buf, streaming=False)
+        player = pyglet.media.Player()
+        player.queue(source)
+        player.play()
+        return player
+
+    def clock(self) -> float | None:
+        """Seconds into the current utterance, from the audio when it plays; None when idle."""
+        if self.speaking_since is None:
+            return None
+        if self.player is not None and self.player.playing:
+            return float(self.player.time)
+        return time.perf_counter() - self.speaking_since
+
+    def save(self) -> Path | None:
+        if self.utterance is None:
+            print("snhc-gl: nothing spoken yet to save", file=self.out)
+            return None
+        name = Path(f"snhc-gl-{datetime.now():%Y%m%d-%H%M%S}.mp4")
+        pipeline.say(self.utterance.text, pipeline.SayOptions(
+            output=name, face=None, expression=self.utterance.start, seed=self.seed))
+        print(f"saved {name}", file=self.out)
+        return name
+
+    # ---- the frame ---------------------------------------------------------------------
+    def current_faps(self) -> np.ndarray:
+        t = self.clock()
+        if t is not None and self.utterance is not None:
+            frames = self.utterance.frames
+            index = int(t * FPS)
+            if index < len(frames):
+                self.last_frame_index = index
+                self.shown = frames[index].expression
+                return frames[index].faps
+            self.speaking_since, self.player = None, None  # done: back to idling
+        self.shown = self.expression
+        now = (time.perf_counter() - self._started) % IDLE_SECONDS
+        closure = max((b.closure(now, FPS) for b in self._blinks), default=0.0)
+        faps = constrain(expression.faps_of(self.expression))
+        return constrain(np.rint(faps + idle.blink_faps(closure, faps)))
+
+    def on_draw(self) -> None:
+        faps = self.current_faps()
+        v = self.face.deform(faps)
+        self.renderer.draw(FrameGeometry(v, mouth_quads(self.face, v, faps)))
+        ctx = self.ctx
+        ctx.screen.use()
+        ww, wh = self.window.get_framebuffer_size()
+        ctx.viewport = (0, 0, ww, wh)
+        ctx.clear(0.08, 0.08, 0.08)
+        place = Placement.fit(self.face.size, (ww, max(wh - STATUS_HEIGHT, 1)))
+        w, h = self.face.size
+        x, y = place.offset
+        ctx.viewport = (int(x), int(y) + STATUS_HEIGHT, int(w * place.scale), int(h * place.scale))
+        self.renderer.texture.use(0)
+        self._display.render()
+        ctx.viewport = (0, 0, ww, wh)
+        e = self.shown
+        self.label.text = (f"> {self.line}_    {e.name} {e.intensity}    "
+                           f"{self.frame_rate():.0f} fps")
+        self.label.draw()
+        self.frames_drawn += 1
+
+    def frame_rate(self) -> float:
+        """Frames drawn per second over the last second."""
+        now = time.perf_counter()
+        self._fps_times = [t for t in self._fps_times if now - t < 1.0] + [now]
+        span = self._fps_times[-1] - self._fps_times[0]
+        return (len(self._fps_times) - 1) / span if span > 0 else 0.0
+
+    def on_resize(self, width: int, height: int) -> bool:
+        return True  # on_draw fits the face into whatever size the window has
+
+    def screenshot(self) -> np.ndarray:
+        """What the window has just drawn (its back buffer), RGB, top row first."""
+        from pyglet import gl
+        ww, wh = self.window.get_framebuffer_size()
+        buf = (gl.GLubyte * (ww * wh * 3))()
+        gl.glPixelStorei(gl.GL_PACK_ALIGNMENT, 1)
+        gl.glReadBuffer(gl.GL_BACK)
+        gl.glReadPixels(0, 0, ww, wh, gl.GL_RGB, gl.GL_UNSIGNED_BYTE, buf)
+        return np.frombuffer(buf, np.uint8).reshape(wh, ww, 3)[::-1].copy()
+
+    # ---- input -------------------------------------------------------------------------
+    def on_text(self, text: str) -> None:
+        if self._ctrl:
+            return
+        for ch in text:
+            if ch in "\r\n":
+                continue
+            if ch.isprintable():
+                self.line += ch
+
+    def on_key_press(self, symbol: int, modifiers: int) -> bool:
+        k = self.keys
+        if symbol in (k.LCTRL, k.RCTRL):
+            self._ctrl = True
+            return
+        ctrl = bool(modifiers & k.MOD_CTRL)
+        if symbol == k.ESCAPE:
+            self.quit = True  # the loop ends; close() closes the window
+        elif symbol in (k.ENTER, k.RETURN, k.NUM_ENTER):
+            if self.line.strip():
+                self.speak(self.line)
+            self.line = ""
+        elif symbol == k.BACKSPACE:
+            self.line = self.line[:-1]
+        elif ctrl and k._0 <= symbol <= k._6:
+            select = symbol - k._0
+            level = self.expression.intensity or expression.DEFAULT_INTENSITY
+            self.expression = expression.Expression(select, level if select else 0)
+        elif symbol in (k.UP, k.DOWN) and self.expression.select:
+            step = 1 if symbol == k.UP else -1
+            level = min(max(self.expression.intensity + step, 0), expression.MAX_INTENSITY)
+            self.expression = expression.Expression(self.expression.select, level)
+        elif ctrl and symbol == k.R:
+            self.replay()
+        elif ctrl and symbol == k.S:
+            self.save()
+        return True  # handled: pyglet's own Esc-closes-the-window is not wanted
+
+    def on_key_release(self, symbol: int, modifiers: int) -> None:
+        if symbol in (self.keys.LCTRL, self.keys.RCTRL):
+            self._ctrl = False
+
+    def on_close(self) -> bool:
+        self.quit = True
+        return True
+
+    # ---- running ------------------------------------------------------------------------
+    def step(self, capture: bool = False) -> np.ndarray | None:
+        """One turn of the loop: events, a frame, a flip; `capture` returns what was drawn."""
+        self.window.switch_to()
+        self.window.dispatch_events()
+        if self.quit:
+            return None
+        self.on_draw()
+        image = self.screenshot() if capture else None
+        self.window.flip()
+        return image
+
+    def run(self, frames: int | None = None, screenshot: Path | None = None) -> None:
+        """Run until Esc, or for `frames` frames; then save `screenshot` if asked."""
+        count = 0
+        image = None
+        while not self.quit and (frames is None or count < frames):
+            last = frames is not None and count == frames - 1
+            shot = self.step(capture=screenshot is not None and last)
+            image = shot if shot is not None else image
+            count += 1
+            if frames is None:
+                time.sleep(0.001)
+        if screenshot is not None and image is not None:
+            from PIL import Image
+            Image.fromarray(image).save(screenshot)
+            print(f"saved {screenshot}", file=self.out)
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            self.ctx.error  # reading it clears a GL error pyglet would raise on
+            self.window.close()

@@ -1,0 +1,185 @@
+"""The preview window, for real, under Xvfb (started here when there is no display)."""
+
+import io
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pyglet = pytest.importorskip("pyglet")
+
+from snhc_gl.face import default_face  # noqa: E402
+from snhc_gl.mouth import mouth_quads  # noqa: E402
+from snhc_gl.render import FrameGeometry  # noqa: E402
+from snhc_gl.render.gl import GlRenderer  # noqa: E402
+
+FACE = default_face()
+
+
+@pytest.fixture(scope="module")
+def display():
+    if os.environ.get("DISPLAY"):
+        yield os.environ["DISPLAY"]
+        return
+    xvfb = shutil.which("Xvfb")
+    if xvfb is None:
+        pytest.skip("no display and no Xvfb (.ci/run installs it)")
+    for n in range(90, 110):
+        if not Path(f"/tmp/.X11-unix/X{n}").exists():
+            break
+    proc = subprocess.Popen([xvfb, f":{n}", "-screen", "0", "1280x1024x24", "-nolisten", "tcp"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    for _ in range(100):
+        if Path(f"/tmp/.X11-unix/X{n}").exists():
+            break
+        time.sleep(0.05)
+    os.environ["DISPLAY"] = f":{n}"
+    yield f":{n}"
+    del os.environ["DISPLAY"]
+    proc.terminate()
+    proc.wait()
+
+
+@pytest.fixture
+def app(display):
+    from snhc_gl.preview import Preview
+    a = Preview(FACE, seed=1, out=io.StringIO())
+    yield a
+    a.close()
+
+
+def psnr(a, b):
+    mse = np.mean((a.astype(float) - b.astype(float)) ** 2)
+    return 99.0 if mse == 0 else 10 * np.log10(255 ** 2 / mse)
+
+
+def headless(faps):
+    r = GlRenderer(FACE, FACE.size)
+    try:
+        v = FACE.deform(faps)
+        return r.render_frame(FrameGeometry(v, mouth_quads(FACE, v, faps)))[..., :3].copy()
+    finally:
+        r.close()
+
+
+def test_the_window_shows_the_same_face_as_the_headless_render(app):
+    app.speak("Hello there, how are you today?")
+    for _ in range(8):
+        shot = app.step(capture=True)
+    index = app.last_frame_index
+    assert index >= 0
+    w, h = FACE.size
+    assert shot.shape == (h + 28, w, 3)
+    window_face = shot[:h]  # the status line is below the face
+    expected = headless(app.utterance.frames[index].faps)
+    assert psnr(window_face, expected) >= 30
+
+
+def send(app, *events):
+    """Post events through pyglet's own event API, then let the window deliver them."""
+    for event in events:
+        app.window.dispatch_event(*event)
+    app.window.dispatch_events()
+
+
+def test_typed_keys_reach_the_app_through_pyglets_events(app):
+    k = pyglet.window.key
+    send(app, *[("on_text", ch) for ch in "Hi 2 you!"])
+    assert app.line == "Hi 2 you!"
+    send(app, ("on_key_press", k.BACKSPACE, 0))
+    assert app.line == "Hi 2 you"
+    send(app, ("on_key_press", k.LCTRL, k.MOD_CTRL), ("on_key_press", k._3, k.MOD_CTRL),
+         ("on_text", "3"), ("on_key_release", k.LCTRL, 0))  # Ctrl+3's text is not typed
+    assert app.expression.name == "anger" and app.line == "Hi 2 you"
+    send(app, ("on_key_press", k.UP, 0))
+    assert app.expression.intensity == 11
+    send(app, ("on_key_press", k.DOWN, 0), ("on_key_press", k.DOWN, 0))
+    assert app.expression.intensity == 9
+    send(app, ("on_key_press", k.ENTER, 0))
+    assert app.line == "" and app.utterance.text == "Hi 2 you"
+    assert app.utterance.start.name == "anger"
+    app.step()
+    assert app.clock() is not None  # speaking
+    time.sleep(0.3)
+    send(app, ("on_key_press", k.R, k.MOD_CTRL))
+    assert app.clock() < 0.2  # replayed from the start
+    send(app, ("on_key_press", k.ESCAPE, 0))
+    assert app.quit
+
+
+def test_ctrl_s_saves_the_last_utterance(app, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    app.speak("Save me.")
+    send(app, ("on_key_press", pyglet.window.key.S, pyglet.window.key.MOD_CTRL))
+    saved = list(tmp_path.glob("snhc-gl-*.mp4"))
+    assert len(saved) == 1 and saved[0].stat().st_size > 1000
+
+
+def test_frame_rate_in_the_window_on_llvmpipe(app):
+    for _ in range(5):
+        app.step()
+    t = time.perf_counter()
+    n = 60
+    for _ in range(n):
+        app.step()
+    assert n / (time.perf_counter() - t) >= 30
+
+
+def test_animation_follows_the_clock_when_frames_are_dropped(app):
+    app.speak("The quick brown fox jumps over the lazy dog and runs far away.")
+    seen = []
+    for _ in range(6):
+        time.sleep(0.11)  # a slow machine: several frames' worth between draws
+        app.step()
+        t = app.clock()
+        if t is None:
+            break
+        seen.append((app.last_frame_index, t))
+    assert len(seen) >= 4
+    for index, t in seen:
+        assert abs(index - t * 30) <= 1.5  # drawn frame within a frame of the clock
+
+
+def test_first_frame_of_a_ten_word_sentence_within_200_ms(app):
+    app.step()
+    t = time.perf_counter()
+    app.speak("Every good boy deserves fudge and every cat likes milk.")
+    app.step()
+    assert app.last_frame_index >= 0
+    assert time.perf_counter() - t < 0.2
+
+
+def test_screenshot_mode_from_the_command_line(display, tmp_path):
+    shot = tmp_path / "shot.png"
+    r = subprocess.run([sys.executable, "-m", "snhc_gl.cli", "preview", "Hello", "--frames",
+                        "10", "--screenshot", str(shot)], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stderr
+    from PIL import Image
+    assert Image.open(shot).size == (FACE.size[0], FACE.size[1] + 28)
+
+
+def test_no_display_is_one_line_and_exit_2(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    r = subprocess.run([sys.executable, "-m", "snhc_gl.cli", "preview", "--frames", "2"],
+                       capture_output=True, text=True, env=env, timeout=60)
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "no display" in lines[0] and "say" in lines[0]
+
+
+def test_resizing_keeps_the_faces_aspect_ratio(app):
+    app.window.set_size(900, 428)
+    for _ in range(3):
+        shot = app.step(capture=True)
+    assert shot.shape[:2] == (428, 900)
+    face_rows = shot[:400]
+    lit = np.nonzero(face_rows.max(axis=(0, 2)) > 40)[0]
+    width = lit.max() - lit.min() + 1
+    w, h = FACE.size
+    assert abs(width - 400 * w / h) <= 3  # letterboxed, not stretched
