@@ -69,9 +69,11 @@ class Preview:
         self.expression = start  # the one picked for idling and the next utterance
         self.shown = start  # the one on screen
         w, h = face.size
+        from .render.gl import GlRenderer, release_current_egl
+        release_current_egl()
         self.window = _open_window((w, h + STATUS_HEIGHT), visible)
+        self.window.switch_to()
         self.ctx = moderngl.create_context()
-        from .render.gl import GlRenderer
         self.renderer = GlRenderer(face, face.size, ctx=self.ctx)
         self._display = self._display_program()
         self.label = pyglet.text.Label("", x=6, y=8, font_size=11, color=(230, 230, 230, 255))

@@ -9,6 +9,8 @@ faster than three).
 
 from __future__ import annotations
 
+import ctypes
+
 import moderngl
 import numpy as np
 from PIL import Image
@@ -20,6 +22,21 @@ from ..paths import asset_path, shader_source
 from . import FrameGeometry, Placement
 
 _QUAD_INDEX = np.array([0, 1, 2, 0, 2, 3], np.int32)
+
+
+def release_current_egl() -> None:
+    """Leave no EGL context current on this thread. With libglvnd a thread has one current
+    GL context across EGL and GLX, so a window's GLX context (the preview) cannot become
+    current while a headless EGL one still is."""
+    try:
+        egl = ctypes.CDLL("libEGL.so.1")
+    except OSError:
+        return
+    egl.eglGetCurrentDisplay.restype = ctypes.c_void_p
+    dpy = egl.eglGetCurrentDisplay()
+    if dpy:
+        egl.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
+        egl.eglMakeCurrent(dpy, None, None, None)
 
 
 def create_context() -> moderngl.Context:
@@ -119,3 +136,4 @@ class GlRenderer:
     def close(self) -> None:
         if self._own_context:
             self.ctx.release()
+            release_current_egl()
