@@ -5,13 +5,15 @@ Build-time only (needs the `fit` extra: dlib-bin, face-recognition-models, scipy
     python scripts/build_face_model.py
 
 1. 68 landmarks of assets/grace_hopper.jpg from dlib's shape predictor.
-2. The 85 vertices from them (snhc_gl.fit).
+2. The generic model's vertices, built by rule from them (snhc_gl.fit.construct_from_landmarks:
+   feature points from the landmarks, cheeks and chin by rule, a super-ellipse ring),
+   normalised (pupil midpoint at the origin, pupils one unit apart) and made left/right
+   symmetric (each vertex averaged with its mirror partner's reflection).
 3. The 144 triangles: a Delaunay triangulation of those vertices with the lips drawn apart,
    less the triangles inside the mouth opening (the inner-lip loop is a hole: the mouth
    interior shows through it). 18 ring vertices on the convex hull and an 8-vertex hole give
    2*85 - 18 - 2 - 6 = 144 triangles.
-4. The generic model: the same vertices normalised (pupil midpoint at the origin, pupils
-   one unit apart) and made left/right symmetric.
+4. The default face: fitted to the photo exactly as `snhc-gl fit` fits any photo.
 """
 
 from __future__ import annotations
@@ -26,24 +28,18 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from snhc_gl import fit  # noqa: E402
-from snhc_gl.face import LIP_PAIRS, MOUTH_LOOP, Face, validate_mesh  # noqa: E402
+from snhc_gl.face import LIP_PAIRS, MOUTH_LOOP, Face  # noqa: E402
 
 PHOTO = ROOT / "assets" / "grace_hopper.jpg"
 
 
 def landmarks(photo: Path) -> np.ndarray:
-    import dlib
-    import face_recognition_models
-    from PIL import Image
-
-    img = np.asarray(Image.open(photo).convert("RGB"))
-    faces = dlib.get_frontal_face_detector()(img, 1)
+    from snhc_gl.face import load_photo
+    from snhc_gl.landmarks import find_faces
+    faces = find_faces(load_photo(photo))
     if not faces:
         raise SystemExit(f"no face found in {photo}")
-    face = max(faces, key=lambda r: r.area())
-    predictor = dlib.shape_predictor(face_recognition_models.pose_predictor_model_location())
-    shape = predictor(img, face)
-    return np.array([[p.x, p.y] for p in shape.parts()], float)
+    return faces[0]
 
 
 def triangulate(names: list[str], pos: dict[str, np.ndarray]) -> list[list[int]]:
@@ -106,48 +102,41 @@ def _force_edge(tris: list[tuple], pts: np.ndarray, a: int, b: int) -> list[tupl
 
 def symmetric_generic(names: list[str], pos: dict[str, np.ndarray]) -> dict[str, list[float]]:
     centre = (pos["3.5"] + pos["3.6"]) / 2
-    scale = float(np.linalg.norm(pos["3.5"] - pos["3.6"]))
-    norm = {n: (pos[n] - centre) / scale for n in names}
-    mirror = _mirror_names(names, norm)
+    axis = pos["3.5"] - pos["3.6"]
+    scale = float(np.linalg.norm(axis))
+    a = np.arctan2(axis[1], axis[0])  # level the eyes
+    rot = np.array([[np.cos(-a), -np.sin(-a)], [np.sin(-a), np.cos(-a)]])
+    norm = {n: rot @ (pos[n] - centre) / scale for n in names}
     out = {}
     for n in names:
-        m = mirror[n]
-        p = (norm[n] + norm[m] * np.array([-1.0, 1.0])) / 2
+        p = (norm[n] + norm[fit.mirror_name(n)] * np.array([-1.0, 1.0])) / 2
         out[n] = [round(float(p[0]), 5), round(float(p[1]), 5)]
     return out
-
-
-def _mirror_names(names: list[str], norm: dict[str, np.ndarray]) -> dict[str, str]:
-    """Each vertex's mirror image: the vertex nearest to its reflection in x = 0."""
-    flipped = {n: norm[n] * np.array([-1.0, 1.0]) for n in names}
-    return {n: min(names, key=lambda m: float(np.linalg.norm(norm[m] - flipped[n])))
-            for n in names}
 
 
 def main() -> None:
     lm = landmarks(PHOTO)
     names = fit.vertex_names()
-    pos = fit.vertices_from_landmarks(lm)
-    triangles = triangulate(names, pos)
-    vertices = [[round(float(pos[n][0]), 3), round(float(pos[n][1]), 3)] for n in names]
-    validate_mesh(np.array(vertices), np.array(triangles), (512, 600))
+    built = fit.construct_from_landmarks(lm)
+    triangles = triangulate(names, built)
     generic = {
         "about": "Generic 2-D frontal face model of snhc-gl: 85 named vertices (MPEG-4 feature "
                  "point names where they have one) and 144 triangles. Made by "
                  "scripts/build_face_model.py from the 68-point landmarks of the default face, "
-                 "normalised (pupil midpoint at 0, pupils 1 apart) and made symmetric.",
+                 "normalised (pupil midpoint at 0, pupils 1 apart, eyes level) and made "
+                 "symmetric.",
         "names": names,
-        "positions": symmetric_generic(names, pos),
+        "positions": symmetric_generic(names, built),
         "triangles": triangles,
         "mouth_loop": list(MOUTH_LOOP),
     }
     (ROOT / "assets" / "generic_face.json").write_text(json.dumps(generic, indent=1) + "\n")
-    face = Face.from_parts(photo=PHOTO, names=names,
-                           vertices=np.array(vertices), triangles=np.array(triangles),
+    face = fit.fit_photo(PHOTO)
+    face = Face.from_parts(PHOTO, face.names, face.neutral, face.triangles,
                            about="Default face: the 1984 U.S. Navy portrait of Grace Hopper "
                                  "(public domain). Fitted by scripts/build_face_model.py "
-                                 "from dlib's 68 landmarks.",
-                           landmarks=lm)
+                                 "with snhc_gl.fit.fit_photo, as `snhc-gl fit` fits any photo.",
+                           landmarks=face.landmarks)
     face.save(ROOT / "assets" / "grace_hopper.face.json")
     print(f"{len(names)} vertices, {len(triangles)} triangles; FAPU {face.fapu}")
 

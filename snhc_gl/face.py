@@ -44,7 +44,19 @@ class Fapu:
         return {k: round(v, 3) for k, v in self.__dict__.items()}
 
 
-def validate_mesh(vertices: np.ndarray, triangles: np.ndarray, size: tuple[int, int]) -> None:
+def load_photo(path) -> "Image.Image":
+    """A face photo as RGB, turned upright by its EXIF orientation (greyscale, RGBA and
+    palette photos are converted); SnhcError if it cannot be read."""
+    from PIL import Image, ImageOps
+    try:
+        with Image.open(path) as im:
+            return ImageOps.exif_transpose(im).convert("RGB")
+    except (OSError, ValueError) as exc:
+        raise SnhcError(f"cannot read the face photo {path}: {exc}") from None
+
+
+def validate_mesh(vertices: np.ndarray, triangles: np.ndarray, size: tuple[int, int],
+                  names: tuple[str, ...] | None = None) -> None:
     """Raise SnhcError unless the mesh is 85 vertices, 144 consistently oriented,
     non-degenerate triangles, with every vertex inside the image."""
     if vertices.shape != (N_VERTICES, 2):
@@ -54,10 +66,18 @@ def validate_mesh(vertices: np.ndarray, triangles: np.ndarray, size: tuple[int, 
     if triangles.min() < 0 or triangles.max() >= N_VERTICES:
         raise SnhcError("face model has a triangle with a vertex index outside 0-84")
     area = signed_areas(vertices, triangles)
+
+    def which(t: int) -> str:
+        corners = ", ".join(names[i] for i in triangles[t]) if names else \
+            ", ".join(map(str, triangles[t]))
+        return f"triangle {t} ({corners})"
     if np.any(np.abs(area) < 1e-3):
-        raise SnhcError(f"face model triangle {int(np.argmin(np.abs(area)))} has zero area")
+        raise SnhcError(f"face model {which(int(np.argmin(np.abs(area))))} has zero area; "
+                        "move one of its vertices")
     if not (np.all(area < 0) or np.all(area > 0)):
-        raise SnhcError("face model triangles are not consistently oriented (one is flipped)")
+        odd = int(np.argmin(area) if (area > 0).sum() > (area < 0).sum() else np.argmax(area))
+        raise SnhcError(f"face model {which(odd)} is flipped against the others; "
+                        "its vertices cross a neighbour's")
     w, h = size
     if np.any(vertices < 0) or np.any(vertices[:, 0] > w) or np.any(vertices[:, 1] > h):
         raise SnhcError(f"face model has vertices outside the {w}x{h} photo")
@@ -119,18 +139,13 @@ class Face:
     def from_parts(cls, photo: Path, names, vertices, triangles, about: str = "",
                    landmarks=None) -> Face:
         """A validated face; raises SnhcError if the photo or the mesh is unusable."""
-        from PIL import Image
-        try:
-            with Image.open(photo) as im:
-                size = im.size
-        except (OSError, ValueError) as exc:
-            raise SnhcError(f"cannot read the face photo {photo}: {exc}") from None
+        size = load_photo(photo).size
         face = cls(Path(photo), tuple(names), np.asarray(vertices, float),
                    np.asarray(triangles, np.int32), size, about,
                    None if landmarks is None else np.asarray(landmarks, float))
-        validate_mesh(face.neutral, face.triangles, size)
-        if len(set(face.names)) != N_VERTICES:
-            raise SnhcError("face model vertex names are not unique")
+        if len(face.names) != N_VERTICES or len(set(face.names)) != N_VERTICES:
+            raise SnhcError(f"face model needs {N_VERTICES} distinct vertex names")
+        validate_mesh(face.neutral, face.triangles, size, face.names)
         return face
 
     @classmethod
@@ -149,7 +164,8 @@ class Face:
         path = Path(path)
         data = {
             "about": self.about,
-            "photo": self.photo.name,
+            "photo": self.photo.name if self.photo.parent == path.parent.resolve() or
+            self.photo.parent == path.parent else str(self.photo.resolve()),
             "size": list(self.size),
             "fapu": self.fapu.as_dict(),
             "names": list(self.names),

@@ -24,7 +24,7 @@ import numpy as np
 from PIL import Image
 
 from .. import affine
-from ..face import MOUTH_LOOP, Face
+from ..face import MOUTH_LOOP, Face, load_photo
 from ..mouth import BANDS, TEXTURE as MOUTH_TEXTURE, TEXTURE_HEIGHT
 from ..paths import asset_path
 from . import FrameGeometry, Placement
@@ -136,7 +136,7 @@ class CpuRenderer:
         self.placement = p = Placement.fit(face.size, out_size)
         w, h = out_size
         if photo is None:
-            photo = np.asarray(Image.open(face.photo).convert("RGB"))
+            photo = np.asarray(load_photo(face.photo))
         self._photo = photo.astype(np.float64)
         self._mips = mip_levels(np.asarray(Image.open(asset_path(MOUTH_TEXTURE))
                                            .convert("RGBA"), np.float64))

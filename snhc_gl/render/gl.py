@@ -16,7 +16,7 @@ import numpy as np
 from PIL import Image
 
 from ..errors import SnhcError
-from ..face import Face
+from ..face import Face, load_photo
 from ..mouth import TEXTURE as MOUTH_TEXTURE
 from ..paths import asset_path, shader_source
 from . import FrameGeometry, Placement
@@ -71,7 +71,7 @@ class GlRenderer:
         self._prog["u_tex"].value = 0
 
         if photo is None:
-            photo = np.asarray(Image.open(face.photo).convert("RGB"))
+            photo = np.asarray(load_photo(face.photo))
         self._photo = self._texture(photo)
         mouth = np.asarray(Image.open(asset_path(MOUTH_TEXTURE)).convert("RGBA"))
         self._mouth = self._texture(mouth)
