@@ -27,6 +27,18 @@ def _size(text: str) -> tuple[int, int]:
     return w, h
 
 
+def _place(text: str | None) -> tuple[float, float, float] | None:
+    if text is None:
+        return None
+    try:
+        x, y, scale = (float(v) for v in text.split(","))
+    except ValueError:
+        raise SnhcError(f"--place {text!r} is not X,Y,SCALE, e.g. 640,360,0.8") from None
+    if not 0.05 <= scale <= 20:
+        raise SnhcError(f"--place scale {scale:g} is out of range; give 0.05-20")
+    return x, y, scale
+
+
 def _read_text(args: argparse.Namespace) -> str:
     if args.file is not None:
         if args.text is not None:
@@ -58,8 +70,14 @@ def build_parser() -> argparse.ArgumentParser:
     _text_arguments(say)
     say.add_argument("-o", "--output", type=Path, help="MP4 file to write")
     say.add_argument("--face", type=Path,
-                     help="face model (FACE.json), or a photo with PHOTO.face.json beside it "
+                     help="face model (FACE.json), or a photo: fitted on the fly and cached "
                           "(default: the bundled portrait)")
+    say.add_argument("--face-index", type=int, default=0,
+                     help="with a photo of several faces: which one, 0 the largest")
+    say.add_argument("--background", type=Path,
+                     help="a still scene to compose the talking head into (output: its size)")
+    say.add_argument("--place", help="with --background: X,Y,SCALE, where the centre of the "
+                                     "head goes in the scene and how much the photo is scaled")
     say.add_argument("--size", type=_size, help="output WIDTHxHEIGHT (default: the photo's)")
     say.add_argument("--fps", type=float, default=30.0, help="frame rate (default 30, NTSC)")
     say.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
@@ -80,6 +98,17 @@ def build_parser() -> argparse.ArgumentParser:
     say.add_argument("--trace", type=Path, help="write what was drawn, frame by frame, as JSON")
     say.add_argument("--frames", type=Path, help="also write every frame as PNG into this folder")
     say.add_argument("--wav", type=Path, help="also write the speech as a WAV file")
+
+    ft = sub.add_parser("fit", help="fit the face model to a photo (68-point landmarks)")
+    ft.add_argument("photo", type=Path, help="a frontal photo of a face")
+    ft.add_argument("-o", "--output", type=Path, help="face model to write (FACE.json)")
+    ft.add_argument("--preview-png", type=Path,
+                    help="draw the fitted mesh and feature points over the photo")
+    ft.add_argument("--face-index", type=int, default=0,
+                    help="which face when there are several, 0 the largest (default)")
+    ft.add_argument("--points", type=Path,
+                    help="feature points by hand instead of the landmark model: JSON of "
+                         "MPEG-4 names to [x, y] pixels")
 
     sh = sub.add_parser("sheet", help="render contact sheets: visemes, expressions, a blink")
     sh.add_argument("-o", "--output", type=Path, default=Path("."),
@@ -111,11 +140,30 @@ def cmd_say(args: argparse.Namespace) -> int:
                                pitch=args.pitch, trace=args.trace, frames=args.frames,
                                wav=args.wav, expression=expression.parse(args.expression),
                                blinks=not args.no_blinks, brows=not args.no_brows,
-                               renderer=args.renderer)
+                               renderer=args.renderer, face_index=args.face_index,
+                               background=args.background, place=_place(args.place))
     result = pipeline.say(text, opts, progress=pipeline.terminal_progress())
     print(f"{result.frame_count} frames, {result.audio_seconds:.2f} s of speech, "
           f"{result.size[0]}x{result.size[1]}, rendered at {result.real_time_factor:.1f}x "
           f"real time", file=sys.stderr)
+    return 0
+
+
+def cmd_fit(args: argparse.Namespace) -> int:
+    if args.output is None and args.preview_png is None:
+        raise SnhcError("fit needs an output: -o FACE.json and/or --preview-png FILE.png")
+    for target in (args.output, args.preview_png):
+        if target is not None:
+            from .video import check_writable
+            check_writable(target)
+    face = pipeline.fit_face(args.photo, args.points, args.face_index)
+    if args.output is not None:
+        face.save_atomic(args.output)
+        print(f"wrote {args.output}", file=sys.stderr)
+    if args.preview_png is not None:
+        from .overlay import draw_fit
+        draw_fit(face, args.preview_png)
+        print(f"wrote {args.preview_png}", file=sys.stderr)
     return 0
 
 
@@ -196,7 +244,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
-        commands = {"say": cmd_say, "sheet": cmd_sheet, "preview": cmd_preview,
+        commands = {"say": cmd_say, "fit": cmd_fit, "sheet": cmd_sheet, "preview": cmd_preview,
                     "phonemes": cmd_phonemes}
         return commands[args.command](args)
     except SnhcError as exc:

@@ -52,7 +52,8 @@ def load_photo(path) -> "Image.Image":
         with Image.open(path) as im:
             return ImageOps.exif_transpose(im).convert("RGB")
     except (OSError, ValueError) as exc:
-        raise SnhcError(f"cannot read the face photo {path}: {exc}") from None
+        raise SnhcError(f"{path} is not a readable image ({exc}); give a JPEG or PNG "
+                        "photo") from None
 
 
 def validate_mesh(vertices: np.ndarray, triangles: np.ndarray, size: tuple[int, int],
@@ -162,10 +163,10 @@ class Face:
 
     def save(self, path: str | Path) -> None:
         path = Path(path)
+        beside = self.photo.resolve().parent == path.resolve().parent
         data = {
             "about": self.about,
-            "photo": self.photo.name if self.photo.parent == path.parent.resolve() or
-            self.photo.parent == path.parent else str(self.photo.resolve()),
+            "photo": self.photo.name if beside else str(self.photo.resolve()),
             "size": list(self.size),
             "fapu": self.fapu.as_dict(),
             "names": list(self.names),
@@ -175,6 +176,18 @@ class Face:
         if self.landmarks is not None:
             data["landmarks"] = self.landmarks.tolist()
         path.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
+
+    def save_atomic(self, path: str | Path) -> None:
+        """save() under a temporary name, renamed when complete."""
+        from .video import publish
+        path = Path(path)
+        tmp = path.with_name(f".{path.name}.tmp")
+        try:
+            self.save(tmp)
+            publish(tmp, path)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
 
     # ---- geometry -----------------------------------------------------------------------
     @functools.cached_property
@@ -215,6 +228,13 @@ class Face:
             step = np.array(direction) * self.fapu.unit_px(spec.unit)
             for name, w in weights.items():
                 basis[number, self.index[name]] += w * step
+        # IRISD0 is one number, the mean of the two eyes' lid gaps; a real face's eyes
+        # differ a little, so each eye's lid FAPs are scaled to its own gap: 1024 units
+        # then close exactly that eye.
+        for (upper_fap, lower_fap), (upper, lower) in zip(EYELID_FAPS, (("3.1", "3.3"),
+                                                                      ("3.2", "3.4"))):
+            own = self.point(lower)[1] - self.point(upper)[1]
+            basis[[upper_fap, lower_fap]] *= own / self.fapu.IRISD0
         return basis
 
     @functools.cached_property

@@ -3,6 +3,10 @@ face-recognition-models, whose model's training data, iBUG 300-W, forbids commer
 
 Large photos are searched at a reduced size and the landmarks mapped back; a face tilted
 too far for the frontal detector is looked for again in copies turned by +-20 degrees.
+The shape predictor's answer depends a few pixels on where the detector's box falls (the
+jaw line most), so each face is predicted six times, from the box at three sizes on the
+photo and on its mirror image, and the six are averaged: fits of a mirrored, scaled or
+turned photo then agree with the original's to a few percent of the eye distance.
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ from .errors import SnhcError
 
 SEARCH_SIDE = 1200  # photos are searched at most this large
 TURNS = (0.0, 20.0, -20.0)  # degrees, tried in this order until a face is found
+PREDICT_WIDTH = 180  # faces with a smaller detector box are enlarged to this for prediction
 
 
 @functools.cache
@@ -36,6 +41,45 @@ def _rotate(points: np.ndarray, degrees: float, centre: np.ndarray) -> np.ndarra
     return (points - centre) @ rot.T + centre
 
 
+def _predict(predictor, pixels: np.ndarray, box: np.ndarray, k: float,
+             mirror_width: int | None) -> np.ndarray:
+    """Landmarks from a box scaled by k about its centre; on the mirror image when
+    `mirror_width` is given, mapped back (x -> width - 1 - x, left and right swapped)."""
+    import dlib
+
+    from .fit import LANDMARK_MIRROR
+    x0, y0, x1, y1 = box
+    if mirror_width is not None:
+        x0, x1 = mirror_width - 1 - x1, mirror_width - 1 - x0
+    # A small face is predicted on an enlarged crop, so that every face is seen at about
+    # the same resolution (the predictor's answers on tiny faces wander by a pixel or two).
+    up = float(np.clip(PREDICT_WIDTH / max(x1 - x0, 1.0), 1.0, 4.0))
+    if up > 1.0:
+        m = (x1 - x0) * 0.6
+        cx0, cy0 = int(max(x0 - m, 0)), int(max(y0 - m, 0))
+        cx1 = int(min(x1 + m, pixels.shape[1]))
+        cy1 = int(min(y1 + m, pixels.shape[0]))
+        crop = Image.fromarray(pixels[cy0:cy1, cx0:cx1])
+        crop = np.asarray(crop.resize((round(crop.width * up), round(crop.height * up)),
+                                      Image.BICUBIC))
+        local = (np.array([x0 - cx0, y0 - cy0, x1 - cx0, y1 - cy0]) + 0.5) * up - 0.5
+        pts = _predict(predictor, crop, local, k, None)
+        pts = (pts + 0.5) / up - 0.5 + [cx0, cy0]
+        if mirror_width is not None:
+            pts[:, 0] = mirror_width - 1 - pts[:, 0]
+            pts = pts[LANDMARK_MIRROR]
+        return pts
+    cx, cy, hw, hh = (x0 + x1) / 2, (y0 + y1) / 2, (x1 - x0) * k / 2, (y1 - y0) * k / 2
+    rect = dlib.rectangle(int(round(cx - hw)), int(round(cy - hh)), int(round(cx + hw)),
+                          int(round(cy + hh)))
+    shape = predictor(pixels, rect)
+    pts = np.array([[p.x, p.y] for p in shape.parts()], float)
+    if mirror_width is not None:
+        pts[:, 0] = mirror_width - 1 - pts[:, 0]
+        pts = pts[LANDMARK_MIRROR]
+    return pts
+
+
 def find_faces(image: Image.Image) -> list[np.ndarray]:
     """(68, 2) landmark arrays in image pixels, the largest face first; [] if none."""
     import dlib
@@ -54,11 +98,13 @@ def find_faces(image: Image.Image) -> list[np.ndarray]:
         if not len(rects):
             continue
         faces = []
+        mirrored = np.ascontiguousarray(pixels[:, ::-1])
+        width = pixels.shape[1]
         for r in sorted(rects, key=lambda r: -r.area()):
-            big = dlib.rectangle(int(r.left() / scale), int(r.top() / scale),
-                                 int(r.right() / scale), int(r.bottom() / scale))
-            shape = predictor(pixels, big)
-            pts = np.array([[p.x, p.y] for p in shape.parts()], float)
+            box = np.array([r.left(), r.top(), r.right(), r.bottom()], float) / scale
+            pts = np.mean([_predict(predictor, img, box, k, width if flip else None)
+                           for img, flip in ((pixels, False), (mirrored, True))
+                           for k in (0.95, 1.0, 1.05)], axis=0)
             if turn:
                 pts = _rotate(pts, -turn, np.array(turned.size) / 2)
             faces.append(pts)

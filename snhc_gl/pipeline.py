@@ -12,6 +12,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+import logging
+
 import numpy as np
 
 from . import animate, idle, speech, ttp
@@ -24,6 +26,7 @@ from .render import FrameGeometry, Placement, Renderer
 from .video import Mp4Sink, PngSink, check_writable, publish, write_wav
 
 MIN_SIZE, MAX_SIZE = 64, 4096
+log = logging.getLogger("snhc_gl")
 
 
 @dataclass(frozen=True)
@@ -42,6 +45,9 @@ class SayOptions:
     expression: Expression = NEUTRAL  # at the start; inline tags change it
     blinks: bool = True
     brows: bool = True  # brow raises on stressed words
+    face_index: int = 0  # with a photo of several faces
+    background: Path | None = None  # a scene to compose the head into
+    place: tuple[float, float, float] | None = None  # X, Y of the head's centre, SCALE
 
 
 @dataclass(frozen=True)
@@ -56,7 +62,31 @@ class SayResult:
         return self.audio_seconds / max(self.render_seconds, 1e-9)
 
 
-def load_face(path: Path | None) -> Face:
+def cache_dir() -> Path:
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "snhc-gl" / "faces"
+
+
+def fit_face(photo: Path, points: Path | None = None, face_index: int = 0) -> Face:
+    """Fit the model to a photo (landmarks, or feature points from a JSON file)."""
+    from . import fit
+    photo = Path(photo)
+    if not photo.is_file():
+        raise SnhcError(f"{photo} does not exist or is not a file")
+    known = None
+    if points is not None:
+        try:
+            raw = json.loads(Path(points).read_text(encoding="utf-8"))
+            known = {str(k): np.array(v, float).reshape(2) for k, v in raw.items()}
+        except (OSError, ValueError, AttributeError, TypeError) as exc:
+            raise SnhcError(f"cannot read --points {points}: {exc}; give JSON of MPEG-4 "
+                            'names to [x, y] pixels, e.g. {"3.5": [300, 190], ...}') from None
+    return fit.fit_photo(photo, known, face_index, warn=lambda m: log.warning("%s", m))
+
+
+def load_face(path: Path | None, face_index: int = 0) -> Face:
+    """The bundled face; a face model (.json); or a photo, with its model beside it
+    (PHOTO.face.json) or fitted now and cached by the photo's hash."""
     if path is None:
         return default_face()
     path = Path(path)
@@ -64,18 +94,28 @@ def load_face(path: Path | None) -> Face:
         raise SnhcError(f"--face {path} does not exist or is not a file")
     if path.suffix.lower() == ".json":
         return Face.load(path)
-    model = path.with_suffix(".face.json")
-    from PIL import Image
+    from .face import load_photo
+    load_photo(path)  # a clear error for what is not an image
+    beside = path.with_suffix(".face.json")
+    if beside.is_file():
+        return Face.load(beside)
+    import hashlib
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()[:20]
+    cached = cache_dir() / f"{digest}-{face_index}.face.json"
+    if cached.is_file():
+        try:
+            face = Face.load(cached)
+            if face.photo.is_file():
+                return face
+        except SnhcError:
+            pass  # a stale or broken cache entry: fit again
+    face = fit_face(path, None, face_index)
     try:
-        with Image.open(path) as im:
-            im.verify()
-    except (OSError, ValueError):
-        raise SnhcError(f"--face {path} is not a readable image or face model (FACE.json)") \
-            from None
-    if model.is_file():
-        return Face.load(model)
-    raise SnhcError(f"--face {path} has no face model beside it ({model.name}); give a face "
-                    "model made by scripts/build_face_model.py")
+        cached.parent.mkdir(parents=True, exist_ok=True)
+        face.save_atomic(cached)
+    except OSError:
+        pass  # no cache is no error
+    return face
 
 
 def output_size(face: Face, size: tuple[int, int] | None) -> tuple[int, int]:
@@ -107,6 +147,23 @@ def make_renderer(kind: str, face: Face, size: tuple[int, int]) -> Renderer:
     raise SnhcError(f"unknown renderer {kind!r}; use one of {', '.join(RENDERERS)}")
 
 
+def composer(face: Face, scene: np.ndarray, place: tuple[float, float, float] | None):
+    """A GL renderer that draws the head into `scene`: the photo scaled by SCALE with the
+    head's centre (the outer ring's centroid) at X, Y (default: centred, fitting the scene)."""
+    from .render.gl import GlRenderer
+    h, w = scene.shape[:2]
+    ring = np.array([face.point(n) for n in face.names if n.startswith("ring.")])
+    centre = ring.mean(axis=0)
+    if place is None:
+        extent = ring.max(axis=0) - ring.min(axis=0)
+        scale = 0.8 * min(w / extent[0], h / extent[1])
+        x, y = w / 2, h / 2
+    else:
+        x, y, scale = place
+    placement = Placement((w, h), scale, (x - centre[0] * scale, y - centre[1] * scale))
+    return GlRenderer(face, (w, h), scene=scene, placement=placement)
+
+
 def say(text: str, opts: SayOptions,
         progress: Callable[[int, int, float, float], None] | None = None) -> SayResult:
     """Render `text` spoken by the face into the sinks `opts` names.
@@ -121,15 +178,30 @@ def say(text: str, opts: SayOptions,
     if opts.frames is not None:
         check_writable(Path(opts.frames) / "frame_00000.png" if Path(opts.frames).is_dir()
                        else Path(opts.frames))
-    face = load_face(opts.face)
-    size = output_size(face, opts.size)
+    face = load_face(opts.face, opts.face_index)
+    scene = None
+    if opts.background is not None:
+        from .face import load_photo
+        if not Path(opts.background).is_file():
+            raise SnhcError(f"--background {opts.background} does not exist or is not a file")
+        scene = np.asarray(load_photo(opts.background))
+        if opts.size is not None:
+            raise SnhcError("--size and --background do not go together: the video has the "
+                            "scene's size")
+        if opts.renderer != "gl":
+            raise SnhcError("composing into a --background needs --renderer gl")
+    elif opts.place is not None:
+        raise SnhcError("--place needs --background SCENE")
+    size = output_size(face, opts.size) if scene is None else \
+        (scene.shape[1] - scene.shape[1] % 2, scene.shape[0] - scene.shape[0] % 2)
     tokens = ttp.transcribe(text)
     spoken = speech.synthesize(tokens, opts.rate_wpm, opts.pitch)
     frames = animate.animate(spoken.phonemes, spoken.duration, opts.fps,
                              life_of(tokens, spoken, opts))
 
     started = time.perf_counter()
-    renderer = make_renderer(opts.renderer, face, size)
+    renderer = make_renderer(opts.renderer, face, size) if scene is None else \
+        composer(face, scene[:size[1], :size[0]], opts.place)
     sinks: list = []
     trace_frames: list[dict] | None = [] if opts.trace is not None else None
     with tempfile.TemporaryDirectory() as scratch:

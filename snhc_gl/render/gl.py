@@ -53,9 +53,13 @@ class GlRenderer:
     `ctx`: an existing moderngl context (a preview window's); default, a headless EGL one."""
 
     def __init__(self, face: Face, out_size: tuple[int, int], photo: np.ndarray | None = None,
-                 ctx: moderngl.Context | None = None):
+                 ctx: moderngl.Context | None = None, scene: np.ndarray | None = None,
+                 placement: Placement | None = None):
+        """`scene` (RGB, out_size) composes the head into a still scene at `placement`,
+        with a soft matte that fades the mesh out toward its outer ring."""
         self.face = face
-        self.placement = Placement.fit(face.size, out_size)
+        self.placement = placement or Placement.fit(face.size, out_size)
+        self._scene = scene is not None
         self._own_context = ctx is None
         self.ctx = ctx = create_context() if ctx is None else ctx
         w, h = out_size
@@ -66,7 +70,8 @@ class GlRenderer:
         self._prog = ctx.program(vertex_shader=shader_source("textured.vert"),
                                  fragment_shader=shader_source("textured.frag"))
         p = self.placement
-        self._prog["u_place"].value = (p.scale, p.scale, *p.offset)
+        self._photo_place = (p.scale, p.scale, *p.offset)
+        self._prog["u_place"].value = self._photo_place
         self._prog["u_out_size"].value = (float(w), float(h))
         self._prog["u_tex"].value = 0
 
@@ -79,21 +84,32 @@ class GlRenderer:
         self._mouth.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
 
         pw, ph = face.size
-        corners = np.array([[0, 0], [pw, 0], [pw, ph], [0, ph]], "f4")
-        bg = np.hstack([corners, corners / [pw, ph]]).astype("f4")
-        self._bg = ctx.vertex_array(self._prog, [(ctx.buffer(bg.tobytes()), "2f 2f",
-                                                  "in_pos", "in_uv")],
+        if scene is not None:  # the background is the scene, in output pixels
+            self._background = self._texture(scene)
+            self._bg_place = (1.0, 1.0, 0.0, 0.0)
+            bw, bh = w, h
+        else:
+            self._background = self._photo
+            self._bg_place = self._photo_place
+            bw, bh = pw, ph
+        corners = np.array([[0, 0], [bw, 0], [bw, bh], [0, bh]], "f4")
+        bg = np.hstack([corners, corners / [bw, bh], np.ones((4, 1))]).astype("f4")
+        self._bg = ctx.vertex_array(self._prog, [(ctx.buffer(bg.tobytes()), "2f 2f 1f",
+                                                  "in_pos", "in_uv", "in_alpha")],
                                     index_buffer=ctx.buffer(_QUAD_INDEX.tobytes()))
-        self._mouth_vbo = ctx.buffer(reserve=16 * 4 * 4, dynamic=True)
+        self._mouth_vbo = ctx.buffer(reserve=16 * 5 * 4, dynamic=True)
         quads = np.concatenate([_QUAD_INDEX + 4 * q for q in range(4)]).astype(np.int32)
         self._mouth_vao = ctx.vertex_array(
-            self._prog, [(self._mouth_vbo, "2f 2f", "in_pos", "in_uv")],
+            self._prog, [(self._mouth_vbo, "2f 2f 1f", "in_pos", "in_uv", "in_alpha")],
             index_buffer=ctx.buffer(quads.tobytes()))
         uv = (face.neutral / [pw, ph]).astype("f4")
+        alpha = np.array([0.0 if (scene is not None and n.startswith("ring.")) else 1.0
+                          for n in face.names], "f4")
         self._face_vbo = ctx.buffer(reserve=len(face.neutral) * 2 * 4, dynamic=True)
         self._face_vao = ctx.vertex_array(
-            self._prog, [(self._face_vbo, "2f", "in_pos"), (ctx.buffer(uv.tobytes()), "2f",
-                                                            "in_uv")],
+            self._prog, [(self._face_vbo, "2f", "in_pos"),
+                         (ctx.buffer(uv.tobytes()), "2f", "in_uv"),
+                         (ctx.buffer(alpha.tobytes()), "1f", "in_alpha")],
             index_buffer=ctx.buffer(face.triangles.astype(np.int32).tobytes()))
 
     def _texture(self, rgb: np.ndarray) -> moderngl.Texture:
@@ -112,26 +128,32 @@ class GlRenderer:
         """Render a frame into `texture` without reading it back (for a window)."""
         ctx = self.ctx
         self._fbo.use()
-        if not self._background_drawn:
+        if not self._background_drawn or self._scene:
             # Outside the mesh's static outer ring nothing ever moves, and inside it the
             # face triangles and the mouth layer cover every pixel each frame: the
-            # background is drawn once and kept in the framebuffer.
+            # background is drawn once and kept in the framebuffer. (A matted head blends
+            # into the scene, so there the scene is drawn again every frame.)
             self._fbo.clear(0.0, 0.0, 0.0)
-            self._photo.use(0)
+            self._prog["u_place"].value = self._bg_place
+            self._background.use(0)
             self._bg.render()
+            self._prog["u_place"].value = self._photo_place
             self._background_drawn = True
         mq = geometry.mouth
-        self._mouth_vbo.write(np.concatenate([mq.positions, mq.uvs], axis=2)
+        ones = np.ones(mq.positions.shape[:2] + (1,))
+        self._mouth_vbo.write(np.concatenate([mq.positions, mq.uvs, ones], axis=2)
                               .astype("f4").tobytes())
         ctx.enable(moderngl.BLEND)
         ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,
                           moderngl.ONE, moderngl.ONE)  # colour over, alpha stays 1
         self._mouth.use(0)
         self._mouth_vao.render()
-        ctx.disable(moderngl.BLEND)
+        if not self._scene:
+            ctx.disable(moderngl.BLEND)
         self._photo.use(0)
         self._face_vbo.write(geometry.vertices.astype("f4").tobytes())
         self._face_vao.render()
+        ctx.disable(moderngl.BLEND)
 
     def close(self) -> None:
         if self._own_context:
