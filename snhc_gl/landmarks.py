@@ -95,6 +95,8 @@ def find_faces(image: Image.Image) -> list[np.ndarray]:
         pixels = np.asarray(turned)
         upsample = 1 if max(small.size) < 800 else 0
         rects = detector(np.asarray(small), upsample)
+        if not len(rects) and scale < 1:  # a face small in a large scene: look at full size
+            scale, rects = 1.0, detector(pixels, 0)
         if not len(rects):
             continue
         faces = []

@@ -224,3 +224,14 @@ def test_composition_bad_input(tmp_path, capsys):
                        "needs --renderer gl")):
         assert main(["say", "hi", "-o", str(tmp_path / "o.mp4")] + args) == 2
         assert msg in capsys.readouterr().err
+
+
+def test_a_small_face_in_a_large_scene_is_found(base, tmp_path):
+    face, iod = base
+    scene = Image.new("RGB", (2600, 2000), (100, 130, 160))
+    k = 170 / 512
+    scene.paste(Image.open(PHOTO).resize((170, 199), Image.LANCZOS), (1800, 1300))
+    f = transformed_fit(tmp_path, scene, "scene.png")
+    for n in ("9.3", "3.5", "3.6", "2.2"):
+        want = face.point(n) * k + [1800, 1300]
+        assert np.linalg.norm(f.point(n) - want) <= 0.05 * iod * k + 1, n
