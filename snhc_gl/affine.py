@@ -63,11 +63,3 @@ def global_transform(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
 def apply(T: np.ndarray, points: np.ndarray) -> np.ndarray:
     """Points (..., 2) through one T (3, 2)."""
     return homogeneous(points) @ T
-
-
-def invert(T: np.ndarray) -> np.ndarray:
-    """The inverse of affine transforms (..., 3, 2) (must be non-degenerate)."""
-    full = np.zeros(T.shape[:-2] + (3, 3))
-    full[..., :, :2] = T
-    full[..., 2, 2] = 1.0
-    return np.linalg.inv(full)[..., :, :2]

@@ -46,9 +46,3 @@ def test_eq6_needs_three_non_collinear_points():
         affine.global_transform([[0, 0], [1, 1]], [[0, 0], [1, 1]])
     with pytest.raises(ValueError):
         affine.global_transform([[0, 0], [1, 1], [2, 2]], [[0, 0], [1, 1], [2, 2]])
-
-
-def test_invert_undoes_a_transform():
-    T = np.array([[2.0, 0.5], [0.1, 1.5], [3.0, 4.0]])
-    pts = np.array([[1.0, 2.0], [10.0, -3.0]])
-    assert np.allclose(affine.apply(affine.invert(T), affine.apply(T, pts)), pts)
