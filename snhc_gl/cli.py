@@ -96,8 +96,26 @@ def build_parser() -> argparse.ArgumentParser:
                      help="gl: OpenGL through EGL (default); cpu: the paper's forward affine "
                           "mapping with NSAT hole filling; cpu-inverse: inverse mapping")
     say.add_argument("--trace", type=Path, help="write what was drawn, frame by frame, as JSON")
+    say.add_argument("--fap", type=Path, help="also write the animation as an MPEG-4 .fap file")
+    say.add_argument("--fap-fps", type=float, help="the .fap file's frame rate (default: --fps)")
+    say.add_argument("--cues", type=Path,
+                     help="Rhubarb Lip Sync mouth cues: OUT.tsv, OUT.json or OUT.dat (Moho)")
+    say.add_argument("--speech-marks", type=Path,
+                     help="Amazon Polly speech marks (word and viseme events): OUT.jsonl")
+    say.add_argument("--visemes", type=Path,
+                     help="per-frame weights of the 15 Oculus/OpenXR visemes: OUT.csv")
     say.add_argument("--frames", type=Path, help="also write every frame as PNG into this folder")
     say.add_argument("--wav", type=Path, help="also write the speech as a WAV file")
+
+    rd = sub.add_parser("render", help="animate the face from an MPEG-4 .fap file")
+    rd.add_argument("fapfile", type=Path, help="the .fap file (version 2.1, Xface/Greta style)")
+    rd.add_argument("-o", "--output", type=Path, help="MP4 file to write")
+    rd.add_argument("--audio", type=Path, help="a WAV file to mux in")
+    rd.add_argument("--face", type=Path, help="face model or photo (default: the bundled one)")
+    rd.add_argument("--size", type=_size, help="output WIDTHxHEIGHT (default: the photo's)")
+    rd.add_argument("--renderer", choices=pipeline.RENDERERS, default="gl")
+    rd.add_argument("--trace", type=Path, help="write what was drawn as JSON")
+    rd.add_argument("--frames", type=Path, help="also write every frame as PNG into this folder")
 
     ft = sub.add_parser("fit", help="fit the face model to a photo (68-point landmarks)")
     ft.add_argument("photo", type=Path, help="a frontal photo of a face")
@@ -133,19 +151,37 @@ def build_parser() -> argparse.ArgumentParser:
 
 def cmd_say(args: argparse.Namespace) -> int:
     text = _read_text(args)
-    if args.output is None and args.frames is None and args.wav is None and args.trace is None:
-        raise SnhcError("say needs an output: -o OUT.mp4, --frames DIR, --wav or --trace")
+    outputs = (args.output, args.frames, args.wav, args.trace, args.fap, args.cues,
+               args.speech_marks, args.visemes)
+    if all(o is None for o in outputs):
+        raise SnhcError("say needs an output: -o OUT.mp4, --frames DIR, --wav, --trace, "
+                        "--fap, --cues, --speech-marks or --visemes")
     opts = pipeline.SayOptions(output=args.output, face=args.face, size=args.size,
                                fps=args.fps, seed=args.seed, rate_wpm=args.rate,
                                pitch=args.pitch, trace=args.trace, frames=args.frames,
                                wav=args.wav, expression=expression.parse(args.expression),
                                blinks=not args.no_blinks, brows=not args.no_brows,
                                renderer=args.renderer, face_index=args.face_index,
-                               background=args.background, place=_place(args.place))
+                               background=args.background, place=_place(args.place),
+                               fap=args.fap, fap_fps=args.fap_fps, cues=args.cues,
+                               speech_marks=args.speech_marks, visemes=args.visemes)
     result = pipeline.say(text, opts, progress=pipeline.terminal_progress())
     print(f"{result.frame_count} frames, {result.audio_seconds:.2f} s of speech, "
           f"{result.size[0]}x{result.size[1]}, rendered at {result.real_time_factor:.1f}x "
           f"real time", file=sys.stderr)
+    return 0
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    if args.output is None and args.frames is None and args.trace is None:
+        raise SnhcError("render needs an output: -o OUT.mp4, --frames DIR or --trace")
+    opts = pipeline.SayOptions(output=args.output, face=args.face, size=args.size,
+                               trace=args.trace, frames=args.frames, renderer=args.renderer,
+                               blinks=False, brows=False)
+    result = pipeline.render_fap(args.fapfile, opts, args.audio,
+                                 progress=pipeline.terminal_progress())
+    print(f"{result.frame_count} frames, {result.size[0]}x{result.size[1]}, rendered at "
+          f"{result.real_time_factor:.1f}x real time", file=sys.stderr)
     return 0
 
 
@@ -244,7 +280,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
-        commands = {"say": cmd_say, "fit": cmd_fit, "sheet": cmd_sheet, "preview": cmd_preview,
+        commands = {"say": cmd_say, "render": cmd_render, "fit": cmd_fit, "sheet": cmd_sheet, "preview": cmd_preview,
                     "phonemes": cmd_phonemes}
         return commands[args.command](args)
     except SnhcError as exc:

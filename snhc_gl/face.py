@@ -242,12 +242,41 @@ class Face:
         return (np.array([self.index[u] for u, _ in LIP_PAIRS]),
                 np.array([self.index[lo] for _, lo in LIP_PAIRS]))
 
+    @functools.cached_property
+    def _head(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(which vertices turn with the head, its pivot, each vertex's 'depth' for yaw and
+        pitch: the nose tip stands out most)."""
+        inner = np.array([not n.startswith("ring.") for n in self.names])
+        pivot = self.point("2.1") * 0.5 + self.point("9.3") * 0.5  # between chin and nose
+        depth = np.where(inner, 1.0, 0.0)
+        for n, d in (("9.3", 1.6), ("9.1", 1.3), ("9.2", 1.3), ("9.15", 1.3)):
+            depth[self.index[n]] = d
+        return inner, pivot, depth
+
+    def _turn_head(self, v: np.ndarray, faps: np.ndarray) -> np.ndarray:
+        """Head FAPs (48 pitch, 49 yaw, 50 roll; 1e-5 rad) in 2-D: roll turns the head inside
+        the still outer ring; yaw and pitch shift the face sideways and up or down, the nose
+        most, as a small turn seen from the front does."""
+        inner, pivot, depth = self._head
+        pitch, yaw, roll = (faps[48] * 1e-5, faps[49] * 1e-5, faps[50] * 1e-5)
+        v = v.copy()
+        if roll:
+            c, s = np.cos(-roll), np.sin(-roll)  # + toward the face's right shoulder
+            d = v[inner] - pivot
+            v[inner] = pivot + np.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]], 1)
+        reach = 0.6 * self.fapu.ES0
+        v[:, 0] += np.sin(yaw) * reach * depth  # + toward the face's left (image right)
+        v[:, 1] += np.sin(pitch) * reach * depth  # + down
+        return v
+
     def deform(self, faps: np.ndarray) -> np.ndarray:
         """Vertices of a frame: neutral + sum over FAPs of value x FAPU x influence.
 
         Lips cannot pass through each other: where an inner lower-lip point would rise above
         its upper partner (a pressed closure under a smile, say) the two meet halfway."""
         v = self.neutral + np.tensordot(faps, self.displacement_basis, axes=1)
+        if faps[48] or faps[49] or faps[50]:
+            v = self._turn_head(v, faps)
         upper, lower = self._lip_pairs
         crossed = v[lower, 1] < v[upper, 1]
         if crossed.any():

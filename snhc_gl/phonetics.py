@@ -147,3 +147,31 @@ def split_diphthong(symbol: str, start: float, end: float) -> list[tuple[str, fl
     first, second = ph.parts
     mid = start + (end - start) * DIPHTHONG_FIRST_SHARE
     return [(first, start, mid), (second, mid, end)]
+
+
+# ---- crosswalks to other viseme sets (reference/lipsync_peers.md §1.3, §3) -----------------
+
+#: MPEG-4's 15 visemes (FAP 1 viseme_select; the Oculus/OpenXR set uses the same names).
+MPEG4_VISEMES = ("sil", "PP", "FF", "TH", "DD", "kk", "CH", "SS", "nn", "RR", "aa", "E", "ih",
+                 "oh", "ou")
+
+#: The paper's viseme (Table 2) -> MPEG-4's. 16 (schwa) is shown as E, 17 (ER) as RR, 18 (AO)
+#: as oh, 15 (UW) with 14 (UH) as ou; the rest keep their number.
+PAPER_TO_MPEG4 = {v: v for v in range(15)} | {15: 14, 16: 11, 17: 9, 18: 13}
+
+#: MPEG-4's viseme -> the paper's viseme whose FAPs draw it (for .fap files from elsewhere).
+MPEG4_TO_PAPER = {v: v for v in range(15)}
+
+#: The paper's viseme -> Rhubarb Lip Sync's mouth shape (A-H, X; Hanna-Barbera letters).
+PAPER_TO_RHUBARB = {0: "X", 1: "A", 2: "G", 3: "B", 4: "B", 5: "B", 6: "B", 7: "B", 8: "B",
+                    9: "F", 10: "D", 11: "C", 12: "B", 13: "F", 14: "F", 15: "F", 16: "C",
+                    17: "E", 18: "E"}
+
+#: Table 1 phoneme -> Amazon Polly's en-US viseme (phoneme based, as Polly's table is).
+PHONEME_TO_POLLY = {
+    "p": "p", "b": "p", "m": "p", "t": "t", "d": "t", "n": "t", "l": "t", "CH": "S", "JH": "S",
+    "SH": "S", "ZH": "S", "TH": "T", "DH": "T", "f": "f", "v": "f", "k": "k", "g": "k",
+    "HH": "k", "nx": "k", "y": "i", "r": "r", "s": "s", "z": "s", "w": "u", "AX": "@",
+    "ER": "E", "AE": "a", "AY": "a", "AW": "a", "AA": "a", "EY": "e", "EH": "E", "IY": "i",
+    "IH": "i", "UW": "u", "UH": "u", "AH": "E", "AO": "O", "OY": "O", "OW": "o",
+}

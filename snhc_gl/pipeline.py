@@ -9,7 +9,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import logging
@@ -23,7 +23,7 @@ from .face import Face, default_face
 from .mouth import mouth_quads
 from .phonetics import SILENCE, split_diphthong, viseme_of
 from .render import FrameGeometry, Placement, Renderer
-from .video import Mp4Sink, PngSink, check_writable, publish, write_wav
+from .video import Mp4Sink, PngSink, check_writable, publish, read_wav, write_text, write_wav
 
 MIN_SIZE, MAX_SIZE = 64, 4096
 log = logging.getLogger("snhc_gl")
@@ -48,6 +48,11 @@ class SayOptions:
     face_index: int = 0  # with a photo of several faces
     background: Path | None = None  # a scene to compose the head into
     place: tuple[float, float, float] | None = None  # X, Y of the head's centre, SCALE
+    fap: Path | None = None  # MPEG-4 .fap export
+    fap_fps: float | None = None  # its frame rate (default: the video's)
+    cues: Path | None = None  # Rhubarb cues: .tsv, .json or .dat
+    speech_marks: Path | None = None  # Amazon Polly speech marks: .jsonl
+    visemes: Path | None = None  # Oculus/OpenXR viseme weights per frame: .csv
 
 
 @dataclass(frozen=True)
@@ -164,20 +169,26 @@ def composer(face: Face, scene: np.ndarray, place: tuple[float, float, float] | 
     return GlRenderer(face, (w, h), scene=scene, placement=placement)
 
 
-def say(text: str, opts: SayOptions,
-        progress: Callable[[int, int, float, float], None] | None = None) -> SayResult:
-    """Render `text` spoken by the face into the sinks `opts` names.
-
-    Everything the user gave is checked before any work, and every output is written under
-    a temporary name and renamed when complete."""
+def _check_outputs(opts: SayOptions) -> None:
     if not 1 <= opts.fps <= 120:
         raise SnhcError(f"--fps {opts.fps:g} is out of range; give 1-120")
-    for target in (opts.output, opts.trace, opts.wav):
+    for target in (opts.output, opts.trace, opts.wav, opts.fap, opts.cues, opts.speech_marks,
+                   opts.visemes):
         if target is not None:
             check_writable(Path(target))
     if opts.frames is not None:
         check_writable(Path(opts.frames) / "frame_00000.png" if Path(opts.frames).is_dir()
                        else Path(opts.frames))
+    if opts.fap_fps is not None and not 1 <= opts.fap_fps <= 120:
+        raise SnhcError(f"--fap-fps {opts.fap_fps:g} is out of range; give 1-120")
+    for target, endings in ((opts.cues, (".tsv", ".json", ".dat")),
+                            (opts.speech_marks, (".jsonl",)), (opts.visemes, (".csv",))):
+        if target is not None and Path(target).suffix.lower() not in endings:
+            raise SnhcError(f"{target}: this export writes {', '.join(endings)} files")
+
+
+def _stage(opts: SayOptions):
+    """The face, the output size and the renderer's maker, all checked."""
     face = load_face(opts.face, opts.face_index)
     scene = None
     if opts.background is not None:
@@ -194,21 +205,55 @@ def say(text: str, opts: SayOptions,
         raise SnhcError("--place needs --background SCENE")
     size = output_size(face, opts.size) if scene is None else \
         (scene.shape[1] - scene.shape[1] % 2, scene.shape[0] - scene.shape[0] % 2)
+
+    def make():
+        return make_renderer(opts.renderer, face, size) if scene is None else \
+            composer(face, scene[:size[1], :size[0]], opts.place)
+    return face, size, make
+
+
+def say(text: str, opts: SayOptions,
+        progress: Callable[[int, int, float, float], None] | None = None) -> SayResult:
+    """Render `text` spoken by the face into the sinks `opts` names.
+
+    Everything the user gave is checked before any work, and every output is written under
+    a temporary name and renamed when complete."""
+    _check_outputs(opts)
+    face, size, make = _stage(opts)
     tokens = ttp.transcribe(text)
     spoken = speech.synthesize(tokens, opts.rate_wpm, opts.pitch)
     frames = animate.animate(spoken.phonemes, spoken.duration, opts.fps,
                              life_of(tokens, spoken, opts))
+    result = _render(face, size, make, frames, (spoken.samples, spoken.sample_rate),
+                     spoken.duration, opts, phoneme_entries(spoken.phonemes), progress)
+    if opts.fap is not None:
+        from . import fapfile
+        stream = fap_stream(frames, opts.fps, spoken.duration, opts.fap_fps or opts.fps)
+        write_text(Path(opts.fap), fapfile.write(stream))
+    if opts.cues or opts.speech_marks or opts.visemes:
+        from . import exporters
+        cues = cues_of(text, tokens, spoken, frames, opts)
+        for target, kinds in ((opts.cues, (".tsv", ".json", ".dat")),
+                              (opts.speech_marks, (".jsonl",)), (opts.visemes, (".csv",))):
+            if target is not None:
+                exporters.export(cues, Path(target), kinds)
+    return result
 
+
+def _render(face: Face, size, make, frames: list[animate.Frame], audio, duration: float,
+            opts: SayOptions, phonemes: list[dict], progress=None) -> SayResult:
+    """The frame loop every command shares: deform, render, feed the sinks, trace."""
     started = time.perf_counter()
-    renderer = make_renderer(opts.renderer, face, size) if scene is None else \
-        composer(face, scene[:size[1], :size[0]], opts.place)
+    renderer = make()
     sinks: list = []
     trace_frames: list[dict] | None = [] if opts.trace is not None else None
     with tempfile.TemporaryDirectory() as scratch:
         try:
             if opts.output is not None:
-                wav = Path(scratch) / "speech.wav"
-                write_wav(wav, spoken.samples, spoken.sample_rate)
+                wav = None
+                if audio is not None:
+                    wav = Path(scratch) / "speech.wav"
+                    write_wav(wav, *audio)
                 sinks.append(Mp4Sink(Path(opts.output), size, opts.fps, wav))
             if opts.frames is not None:
                 sinks.append(PngSink(Path(opts.frames)))
@@ -231,12 +276,131 @@ def say(text: str, opts: SayOptions,
                 sink.abort()
             renderer.close()
     elapsed = time.perf_counter() - started
-    if opts.wav is not None:
-        write_wav(Path(opts.wav), spoken.samples, spoken.sample_rate)
+    if opts.wav is not None and audio is not None:
+        write_wav(Path(opts.wav), *audio)
     if trace_frames is not None:
-        _write_json(Path(opts.trace), _trace(face, renderer.placement, opts, spoken,
-                                             trace_frames))
-    return SayResult(len(frames), spoken.duration, elapsed, size)
+        _write_json(Path(opts.trace), _trace(face, renderer.placement, opts, duration,
+                                             phonemes, trace_frames))
+    return SayResult(len(frames), duration, elapsed, size)
+
+
+def fap_stream(frames: list[animate.Frame], fps: float, duration: float, out_fps: float):
+    """The frames as an MPEG-4 FAP stream at `out_fps`: FAP 1 on MPEG-4's 15 visemes, FAP 2
+    with the intensity scaled from 0-15 to 0-63, and the low-level FAPs each frame used.
+    Resampling takes the nearest frame's FAP 1/2 and interpolates the low-level FAPs."""
+    from .fapfile import FapFrame, FapStream
+    from .phonetics import PAPER_TO_MPEG4
+    # A FAP is written wherever the frame uses it, and also wherever FAP 1 or 2 would imply
+    # a value the frame does not have (a reader fills unsent FAPs from them): the stream then
+    # plays back exactly.
+    n = animate.frame_count(duration, out_fps) if out_fps != fps else len(frames)
+    out = []
+    for k in range(n):
+        x = k * fps / out_fps
+        i = min(int(x), len(frames) - 1)
+        j = min(i + 1, len(frames) - 1)
+        a = x - i if out_fps != fps else 0.0
+        faps = np.rint((1 - a) * frames[i].faps + a * frames[j].faps)
+        near = frames[min(int(round(x)), len(frames) - 1)]
+        v = near.viseme
+        e = near.expression
+        fap1 = (PAPER_TO_MPEG4[v.viseme_select1], PAPER_TO_MPEG4[v.viseme_select2],
+                v.viseme_blend)
+        fap2 = (e.select, round(e.intensity * 63 / 15), 0, 0)
+        used = np.nonzero(faps)[0].tolist() + np.nonzero(implied_faps(fap1, fap2))[0].tolist()
+        out.append(FapFrame(k, {n_: float(faps[n_]) for n_ in sorted(set(used)) if n_ >= 3},
+                            fap1, fap2))
+    return FapStream(out_fps, out)
+
+
+def implied_faps(fap1, fap2) -> np.ndarray:
+    """The low-level FAPs that FAP 1 (select1, select2, blend on MPEG-4's visemes) and FAP 2
+    (select1, intensity1, select2, intensity2, intensities 0-63) stand for."""
+    from . import expression as expr
+    from .fap import N_FAPS, viseme_faps
+    from .phonetics import MPEG4_TO_PAPER
+    out = np.zeros(N_FAPS + 1)
+    if fap1 is not None:
+        s1, s2, blend = fap1
+        table = viseme_faps()
+        out += blend / 63 * table[MPEG4_TO_PAPER[s1]] + \
+            (1 - blend / 63) * table[MPEG4_TO_PAPER[s2]]
+    if fap2 is not None:
+        e1, i1, e2, i2 = fap2
+        for e, i in ((e1, i1), (e2, i2)):
+            if e and i:
+                out += expr.expression_faps()[e] * (i / 63)
+    return out
+
+
+def frames_from_fap(stream) -> tuple[list[animate.Frame], list[int]]:
+    """Frames to render from a FAP stream, and the FAPs in it that a 2-D head cannot show.
+
+    A frame's low-level FAPs are taken as they are; FAP 1 (the viseme blend) and FAP 2 (the
+    expressions) fill in the FAPs the frame does not give itself, through the same viseme
+    and expression definitions as speech."""
+    from . import expression as expr
+    from .face import constrain, influence_table
+    from .phonetics import MPEG4_TO_PAPER
+    drawable = set(influence_table()) | {44, 48, 49, 50}
+    ignored: set[int] = set()
+    out = []
+    for k, fr in enumerate(stream.frames):
+        v1 = v2 = 0
+        blend = 63
+        if fr.viseme is not None:
+            s1, s2, blend = fr.viseme
+            v1, v2 = MPEG4_TO_PAPER[s1], MPEG4_TO_PAPER[s2]
+        shown = expr.NEUTRAL
+        if fr.expression is not None and fr.expression[0]:
+            shown = expr.Expression(fr.expression[0], round(fr.expression[1] * 15 / 63))
+        faps = implied_faps(fr.viseme, fr.expression)
+        for n, value in fr.values.items():
+            faps[n] = value
+            if n not in drawable:
+                ignored.add(n)
+        faps = constrain(np.rint(faps))
+        vis = animate.VisemeFrame(v1, v2, blend, faps)
+        out.append(animate.Frame(k, k / stream.fps, vis, shown, 0.0, 0.0, faps))
+    return out, sorted(ignored)
+
+
+def render_fap(path: Path, opts: SayOptions, audio_path: Path | None = None,
+               progress=None) -> SayResult:
+    """Animate the face from a .fap file (with its audio, if given)."""
+    from . import fapfile
+    from .fap import fap_table
+    stream = fapfile.read(path)
+    if not stream.frames:
+        raise SnhcError(f"{path} has no frames to render")
+    opts = replace(opts, fps=stream.fps)
+    _check_outputs(opts)
+    audio = None
+    if audio_path is not None:
+        audio = read_wav(Path(audio_path))
+    face, size, make = _stage(opts)
+    frames, ignored = frames_from_fap(stream)
+    if ignored:
+        names = ", ".join(f"{n} {fap_table()[n].name}" for n in ignored)
+        log.warning("ignored FAPs a 2-D head cannot show: %s", names)
+    duration = len(frames) / stream.fps
+    return _render(face, size, make, frames, audio, duration, opts, [], progress)
+
+
+def cues_of(text: str, tokens, spoken: speech.Speech, frames: list[animate.Frame],
+            opts: SayOptions):
+    from .exporters import Cues
+    words = [(w.text, w.origin or w.text) for w in ttp.words_of(tokens)]
+    starts: dict[int, float] = {}
+    for p in spoken.phonemes:
+        starts.setdefault(p.word_index, p.start)
+    return Cues(text=text,
+                words=[(w, o, starts.get(i, 0.0)) for i, (w, o) in enumerate(words)],
+                phonemes=[(p.symbol, p.start, p.end) for p in spoken.phonemes],
+                frames=[(f.time, f.viseme.viseme_select1, f.viseme.viseme_select2,
+                         f.viseme.viseme_blend) for f in frames],
+                fps=opts.fps, duration=spoken.duration,
+                sound_file=str(opts.wav or opts.output or ""))
 
 
 def life_of(tokens: tuple[ttp.Token, ...], spoken: speech.Speech, opts: SayOptions
@@ -300,17 +464,17 @@ def phoneme_entries(timeline: tuple[speech.Timed, ...]) -> list[dict]:
     return out
 
 
-def _trace(face: Face, placement: Placement, opts: SayOptions, spoken: speech.Speech,
-           frames: list[dict]) -> dict:
+def _trace(face: Face, placement: Placement, opts: SayOptions, duration: float,
+           phonemes: list[dict], frames: list[dict]) -> dict:
     """The machine-readable truth of what was drawn (README: The trace)."""
     return {
         "fps": opts.fps,
         "size": list(placement.out_size),
         "seed": opts.seed,
-        "audio_seconds": round(spoken.duration, 6),
+        "audio_seconds": round(duration, 6),
         "frame_count": len(frames),
         "fapu": {k: round(v * placement.scale, 3) for k, v in face.fapu.as_dict().items()},
-        "phonemes": phoneme_entries(spoken.phonemes),
+        "phonemes": phonemes,
         "frames": frames,
     }
 

@@ -51,6 +51,16 @@ def publish(tmp: Path, path: Path, mode: int = 0o666) -> None:
     os.replace(tmp, path)
 
 
+def write_text(path: Path, text: str) -> None:
+    tmp = _temp_beside(path, ".txt")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        publish(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
 def write_wav(path: Path, samples: np.ndarray, rate: int) -> None:
     tmp = _temp_beside(path, ".wav")
     try:
@@ -65,20 +75,35 @@ def write_wav(path: Path, samples: np.ndarray, rate: int) -> None:
         raise
 
 
+def read_wav(path: Path) -> tuple[np.ndarray, int]:
+    """(int16 mono samples, rate) of a PCM WAV file; stereo is mixed down."""
+    try:
+        with wave.open(str(path), "rb") as w:
+            if w.getsampwidth() != 2:
+                raise SnhcError(f"{path}: only 16-bit PCM WAV audio is read")
+            data = np.frombuffer(w.readframes(w.getnframes()), "<i2")
+            channels, rate = w.getnchannels(), w.getframerate()
+    except (OSError, EOFError, wave.Error) as exc:
+        raise SnhcError(f"cannot read the audio {path}: {exc}") from None
+    if channels > 1:
+        data = data.reshape(-1, channels).mean(axis=1).astype(np.int16)
+    return data, rate
+
+
 class Mp4Sink:
     """Streams RGBA frames into ffmpeg: memory stays flat however long the video is."""
 
-    def __init__(self, path: Path, size: tuple[int, int], fps: float, wav: Path):
+    def __init__(self, path: Path, size: tuple[int, int], fps: float, wav: Path | None):
         self.path = path
         self._tmp = _temp_beside(path, ".mp4")
         w, h = size
+        audio_in = ["-i", str(wav)] if wav is not None else []
+        audio_out = ["-map", "1:a", "-c:a", "aac", "-b:a", "96k"] if wav is not None else []
         cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-loglevel", "error", "-y",
                "-f", "rawvideo", "-pix_fmt", "rgba", "-s", f"{w}x{h}", "-r", f"{fps:g}",
-               "-i", "-", "-i", str(wav),
-               "-map", "0:v", "-map", "1:a",
+               "-i", "-", *audio_in, "-map", "0:v", *audio_out,
                "-c:v", "libx264", "-preset", "veryfast", "-crf", "18", "-pix_fmt", "yuv420p",
-               "-c:a", "aac", "-b:a", "96k", "-movflags", "+faststart",
-               "-f", "mp4", str(self._tmp)]
+               "-movflags", "+faststart", "-f", "mp4", str(self._tmp)]
         self._proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
 
     def write(self, rgba: np.ndarray) -> None:

@@ -1,0 +1,235 @@
+"""MPEG-4 .fap files in and out, and lip-sync cue exports."""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from snhc_gl import fapfile, pipeline
+from snhc_gl.cli import main
+from snhc_gl.errors import SnhcError
+from snhc_gl.face import default_face
+from snhc_gl.phonetics import MPEG4_VISEMES
+
+FIXTURES = Path(__file__).parent / "fixtures"
+TEXT = "Bob put my map on the car, so who knew the old blue boat?"
+FACE = default_face()
+
+
+@pytest.fixture(scope="module")
+def spoken(tmp_path_factory):
+    d = tmp_path_factory.mktemp("interop")
+    opts = pipeline.SayOptions(trace=d / "say.json", fap=d / "say.fap", cues=d / "cues.tsv",
+                               speech_marks=d / "marks.jsonl", visemes=d / "vis.csv", seed=3,
+                               expression=pipeline.Expression(1, 9))
+    pipeline.say("[joy 9] " + TEXT, opts)
+    for extra in ("cues.json", "cues.dat"):
+        pipeline.say("[joy 9] " + TEXT, pipeline.SayOptions(cues=d / extra, seed=3))
+    return d
+
+
+def trace(path):
+    return json.loads(Path(path).read_text())
+
+
+# ---- .fap out and back in -------------------------------------------------------------
+
+def test_export_is_a_version_2_1_fap_file(spoken):
+    text = (spoken / "say.fap").read_text().splitlines()
+    header = [line for line in text if not line.startswith("#")][0].split()
+    t = trace(spoken / "say.json")
+    assert header[0] == "2.1" and float(header[2]) == 30 and int(header[3]) == t["frame_count"]
+    stream = fapfile.read(spoken / "say.fap")
+    assert all(fr.viseme is not None and fr.expression is not None for fr in stream.frames)
+    assert {fr.expression[1] for fr in stream.frames} <= set(range(64))
+    assert max(fr.expression[1] for fr in stream.frames) == round(9 * 63 / 15)
+    assert all(0 <= fr.viseme[0] <= 14 for fr in stream.frames)
+    assert any(3 in fr.values for fr in stream.frames)  # the jaw FAP is sent
+
+
+def test_round_trip_reproduces_the_frames(spoken, tmp_path):
+    opts = pipeline.SayOptions(trace=tmp_path / "back.json")
+    pipeline.render_fap(spoken / "say.fap", opts)
+    a, b = trace(spoken / "say.json"), trace(tmp_path / "back.json")
+    assert a["frame_count"] == b["frame_count"]
+    half_unit = 0.5 * max(a["fapu"][k] for k in ("MNS0", "MW0", "ENS0", "ES0")) / 1024
+    for fa, fb in zip(a["frames"], b["frames"]):
+        assert (fa["expression_select"], fa["expression_intensity"]) == \
+            (fb["expression_select"], fb["expression_intensity"])
+        for name, p in fa["points"].items():
+            assert np.abs(np.array(p) - fb["points"][name]).max() <= half_unit + 1e-6, name
+
+
+def test_fap_fps_resamples(tmp_path):
+    pipeline.say("Hello there.", pipeline.SayOptions(fap=tmp_path / "a.fap", fap_fps=25,
+                                                     trace=tmp_path / "t.json"))
+    stream = fapfile.read(tmp_path / "a.fap")
+    t = trace(tmp_path / "t.json")
+    assert stream.fps == 25
+    assert abs(len(stream.frames) / 25 - t["audio_seconds"]) <= 1 / 25
+
+
+def test_xface_style_file_is_imported(tmp_path, caplog):
+    opts = pipeline.SayOptions(trace=tmp_path / "x.json")
+    with caplog.at_level("WARNING", logger="snhc_gl"):
+        pipeline.render_fap(FIXTURES / "xface_style.fap", opts)
+    t = trace(tmp_path / "x.json")
+    assert t["fps"] == 25 and t["frame_count"] == 3
+    f0, f1, f2 = t["frames"]
+    assert f1["points"]["2.1"][1] - f0["points"]["2.1"][1] == pytest.approx(
+        315.5 / 1024 * FACE.fapu.MNS0, abs=0.05)  # open_jaw in MNS
+    gap = f2["points"]["3.3"][1] - f2["points"]["3.1"][1]
+    assert abs(gap) < 0.1  # FAP 19/20 at 1024 IRISD close the eyes
+    assert "65 raise_l_ear" in caplog.text  # what a 2-D head cannot show is named once
+
+
+def test_greta_style_file_is_imported(tmp_path):
+    opts = pipeline.SayOptions(trace=tmp_path / "g.json")
+    pipeline.render_fap(FIXTURES / "greta_style.fap", opts)
+    f0, f1, f2 = trace(tmp_path / "g.json")["frames"]
+    assert (f0["viseme_select1"], f0["viseme_blend"]) == (1, 63)
+    assert (f1["viseme_select1"], f1["viseme_select2"], f1["viseme_blend"]) == (1, 10, 32)
+    assert f0["expression_select"] == 1 and f0["expression_intensity"] == 15
+    assert f2["expression_select"] == 6
+    # FAP 50 (head_roll, 0.08 rad) turns the head inside the still outer ring.
+    a = np.array(f2["points"]["3.5"]) - f2["points"]["3.6"]
+    b = np.array(f0["points"]["3.5"]) - f0["points"]["3.6"]
+    turn = np.degrees(np.arctan2(a[1], a[0]) - np.arctan2(b[1], b[0]))
+    assert abs(turn) == pytest.approx(np.degrees(0.08), abs=0.3)
+    # The top of the head goes toward the face's right (image left), the chin the other way.
+    assert f2["points"]["2.1"][0] > f0["points"]["2.1"][0]
+    from snhc_gl.fap import fap_vector
+    v = FACE.deform(fap_vector({50: 8000}))
+    ring = [FACE.index[n] for n in FACE.names if n.startswith("ring.")]
+    assert np.array_equal(v[ring], FACE.neutral[ring])
+
+
+def test_render_cli_with_audio(spoken, tmp_path):
+    import imageio_ffmpeg
+    pipeline.say("Hi.", pipeline.SayOptions(wav=tmp_path / "a.wav", fap=tmp_path / "a.fap"))
+    out = tmp_path / "r.mp4"
+    assert main(["render", str(tmp_path / "a.fap"), "--audio", str(tmp_path / "a.wav"),
+                 "-o", str(out)]) == 0
+    meta = next(imageio_ffmpeg.read_frames(str(out)))
+    assert meta["audio_codec"] == "aac" and meta["fps"] == 30
+
+
+BAD = {
+    "short mask": ("2.1 x 25 1\n0 1 0\n0 5\n", "line 2"),
+    "too few values": ("2.1 x 25 1\n" + " ".join(["0", "0", "1"] + ["0"] * 65) + "\n0\n",
+                       "line 3"),
+    "not a number": ("2.1 x 25 1\n" + " ".join(["0", "0", "1"] + ["0"] * 65) + "\n0 abc\n",
+                     "line 3"),
+    "inf": ("2.1 x 25 1\n" + " ".join(["0", "0", "1"] + ["0"] * 65) + "\n0 inf\n", "line 3"),
+    "frame count": ("2.1 x 25 2\n" + " ".join(["0"] * 68) + "\n0\n", "line 1"),
+    "bad header": ("hello\n", "line 1"),
+    "empty": ("", "empty"),
+    "binary": ("\x00\x01\x02junk", "binary"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD))
+def test_malformed_files_are_bad_input_with_the_line(tmp_path, capsys, case):
+    content, where = BAD[case]
+    f = tmp_path / "bad.fap"
+    f.write_bytes(content.encode("latin-1"))
+    with pytest.raises(SnhcError) as err:
+        fapfile.read(f)
+    assert where in str(err.value)
+    assert main(["render", str(f), "-o", str(tmp_path / "o.mp4")]) == 2
+    assert not (tmp_path / "o.mp4").exists()
+    assert capsys.readouterr().err.count("\n") == 1
+
+
+def test_non_utf8_bytes_are_bad_input(tmp_path):
+    (tmp_path / "b.fap").write_bytes(b"\xff\xfe\x00\x81" * 20)
+    with pytest.raises(SnhcError):
+        fapfile.read(tmp_path / "b.fap")
+
+
+VALID = (FIXTURES / "greta_style.fap").read_text()
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.one_of(st.text(max_size=400),
+                 st.integers(0, len(VALID)).map(lambda n: VALID[:n]),
+                 st.lists(st.sampled_from(["0", "1", "2.1", "x", "25", "-3.5", "nan", "\n",
+                                           " ", "#", "1e9"]), max_size=200).map("".join)))
+def test_the_reader_returns_a_stream_or_the_projects_error(text):
+    try:
+        stream = fapfile.parse(text)
+    except SnhcError:
+        return
+    assert isinstance(stream, fapfile.FapStream)
+    assert all(math.isfinite(v) for fr in stream.frames for v in fr.values.values())
+
+
+# ---- cue exports ----------------------------------------------------------------------
+
+SHAPES = set("ABCDEFGHX")
+POLLY = {"p", "t", "S", "T", "f", "k", "i", "r", "s", "u", "@", "a", "e", "E", "o", "O", "sil"}
+
+
+def test_rhubarb_tsv(spoken):
+    rows = [line.split("\t") for line in (spoken / "cues.tsv").read_text().splitlines()]
+    times = [float(t) for t, _ in rows]
+    assert rows[0][0] == "0.00" and all(re_ok(t) for t, _ in rows)
+    assert times == sorted(times) and {s for _, s in rows} <= SHAPES
+    duration = trace(spoken / "say.json")["audio_seconds"]
+    assert rows[-1] == [f"{math.floor(duration * 100) / 100:.2f}", "X"]
+    assert "A" in {s for _, s in rows} and "D" in {s for _, s in rows}  # b/p/m and AA
+
+
+def re_ok(t):
+    import re
+    return re.fullmatch(r"\d+\.\d\d", t) is not None
+
+
+def test_rhubarb_json(spoken):
+    data = json.loads((spoken / "cues.json").read_text())
+    assert set(data) == {"metadata", "mouthCues"} and "duration" in data["metadata"]
+    cues = data["mouthCues"]
+    assert all(set(c) == {"start", "end", "value"} and c["value"] in SHAPES for c in cues)
+    for a, b in zip(cues, cues[1:]):
+        assert a["end"] == pytest.approx(b["start"], abs=0.011) and a["value"] != b["value"]
+
+
+def test_moho_dat(spoken):
+    lines = (spoken / "cues.dat").read_text().splitlines()
+    assert lines[0] == "MohoSwitch1"
+    frames = [int(line.split()[0]) for line in lines[1:]]
+    assert frames[0] >= 1 and frames == sorted(set(frames))
+    assert all(line.split()[1] in SHAPES for line in lines[1:]) and lines[-1].endswith(" X")
+
+
+def test_polly_speech_marks(spoken):
+    marks = [json.loads(line) for line in (spoken / "marks.jsonl").read_text().splitlines()]
+    text = ("[joy 9] " + TEXT).encode()
+    words = [m for m in marks if m["type"] == "word"]
+    visemes = [m for m in marks if m["type"] == "viseme"]
+    assert [m["value"] for m in words][:3] == ["Bob", "put", "my"]
+    for m in words:
+        assert set(m) == {"time", "type", "start", "end", "value"}
+        assert text[m["start"]:m["end"]].decode() == m["value"]
+    assert all(set(m) == {"time", "type", "value"} and m["value"] in POLLY for m in visemes)
+    times = [m["time"] for m in marks]
+    assert times == sorted(times) and all(isinstance(t, int) for t in times)
+
+
+def test_oculus_viseme_weights(spoken):
+    rows = (spoken / "vis.csv").read_text().splitlines()
+    assert rows[0].split(",") == ["time"] + list(MPEG4_VISEMES)
+    t = trace(spoken / "say.json")
+    assert len(rows) - 1 == t["frame_count"]
+    for row in rows[1:]:
+        w = [float(x) for x in row.split(",")[1:]]
+        assert sum(w) == pytest.approx(1.0, abs=1e-3) and min(w) >= 0
+
+
+def test_cue_endings_are_checked(tmp_path, capsys):
+    assert main(["say", "hi", "--cues", str(tmp_path / "c.txt")]) == 2
+    assert ".tsv" in capsys.readouterr().err
