@@ -11,7 +11,7 @@ outer ring ever moves, so the background outside it is the photo itself.
   maps onto a larger one, destination pixels receive nothing: they stay null and the
   Neighbourhood Spatial Averaging Technique fills them (`nsat`). `splat` says how a carried
   pixel lands: "nearest" rounds it to one destination pixel, exactly as the paper does (on a
-  detailed face this resamples like nearest-neighbour: moire, 1-4% null pixels, 28-36 dB
+  detailed face this resamples like nearest-neighbour: moire, 0.4-7% null pixels, 28-36 dB
   against the GPU); "bilinear" (the default) shares it among the four pixels around where it
   lands, by overlap, and normalises, which keeps sub-pixel positions (35-49 dB).
 * inverse: every destination pixel finds its triangle, goes back through the inverse affine
