@@ -223,7 +223,7 @@ def cmd_preview(args: argparse.Namespace) -> int:
     face = pipeline.load_face(args.face)
     start = expression.parse(args.expression)
     from .preview import Preview
-    app = Preview(face, start, args.seed)
+    app = Preview(face, start, args.seed, face_source=args.face)
     try:
         if args.text:
             app.speak(args.text)

@@ -61,11 +61,14 @@ class Preview:
     """The preview app around one pyglet window."""
 
     def __init__(self, face: Face, start: expression.Expression = expression.NEUTRAL,
-                 seed: int = 0, visible: bool = True, out=sys.stderr):
+                 seed: int = 0, visible: bool = True, out=sys.stderr,
+                 face_source: Path | None = None):
+        """`face_source`: the --face the face came from, so that Ctrl+S renders the same."""
         import moderngl
         import pyglet
 
         self.face, self.seed, self.out = face, seed, out
+        self.face_source = face_source
         self.expression = start  # the one picked for idling and the next utterance
         self.shown = start  # the one on screen
         w, h = face.size
@@ -179,7 +182,8 @@ void main() { f_color = texture(u_tex, v_uv); }""")
             return None
         name = Path(f"snhc-gl-{datetime.now():%Y%m%d-%H%M%S}.mp4")
         pipeline.say(self.utterance.text, pipeline.SayOptions(
-            output=name, face=None, expression=self.utterance.start, seed=self.seed))
+            output=name, face=self.face_source, expression=self.utterance.start,
+            seed=self.seed))
         print(f"saved {name}", file=self.out)
         return name
 
