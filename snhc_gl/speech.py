@@ -21,6 +21,7 @@ SAMPLE_RATE = 22050
 DEFAULT_RATE_WPM = 175
 DEFAULT_PITCH = 50
 VOICE = "en-us"
+LEAD_IN = 0.1  # seconds of silence before the first phoneme
 
 #: Table 1 symbol -> espeak-ng en-us mnemonic (ph_english_us; reference/lipsync_peers.md §7.3).
 ESPEAK_MNEMONIC = {
@@ -91,6 +92,11 @@ def synthesize(tokens: tuple[Token, ...], rate_wpm: int = DEFAULT_RATE_WPM,
     samples, rate, events = _espeak.synthesize(phoneme_text(tokens), VOICE, rate_wpm, pitch)
     if rate != SAMPLE_RATE:
         raise RuntimeError(f"espeak-ng produced {rate} Hz audio, expected {SAMPLE_RATE}")
+    # espeak starts speaking at sample 0; a short silence first lets the face start at rest
+    # and move into the first phoneme before its sound, as a speaker's mouth leads the voice.
+    lead = round(LEAD_IN * rate)
+    samples = np.concatenate([np.zeros(lead, np.int16), samples])
+    events = [(kind, name, sample + lead) for kind, name, sample in events]
     words = [t for t in tokens if isinstance(t, Word)]
     expected = [(s.symbol, s.stress, w.text, i) for i, w in enumerate(words) for s in w.sounds]
     return Speech(samples, rate, _timeline(expected, events, len(samples) / rate))
