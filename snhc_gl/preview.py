@@ -27,6 +27,7 @@ from . import animate, expression, idle, pipeline, speech, ttp
 from .errors import SnhcError
 from .face import Face, constrain
 from .mouth import mouth_quads
+from .paths import shader_source
 from .render import FrameGeometry, Placement
 
 STATUS_HEIGHT = 28  # the on-screen line below the face
@@ -115,13 +116,8 @@ class Preview:
 
     def _display_program(self):
         ctx = self.ctx
-        prog = ctx.program(
-            vertex_shader="""#version 330
-in vec2 in_pos; in vec2 in_uv; out vec2 v_uv;
-void main() { gl_Position = vec4(in_pos, 0.0, 1.0); v_uv = in_uv; }""",
-            fragment_shader="""#version 330
-uniform sampler2D u_tex; in vec2 v_uv; out vec4 f_color;
-void main() { f_color = texture(u_tex, v_uv); }""")
+        prog = ctx.program(vertex_shader=shader_source("display.vert"),
+                           fragment_shader=shader_source("display.frag"))
         # The offscreen frame has image row 0 at its bottom: the screen's top shows v = 0.
         quad = np.array([[-1, -1, 0, 1], [1, -1, 1, 1], [1, 1, 1, 0], [-1, 1, 0, 0]], "f4")
         index = np.array([0, 1, 2, 0, 2, 3], "i4")
