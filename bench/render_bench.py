@@ -33,7 +33,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from snhc_gl import expression as E  # noqa: E402
 from snhc_gl.face import constrain, default_face  # noqa: E402
 from snhc_gl.fap import viseme_faps  # noqa: E402
-from snhc_gl.mouth import mouth_quads  # noqa: E402
 from snhc_gl.render import FrameGeometry  # noqa: E402
 from snhc_gl.render.cpu import CpuRenderer  # noqa: E402
 from snhc_gl.render.gl import GlRenderer  # noqa: E402
@@ -49,11 +48,7 @@ def frame_faps(n):
 
 
 def geometries(face, faps_list):
-    out = []
-    for faps in faps_list:
-        v = face.deform(faps)
-        out.append(FrameGeometry(v, mouth_quads(face, v, faps)))
-    return out
+    return [FrameGeometry.of(face, faps) for faps in faps_list]
 
 
 def fps(render, frames, warm=5) -> float:

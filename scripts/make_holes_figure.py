@@ -21,7 +21,6 @@ sys.path.insert(0, str(ROOT))
 from snhc_gl import expression as E  # noqa: E402
 from snhc_gl.face import constrain, default_face  # noqa: E402
 from snhc_gl.fap import viseme_faps  # noqa: E402
-from snhc_gl.mouth import mouth_quads  # noqa: E402
 from snhc_gl.render import FrameGeometry  # noqa: E402
 from snhc_gl.render.cpu import CpuRenderer  # noqa: E402
 from snhc_gl.render.gl import GlRenderer  # noqa: E402
@@ -37,9 +36,7 @@ def main() -> None:
     rows = []
     for label, faps in (("surprise 15", E.faps_of(E.Expression(6, 15))),
                         ("/AA/ + joy 15", viseme_faps()[10] + E.faps_of(E.Expression(1, 15)))):
-        faps = constrain(faps)
-        v = face.deform(faps)
-        g = FrameGeometry(v, mouth_quads(face, v, faps))
+        g = FrameGeometry.of(face, constrain(faps))
         after = paper.render_frame(g)[..., :3].copy()
         holes = after.copy()
         holes[paper.last_null_mask] = (255, 0, 255)

@@ -26,7 +26,6 @@ import numpy as np
 from . import animate, expression, idle, pipeline, speech, ttp
 from .errors import SnhcError
 from .face import Face, constrain
-from .mouth import mouth_quads
 from .paths import shader_source
 from .render import FrameGeometry, Placement
 
@@ -202,8 +201,7 @@ class Preview:
 
     def on_draw(self) -> None:
         faps = self.current_faps()
-        v = self.face.deform(faps)
-        self.renderer.draw(FrameGeometry(v, mouth_quads(self.face, v, faps)))
+        self.renderer.draw(FrameGeometry.of(self.face, faps))
         ctx = self.ctx
         ctx.screen.use()
         ww, wh = self.window.get_framebuffer_size()

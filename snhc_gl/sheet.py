@@ -13,7 +13,6 @@ from . import expression as expr
 from .face import Face, constrain
 from .fap import N_FAPS, viseme_faps
 from .idle import Blink, blink_faps
-from .mouth import mouth_quads
 from .phonetics import VISEMES
 from .render import FrameGeometry
 from .render.gl import GlRenderer
@@ -50,9 +49,7 @@ def _sheet(cells: list[tuple[str, np.ndarray]], box, cols: int) -> Image.Image:
 
 
 def _render(renderer: GlRenderer, face: Face, faps: np.ndarray) -> np.ndarray:
-    faps = constrain(faps)
-    v = face.deform(faps)
-    return renderer.render_frame(FrameGeometry(v, mouth_quads(face, v, faps))).copy()
+    return renderer.render_frame(FrameGeometry.of(face, constrain(faps))).copy()
 
 
 def viseme_cells(renderer, face):

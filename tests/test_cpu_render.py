@@ -8,7 +8,6 @@ from snhc_gl import expression as E
 from snhc_gl import pipeline
 from snhc_gl.face import constrain, default_face
 from snhc_gl.fap import viseme_faps
-from snhc_gl.mouth import mouth_quads
 from snhc_gl.render import FrameGeometry
 from snhc_gl.render.cpu import CpuRenderer, nsat
 from snhc_gl.render.gl import GlRenderer
@@ -18,9 +17,7 @@ PHOTO = np.asarray(Image.open(FACE.photo).convert("RGB"))
 
 
 def geometry(faps):
-    faps = constrain(faps)
-    v = FACE.deform(faps)
-    return FrameGeometry(v, mouth_quads(FACE, v, faps))
+    return FrameGeometry.of(FACE, constrain(faps))
 
 
 FRAMES = ([("neutral", np.zeros(69))] + [(f"viseme {v}", viseme_faps()[v]) for v in range(1, 19)]

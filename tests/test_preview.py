@@ -14,7 +14,6 @@ import pytest
 pyglet = pytest.importorskip("pyglet")
 
 from snhc_gl.face import default_face  # noqa: E402
-from snhc_gl.mouth import mouth_quads  # noqa: E402
 from snhc_gl.render import FrameGeometry  # noqa: E402
 from snhc_gl.render.gl import GlRenderer  # noqa: E402
 
@@ -61,8 +60,7 @@ def psnr(a, b):
 def headless(faps):
     r = GlRenderer(FACE, FACE.size)
     try:
-        v = FACE.deform(faps)
-        return r.render_frame(FrameGeometry(v, mouth_quads(FACE, v, faps)))[..., :3].copy()
+        return r.render_frame(FrameGeometry.of(FACE, faps))[..., :3].copy()
     finally:
         r.close()
 

@@ -11,13 +11,19 @@ from typing import Protocol
 
 import numpy as np
 
-from ..mouth import MouthQuads
+from ..mouth import MouthQuads, mouth_quads
 
 
 @dataclass(frozen=True)
 class FrameGeometry:
     vertices: np.ndarray  # (85, 2) photo pixels
     mouth: MouthQuads
+
+    @classmethod
+    def of(cls, face, faps: np.ndarray) -> FrameGeometry:
+        """The geometry a frame's FAPs give the face: its vertices and mouth layer."""
+        vertices = face.deform(faps)
+        return cls(vertices, mouth_quads(face, vertices, faps))
 
 
 @dataclass(frozen=True)
