@@ -20,7 +20,6 @@ from . import animate, idle, speech, ttp
 from .errors import SnhcError
 from .expression import NEUTRAL, Expression
 from .face import Face, default_face
-from .mouth import mouth_quads
 from .phonetics import SILENCE, split_diphthong, viseme_of
 from .render import FrameGeometry, Placement, Renderer
 from .video import Mp4Sink, PngSink, check_writable, publish, read_wav, write_text, write_wav
@@ -181,10 +180,16 @@ def _check_outputs(opts: SayOptions) -> None:
                        else Path(opts.frames))
     if opts.fap_fps is not None and not 1 <= opts.fap_fps <= 120:
         raise SnhcError(f"--fap-fps {opts.fap_fps:g} is out of range; give 1-120")
-    for target, endings in ((opts.cues, (".tsv", ".json", ".dat")),
-                            (opts.speech_marks, (".jsonl",)), (opts.visemes, (".csv",))):
-        if target is not None and Path(target).suffix.lower() not in endings:
+    for target, endings in _cue_exports(opts):
+        if Path(target).suffix.lower() not in endings:
             raise SnhcError(f"{target}: this export writes {', '.join(endings)} files")
+
+
+def _cue_exports(opts: SayOptions) -> list[tuple[Path, tuple[str, ...]]]:
+    """The cue exports asked for, each with the file endings it writes."""
+    asked = ((opts.cues, (".tsv", ".json", ".dat")), (opts.speech_marks, (".jsonl",)),
+             (opts.visemes, (".csv",)))
+    return [(Path(t), kinds) for t, kinds in asked if t is not None]
 
 
 def _stage(opts: SayOptions):
@@ -230,13 +235,11 @@ def say(text: str, opts: SayOptions,
         from . import fapfile
         stream = fap_stream(frames, opts.fps, spoken.duration, opts.fap_fps or opts.fps)
         write_text(Path(opts.fap), fapfile.write(stream))
-    if opts.cues or opts.speech_marks or opts.visemes:
+    if _cue_exports(opts):
         from . import exporters
         cues = cues_of(text, tokens, spoken, frames, opts)
-        for target, kinds in ((opts.cues, (".tsv", ".json", ".dat")),
-                              (opts.speech_marks, (".jsonl",)), (opts.visemes, (".csv",))):
-            if target is not None:
-                exporters.export(cues, Path(target), kinds)
+        for target, kinds in _cue_exports(opts):
+            exporters.export(cues, target, kinds)
     return result
 
 
@@ -258,13 +261,13 @@ def _render(face: Face, size, make, frames: list[animate.Frame], audio, duration
             if opts.frames is not None:
                 sinks.append(PngSink(Path(opts.frames)))
             for fr in frames:
-                vertices = face.deform(fr.faps)
-                image = renderer.render_frame(
-                    FrameGeometry(vertices, mouth_quads(face, vertices, fr.faps)))
+                geometry = FrameGeometry.of(face, fr.faps)
+                image = renderer.render_frame(geometry)
                 for sink in sinks:
                     sink.write(image)
                 if trace_frames is not None:
-                    trace_frames.append(_trace_frame(face, renderer.placement, fr, vertices))
+                    trace_frames.append(_trace_frame(face, renderer.placement, fr,
+                                                      geometry.vertices))
                 if progress is not None:
                     progress(fr.index + 1, len(frames), (fr.index + 1) / opts.fps,
                              time.perf_counter() - started)
