@@ -99,6 +99,14 @@ def known_from_landmarks(landmarks: np.ndarray) -> dict[str, np.ndarray]:
     return out
 
 
+def _close_mouth(out: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """A neutral face has its mouth closed: each inner-lip pair meets halfway."""
+    for upper, lower in LIP_PAIRS:
+        mid = (out[upper] + out[lower]) / 2
+        out[upper], out[lower] = mid.copy(), mid.copy()
+    return out
+
+
 def fit_vertices(known: dict[str, np.ndarray], generic: dict[str, np.ndarray],
                  names: list[str]) -> dict[str, np.ndarray]:
     """All vertices of a face from some known ones: known vertices as given, the rest by the
@@ -119,10 +127,7 @@ def fit_vertices(known: dict[str, np.ndarray], generic: dict[str, np.ndarray],
         d2 = np.sum((g_known - generic[n]) ** 2, axis=1)
         w = 1.0 / (d2 + 1e-3)
         out[n] = apply(T, np.asarray(generic[n])) + (w[:, None] * residual).sum(0) / w.sum()
-    for upper, lower in LIP_PAIRS:  # neutral face: mouth closed, lips touching
-        mid = (out[upper] + out[lower]) / 2
-        out[upper], out[lower] = mid.copy(), mid.copy()
-    return out
+    return _close_mouth(out)
 
 
 def outer_ring(landmarks: np.ndarray) -> np.ndarray:
@@ -152,10 +157,7 @@ def construct_from_landmarks(landmarks: np.ndarray) -> dict[str, np.ndarray]:
     out = {n: p for n, p in zip(ring_names(), outer_ring(lm))}
     out.update(known_from_landmarks(lm))
     out.update({n: sum(w * lm[i] for i, w in mix.items()) for n, mix in CONSTRUCTION.items()})
-    for upper, lower in LIP_PAIRS:  # neutral face: mouth closed, lips touching
-        mid = (out[upper] + out[lower]) / 2
-        out[upper], out[lower] = mid.copy(), mid.copy()
-    return out
+    return _close_mouth(out)
 
 
 # ---- fitting a photo ----------------------------------------------------------------------

@@ -256,20 +256,25 @@ class CpuRenderer:
         rho = max(tex_w / max(dst_w, 1e-6), tex_h / max(dst_h, 1e-6))
         return int(np.clip(np.floor(np.log2(max(rho, 1.0))), 0, len(self._mips) - 1))
 
+    def _band_quad(self, level: int, band: tuple[int, int]) -> np.ndarray:
+        """The band's corners in texel coordinates of mip `level` (same order as the quad)."""
+        th, tw = self._mips[level].shape[:2]
+        v0, v1 = band[0] / TEXTURE_HEIGHT * th, band[1] / TEXTURE_HEIGHT * th
+        return np.array([[0, v0], [tw, v0], [tw, v1], [0, v1]], float)
+
     def _band_texels(self, level: int, band: tuple[int, int]):
         tex = self._mips[level]
         k = 2 ** level
         top, bottom = band[0] // k, max(band[1] // k, band[0] // k + 1)
         ys, xs = np.mgrid[top:bottom, 0:tex.shape[1]]
         xy = np.stack([xs.ravel() + 0.5, ys.ravel() + 0.5], axis=1)
-        return xy, tex[ys.ravel(), xs.ravel()], tex.shape[1], tex.shape[0]
+        return xy, tex[ys.ravel(), xs.ravel()]
 
     def _forward_mouth(self, frame, hit, quads) -> None:
         for quad, band in zip(quads, BANDS.values()):
             level = self._mip_for(quad, band)
-            xy, rgba, tw, th = self._band_texels(level, band)
-            v0, v1 = band[0] / TEXTURE_HEIGHT * th, band[1] / TEXTURE_HEIGHT * th
-            src_quad = np.array([[0, v0], [tw, v0], [tw, v1], [0, v1]], float)
+            xy, rgba = self._band_texels(level, band)
+            src_quad = self._band_quad(level, band)
             for tri in QUAD_TRIANGLES:
                 s, d = src_quad[list(tri)], quad[list(tri)]
                 T, ok = affine.local_transforms(s[None], d[None])
@@ -289,9 +294,7 @@ class CpuRenderer:
                 break
             level = self._mip_for(quad, band)
             tex = self._mips[level]
-            th, tw = tex.shape[:2]
-            v0, v1 = band[0] / TEXTURE_HEIGHT * th, band[1] / TEXTURE_HEIGHT * th
-            src_quad = np.array([[0, v0], [tw, v0], [tw, v1], [0, v1]], float)
+            src_quad = self._band_quad(level, band)
             qids = rasterise(quad[np.array(QUAD_TRIANGLES)], (h, w))
             for t, tri in enumerate(QUAD_TRIANGLES):
                 pick = hole & (qids == t)
