@@ -173,7 +173,7 @@ def compose(visemes: list[VisemeFrame], life: Life, fps: float) -> list[Frame]:
     for f, (vis, ex) in enumerate(zip(visemes, expressions)):
         t = f / fps
         brow = max((b.level(t) for b in life.brows), default=0.0)
-        blink = max((b.closure(t, fps) for b in life.blinks), default=0.0)
+        blink = idle.closure_at(life.blinks, t, fps)
         face_faps = expr.faps_of(ex)
         face_faps[list(LIP_OPENING_FAPS)] *= 1.0 - vis.contact
         faps = constrain(vis.faps + face_faps + brow * brow_faps)

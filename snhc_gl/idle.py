@@ -9,6 +9,7 @@ the brows a little around their stressed vowel.
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 
 import numpy as np
@@ -60,6 +61,13 @@ def blinks(seed: int, duration: float) -> list[Blink]:
         out.append(Blink(t, float(rng.uniform(*BLINK_LENGTH))))
         t += float(rng.uniform(*BLINK_GAP))
     return out
+
+
+def closure_at(blinks: list[Blink] | tuple[Blink, ...], t: float, fps: float) -> float:
+    """How shut the eyes are at time t under a schedule from `blinks()` (sorted, never
+    overlapping): only the last blink begun by t can be under way."""
+    i = bisect.bisect_right([b.start for b in blinks], t) - 1 if blinks else -1
+    return blinks[i].closure(t, fps) if i >= 0 else 0.0
 
 
 def blink_faps(closure: float, faps: np.ndarray) -> np.ndarray:

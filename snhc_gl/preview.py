@@ -195,7 +195,7 @@ class Preview:
             self.speaking_since, self.player = None, None  # done: back to idling
         self.shown = self.expression
         now = (time.perf_counter() - self._started) % IDLE_SECONDS
-        closure = max((b.closure(now, FPS) for b in self._blinks), default=0.0)
+        closure = idle.closure_at(self._blinks, now, FPS)
         faps = constrain(expression.faps_of(self.expression))
         return constrain(np.rint(faps + idle.blink_faps(closure, faps)))
 
