@@ -161,7 +161,7 @@ class Life:
     """The non-speech layers of an utterance."""
 
     start: expr.Expression = expr.NEUTRAL
-    changes: tuple[tuple[float, expr.Expression], ...] = ()  # (time, expression)
+    changes: tuple[expr.Change, ...] = ()
     blinks: tuple[idle.Blink, ...] = ()
     brows: tuple[idle.BrowRaise, ...] = ()
 

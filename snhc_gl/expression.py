@@ -72,29 +72,38 @@ def faps_of(expr: Expression) -> np.ndarray:
     return expression_faps()[expr.select] * (expr.intensity / MAX_INTENSITY)
 
 
-def track(start: Expression, changes: list[tuple[float, Expression]], fps: float,
+@dataclass(frozen=True)
+class Change:
+    """A change of expression at `time` (s), eased over `ramp` seconds in all."""
+
+    time: float
+    expression: Expression
+    ramp: float = RAMP
+
+
+def track(start: Expression, changes: list[Change], fps: float,
           n_frames: int) -> list[Expression]:
-    """The expression of every frame: `start`, then each (time, expression) change."""
-    changes = sorted(changes, key=lambda c: c[0])
+    """The expression of every frame: `start`, then each change."""
+    changes = sorted(changes, key=lambda c: c.time)
     return [at(f / fps, start, changes) for f in range(n_frames)]
 
 
-def at(t: float, start: Expression, changes: list[tuple[float, Expression]]) -> Expression:
+def at(t: float, start: Expression, changes: list[Change]) -> Expression:
     """The expression shown at time t. A change at T eases the new expression in over
-    [T, T + RAMP/2], from the first frame of the tagged word on (intensity at least 1 there);
-    when it replaces another expression, the old one has eased out over [T - RAMP/2, T].
+    [T, T + ramp/2], from the first frame of the tagged word on (intensity at least 1 there);
+    when it replaces another expression, the old one has eased out over [T - ramp/2, T].
     An intensity change of the same expression ramps straight from the old level."""
-    half = RAMP / 2
     prev = start
     shown = start
-    for when, new in changes:
+    for change in changes:
+        when, new, half = change.time, change.expression, change.ramp / 2
         cross = prev.intensity and new.intensity and prev.select != new.select
         if t < when:
-            if cross and t >= when - half:  # anticipation: the old expression eases out
+            if cross and half > 0 and t >= when - half:  # the old expression eases out
                 level = min(shown.intensity, round(prev.intensity * (when - t) / half))
                 shown = Expression(prev.select if level else 0, level)
             return shown
-        a = min((t - when) / half, 1.0)
+        a = min((t - when) / half, 1.0) if half > 0 else 1.0
         if new.intensity == 0:  # to neutral: the old one eases out
             level = round(prev.intensity * (1 - a))
             shown = Expression(prev.select if level else 0, level)

@@ -57,8 +57,8 @@ def blinks(seed: int, duration: float) -> list[Blink]:
     rng = np.random.default_rng([seed, 1])
     out = []
     t = float(rng.uniform(*FIRST_BLINK))
-    while t < duration:
-        out.append(Blink(t, float(rng.uniform(*BLINK_LENGTH))))
+    while t < duration:  # on whole milliseconds, as the parameter stream carries them
+        out.append(Blink(round(t, 3), round(float(rng.uniform(*BLINK_LENGTH)), 3)))
         t += float(rng.uniform(*BLINK_GAP))
     return out
 

@@ -17,6 +17,7 @@ import logging
 import numpy as np
 
 from . import animate, idle, speech, ttp
+from . import expression as expr
 from .errors import SnhcError
 from .expression import NEUTRAL, Expression
 from .face import Face, default_face
@@ -319,7 +320,6 @@ def fap_stream(frames: list[animate.Frame], fps: float, duration: float, out_fps
 def implied_faps(fap1, fap2) -> np.ndarray:
     """The low-level FAPs that FAP 1 (select1, select2, blend on MPEG-4's visemes) and FAP 2
     (select1, intensity1, select2, intensity2, intensities 0-63) stand for."""
-    from . import expression as expr
     from .fap import N_FAPS, viseme_faps
     from .phonetics import MPEG4_TO_PAPER
     out = np.zeros(N_FAPS + 1)
@@ -342,7 +342,6 @@ def frames_from_fap(stream) -> tuple[list[animate.Frame], list[int]]:
     A frame's low-level FAPs are taken as they are; FAP 1 (the viseme blend) and FAP 2 (the
     expressions) fill in the FAPs the frame does not give itself, through the same viseme
     and expression definitions as speech."""
-    from . import expression as expr
     from .face import constrain, influence_table
     from .phonetics import MPEG4_TO_PAPER
     drawable = set(influence_table()) | {44, 48, 49, 50}
@@ -417,7 +416,8 @@ def life_of(tokens: tuple[ttp.Token, ...], spoken: speech.Speech, opts: SayOptio
     words_seen = 0
     for tok in tokens:
         if isinstance(tok, ttp.Mark):  # the expression starts with the next word
-            changes.append((first_phoneme.get(words_seen, speech_end), tok.expression))
+            when = first_phoneme.get(words_seen, speech_end)
+            changes.append(expr.Change(when, tok.expression))
         elif isinstance(tok, ttp.Word):
             words_seen += 1
     content = {i for i, w in enumerate(ttp.words_of(tokens))

@@ -139,7 +139,19 @@ def _timeline(expected: list[tuple[str, int | None, str, int]],
         cursor = end
     if cursor < duration:
         out.append(Timed(SILENCE, cursor, duration))
-    return _share_zero_length(tuple(out))
+    return _whole_milliseconds(_share_zero_length(tuple(out)), duration)
+
+
+def _whole_milliseconds(timeline: tuple[Timed, ...], duration: float) -> tuple[Timed, ...]:
+    """Every boundary on whole milliseconds (the last end stays the audio's end): far finer
+    than a frame, and exactly what the parameter stream (stream/) carries."""
+    last_ms = int(duration * 1000)
+
+    def ms(t: float) -> float:
+        return min(round(t * 1000), last_ms) / 1000
+    out = [replace(seg, start=ms(seg.start), end=ms(seg.end)) for seg in timeline]
+    out[-1] = replace(out[-1], end=duration)
+    return tuple(out)
 
 
 def _fill_missing(onsets: list[float | None]) -> None:

@@ -85,7 +85,8 @@ def test_parse_and_bad_expressions():
 # ---- expression over time ---------------------------------------------------------------
 
 def test_changes_ease_in_and_out_never_jump():
-    changes = [(0.5, E.Expression(1, 15)), (1.5, E.Expression(2, 15)), (2.5, E.NEUTRAL)]
+    changes = [E.Change(0.5, E.Expression(1, 15)), E.Change(1.5, E.Expression(2, 15)),
+               E.Change(2.5, E.NEUTRAL)]
     track = E.track(E.NEUTRAL, changes, 30, 100)
     levels = [e.intensity for e in track]
     assert max(abs(a - b) for a, b in zip(levels, levels[1:])) <= 5
