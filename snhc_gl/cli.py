@@ -61,6 +61,43 @@ def _text_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("-f", "--file", help="read the text from FILE ('-' for stdin)")
 
 
+def _speech_arguments(p: argparse.ArgumentParser) -> None:
+    """What the face does while it speaks: the options say, encode and send share."""
+    p.add_argument("--fps", type=float, default=30.0, help="frame rate (default 30, NTSC)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--rate", type=int, default=speech.DEFAULT_RATE_WPM,
+                   help=f"speaking rate in words per minute (default {speech.DEFAULT_RATE_WPM})")
+    p.add_argument("--pitch", type=int, default=speech.DEFAULT_PITCH,
+                   help=f"voice pitch 0-100 (default {speech.DEFAULT_PITCH})")
+    p.add_argument("--expression", default="neutral",
+                   help="starting expression NAME[:0-15]: neutral, joy, sadness, anger, "
+                        "fear, disgust, surprise (inline tags like [joy 12] change it)")
+    p.add_argument("--no-blinks", action="store_true", help="no random blinks")
+    p.add_argument("--no-brows", action="store_true", help="no brow raises on stressed words")
+
+
+def _face_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--face", type=Path,
+                   help="face model (FACE.json), or a photo: fitted on the fly and cached "
+                        "(default: the bundled portrait)")
+    p.add_argument("--face-index", type=int, default=0,
+                   help="with a photo of several faces: which one, 0 the largest")
+
+
+def _output_arguments(p: argparse.ArgumentParser) -> None:
+    """Where rendered frames go: the options say, decode and receive share."""
+    p.add_argument("--size", type=_size, help="output WIDTHxHEIGHT (default: the photo's)")
+    p.add_argument("--renderer", choices=pipeline.RENDERERS, default="gl",
+                   help="gl: OpenGL through EGL (default); cpu: the paper's forward affine "
+                        "mapping with NSAT hole filling; cpu-inverse: inverse mapping")
+
+
+def _sink_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--trace", type=Path, help="write what was drawn, frame by frame, as JSON")
+    p.add_argument("--frames", type=Path, help="also write every frame as PNG into this folder")
+    p.add_argument("--wav", type=Path, help="also write the speech as a WAV file")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="snhc-gl", description="Text-driven MPEG-4 SNHC talking head.")
     parser.add_argument("--version", action="version", version=f"snhc-gl {__version__}")
@@ -69,33 +106,14 @@ def build_parser() -> argparse.ArgumentParser:
     say = sub.add_parser("say", help="render a video of the face speaking the text")
     _text_arguments(say)
     say.add_argument("-o", "--output", type=Path, help="MP4 file to write")
-    say.add_argument("--face", type=Path,
-                     help="face model (FACE.json), or a photo: fitted on the fly and cached "
-                          "(default: the bundled portrait)")
-    say.add_argument("--face-index", type=int, default=0,
-                     help="with a photo of several faces: which one, 0 the largest")
+    _face_arguments(say)
     say.add_argument("--background", type=Path,
                      help="a still scene to compose the talking head into (output: its size)")
     say.add_argument("--place", help="with --background: X,Y,SCALE, where the centre of the "
                                      "head goes in the scene and how much the photo is scaled")
-    say.add_argument("--size", type=_size, help="output WIDTHxHEIGHT (default: the photo's)")
-    say.add_argument("--fps", type=float, default=30.0, help="frame rate (default 30, NTSC)")
-    say.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    say.add_argument("--rate", type=int, default=speech.DEFAULT_RATE_WPM,
-                     help=f"speaking rate in words per minute (default "
-                          f"{speech.DEFAULT_RATE_WPM})")
-    say.add_argument("--pitch", type=int, default=speech.DEFAULT_PITCH,
-                     help=f"voice pitch 0-100 (default {speech.DEFAULT_PITCH})")
-    say.add_argument("--expression", default="neutral",
-                     help="starting expression NAME[:0-15]: neutral, joy, sadness, anger, "
-                          "fear, disgust, surprise (inline tags like [joy 12] change it)")
-    say.add_argument("--no-blinks", action="store_true", help="no random blinks")
-    say.add_argument("--no-brows", action="store_true",
-                     help="no brow raises on stressed words")
-    say.add_argument("--renderer", choices=pipeline.RENDERERS, default="gl",
-                     help="gl: OpenGL through EGL (default); cpu: the paper's forward affine "
-                          "mapping with NSAT hole filling; cpu-inverse: inverse mapping")
-    say.add_argument("--trace", type=Path, help="write what was drawn, frame by frame, as JSON")
+    _output_arguments(say)
+    _speech_arguments(say)
+    _sink_arguments(say)
     say.add_argument("--fap", type=Path, help="also write the animation as an MPEG-4 .fap file")
     say.add_argument("--fap-fps", type=float, help="the .fap file's frame rate (default: --fps)")
     say.add_argument("--cues", type=Path,
@@ -104,8 +122,50 @@ def build_parser() -> argparse.ArgumentParser:
                      help="Amazon Polly speech marks (word and viseme events): OUT.jsonl")
     say.add_argument("--visemes", type=Path,
                      help="per-frame weights of the 15 Oculus/OpenXR visemes: OUT.csv")
-    say.add_argument("--frames", type=Path, help="also write every frame as PNG into this folder")
-    say.add_argument("--wav", type=Path, help="also write the speech as a WAV file")
+
+    enc = sub.add_parser("encode", help="write the text as an SNHC parameter stream (.snhc): "
+                                        "phonemes and animation, a few hundred bit/s")
+    _text_arguments(enc)
+    enc.add_argument("-o", "--output", required=True,
+                     help="the .snhc file to write ('-' for stdout)")
+    _face_arguments(enc)
+    _speech_arguments(enc)
+
+    dec = sub.add_parser("decode", help="render an SNHC parameter stream (.snhc) as the "
+                                        "sender would have")
+    dec.add_argument("stream", help="the .snhc file ('-' reads stdin)")
+    dec.add_argument("-o", "--output", type=Path, help="MP4 file to write")
+    dec.add_argument("--preview", action="store_true", help="play it in the preview window")
+    _face_arguments(dec)
+    _output_arguments(dec)
+    _sink_arguments(dec)
+
+    snd = sub.add_parser("send", help="speak texts to a receiver or relay over TCP, each "
+                                      "as it is ready")
+    snd.add_argument("text", nargs="*", help="texts to speak, one utterance each")
+    snd.add_argument("-f", "--file", help="speak each line of FILE ('-': stdin, as typed)")
+    snd.add_argument("--to", required=True, help="HOST:PORT of the receiver or relay")
+    _face_arguments(snd)
+    _speech_arguments(snd)
+
+    rcv = sub.add_parser("receive", help="render a stream from a sender (--listen) or a "
+                                         "relay (--from) as it arrives")
+    src = rcv.add_mutually_exclusive_group(required=True)
+    src.add_argument("--listen", help="[HOST:]PORT to wait on for one sender (port 0: any; "
+                                      "the one taken is printed)")
+    src.add_argument("--from", dest="source", help="HOST:PORT of a relay to subscribe to")
+    rcv.add_argument("-o", "--output", type=Path,
+                     help="folder for the utterances: 0001.mp4, 0002.mp4, ...")
+    rcv.add_argument("--preview", action="store_true", help="play them in the preview window")
+    rcv.add_argument("--trace", action="store_true", help="also write 0001.json, ... traces")
+    rcv.add_argument("--wav", action="store_true", help="also write 0001.wav, ... speech")
+    _face_arguments(rcv)
+    _output_arguments(rcv)
+
+    rly = sub.add_parser("relay", help="fan one sender's stream out to many receivers")
+    rly.add_argument("--listen", required=True, help="[HOST:]PORT to listen on (port 0: any)")
+    rly.add_argument("--once", action="store_true",
+                     help="exit when the first sender's stream has ended")
 
     rd = sub.add_parser("render", help="animate the face from an MPEG-4 .fap file")
     rd.add_argument("fapfile", type=Path, help="the .fap file (version 2.1, Xface/Greta style)")
@@ -149,6 +209,23 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _options(args: argparse.Namespace, **given) -> pipeline.SayOptions:
+    """SayOptions from whichever of the shared argument groups the command has."""
+    names = {"output": "output", "face": "face", "face_index": "face_index", "size": "size",
+             "fps": "fps", "seed": "seed", "rate": "rate_wpm", "pitch": "pitch",
+             "trace": "trace", "frames": "frames", "wav": "wav", "renderer": "renderer",
+             "background": "background", "fap": "fap", "fap_fps": "fap_fps", "cues": "cues",
+             "speech_marks": "speech_marks", "visemes": "visemes"}
+    values = {field: getattr(args, arg) for arg, field in names.items() if hasattr(args, arg)}
+    if hasattr(args, "expression"):
+        values.update(expression=expression.parse(args.expression),
+                      blinks=not args.no_blinks, brows=not args.no_brows)
+    if getattr(args, "place", None) is not None:
+        values["place"] = _place(args.place)
+    values.update(given)
+    return pipeline.SayOptions(**values)
+
+
 def cmd_say(args: argparse.Namespace) -> int:
     text = _read_text(args)
     outputs = (args.output, args.frames, args.wav, args.trace, args.fap, args.cues,
@@ -156,19 +233,108 @@ def cmd_say(args: argparse.Namespace) -> int:
     if all(o is None for o in outputs):
         raise SnhcError("say needs an output: -o OUT.mp4, --frames DIR, --wav, --trace, "
                         "--fap, --cues, --speech-marks or --visemes")
-    opts = pipeline.SayOptions(output=args.output, face=args.face, size=args.size,
-                               fps=args.fps, seed=args.seed, rate_wpm=args.rate,
-                               pitch=args.pitch, trace=args.trace, frames=args.frames,
-                               wav=args.wav, expression=expression.parse(args.expression),
-                               blinks=not args.no_blinks, brows=not args.no_brows,
-                               renderer=args.renderer, face_index=args.face_index,
-                               background=args.background, place=_place(args.place),
-                               fap=args.fap, fap_fps=args.fap_fps, cues=args.cues,
-                               speech_marks=args.speech_marks, visemes=args.visemes)
-    result = pipeline.say(text, opts, progress=pipeline.terminal_progress())
+    result = pipeline.say(text, _options(args), progress=pipeline.terminal_progress())
     print(f"{result.frame_count} frames, {result.audio_seconds:.2f} s of speech, "
           f"{result.size[0]}x{result.size[1]}, rendered at {result.real_time_factor:.1f}x "
           f"real time", file=sys.stderr)
+    return 0
+
+
+def cmd_encode(args: argparse.Namespace) -> int:
+    text = _read_text(args)
+    to_stdout = args.output == "-"
+    opts = _options(args, output=None)
+    data, result = pipeline.encode(text, opts, None if to_stdout else Path(args.output))
+    if to_stdout:
+        sys.stdout.buffer.write(data)
+        sys.stdout.buffer.flush()
+    print(f"{result.size_bytes} bytes for {result.audio_seconds:.2f} s of speech: "
+          f"{result.bits_per_second:.0f} bit/s", file=sys.stderr)
+    return 0
+
+
+def cmd_decode(args: argparse.Namespace) -> int:
+    if not (args.output or args.frames or args.wav or args.trace or args.preview):
+        raise SnhcError("decode needs an output: -o OUT.mp4, --frames DIR, --wav, --trace "
+                        "or --preview")
+    if args.stream == "-":
+        data = sys.stdin.buffer.read()
+    else:
+        try:
+            data = Path(args.stream).read_bytes()
+        except OSError as exc:
+            raise SnhcError(f"cannot read the stream {args.stream}: {exc.strerror}") from None
+    opts = _options(args)
+    if args.preview:
+        from .preview import play_stream
+        play_stream(data, opts)
+        if not (args.output or args.frames or args.wav or args.trace):
+            return 0
+    result = pipeline.decode(data, opts, progress=pipeline.terminal_progress())
+    print(f"{result.frame_count} frames, {result.audio_seconds:.2f} s of speech, "
+          f"{result.size[0]}x{result.size[1]}, rendered at {result.real_time_factor:.1f}x "
+          f"real time", file=sys.stderr)
+    return 0
+
+
+def _say(message: str) -> None:
+    print(f"snhc-gl: {message}", file=sys.stderr, flush=True)
+
+
+def cmd_send(args: argparse.Namespace) -> int:
+    from .stream.link import parse_address
+    address = parse_address(args.to)
+    if args.file is not None and args.text:
+        raise SnhcError("give the texts either as arguments or with -f, not both")
+    if args.file is None:
+        if not args.text:
+            raise SnhcError("no text given; pass texts as arguments or -f FILE ('-': stdin)")
+        for text in args.text:  # every argument is checked before anything is sent
+            ttp.transcribe(text)
+        texts = args.text
+    else:
+        texts = _lines(args.file)
+    count, sent = pipeline.send(address, texts, _options(args), skip_bad=args.file is not None)
+    _say(f"sent {count} utterance(s), {sent} bytes, to {address[0]}:{address[1]}")
+    return 0
+
+
+def _lines(name: str):
+    """The non-blank lines of a file or stdin, each as soon as it is read."""
+    try:
+        fh = sys.stdin if name == "-" else open(name, encoding="utf-8")
+    except OSError as exc:
+        raise SnhcError(f"cannot read -f {name}: {exc.strerror}") from None
+    with fh:
+        for line in fh:
+            if line.strip():
+                yield line.strip()
+
+
+def cmd_receive(args: argparse.Namespace) -> int:
+    from .stream import link
+    if args.output is None and not args.preview:
+        raise SnhcError("receive needs an output: -o FOLDER or --preview")
+    if args.output is not None and not args.output.is_dir():
+        raise SnhcError(f"-o {args.output} is not a folder; give an existing folder")
+    opts = _options(args, output=None, trace=None, wav=None)
+    if args.source is not None:
+        sock = link.subscribe(link.parse_address(args.source))
+    else:
+        sock = link.accept_one(link.parse_address(args.listen),
+                               lambda a: _say(f"listening on {a[0]}:{a[1]}"))
+    if args.preview:
+        from .preview import play_link
+        got = play_link(sock, opts)
+    else:
+        got = pipeline.receive(sock, args.output, opts, args.trace, args.wav, _say)
+    _say(f"received {got.utterances} utterance(s); {got.reason}")
+    return 0
+
+
+def cmd_relay(args: argparse.Namespace) -> int:
+    from .stream import link
+    link.run_relay(link.parse_address(args.listen), args.once, _say)
     return 0
 
 
@@ -280,8 +446,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
-        commands = {"say": cmd_say, "render": cmd_render, "fit": cmd_fit, "sheet": cmd_sheet, "preview": cmd_preview,
-                    "phonemes": cmd_phonemes}
+        commands = {"say": cmd_say, "encode": cmd_encode, "decode": cmd_decode,
+                    "send": cmd_send, "receive": cmd_receive, "relay": cmd_relay,
+                    "render": cmd_render, "fit": cmd_fit, "sheet": cmd_sheet,
+                    "preview": cmd_preview, "phonemes": cmd_phonemes}
         return commands[args.command](args)
     except SnhcError as exc:
         print(f"snhc-gl: {exc}", file=sys.stderr)

@@ -9,6 +9,7 @@ vertices it influences by value x FAPU x weight along its direction.
 from __future__ import annotations
 
 import functools
+import hashlib
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -188,6 +189,19 @@ class Face:
         except BaseException:
             tmp.unlink(missing_ok=True)
             raise
+
+    @functools.cached_property
+    def identity(self) -> bytes:
+        """8 bytes that name this face model (the parameter stream's face id): SHA-256 of
+        the photo's pixels and the mesh, vertices to the 0.001 px a saved model keeps."""
+        h = hashlib.sha256()
+        photo = load_photo(self.photo)
+        h.update(f"{photo.mode} {photo.size}\n".encode())
+        h.update(photo.tobytes())
+        h.update("\n".join(self.names).encode())
+        h.update(np.rint(self.neutral * 1000).astype("<i8").tobytes())
+        h.update(self.triangles.astype("<i4").tobytes())
+        return h.digest()[:8]
 
     # ---- geometry -----------------------------------------------------------------------
     @functools.cached_property

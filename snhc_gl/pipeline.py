@@ -8,7 +8,7 @@ import os
 import sys
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -23,7 +23,10 @@ from .expression import NEUTRAL, Expression
 from .face import Face, default_face
 from .phonetics import SILENCE, split_diphthong, viseme_of
 from .render import FrameGeometry, Placement, Renderer
-from .video import Mp4Sink, PngSink, check_writable, publish, read_wav, write_text, write_wav
+from .stream.codec import Header, Utterance
+from .stream.session import StreamWriter, read_all
+from .video import (Mp4Sink, PngSink, check_writable, publish, read_wav, write_bytes,
+                    write_text, write_wav)
 
 MIN_SIZE, MAX_SIZE = 64, 4096
 log = logging.getLogger("snhc_gl")
@@ -226,10 +229,8 @@ def say(text: str, opts: SayOptions,
     a temporary name and renamed when complete."""
     _check_outputs(opts)
     face, size, make = _stage(opts)
-    tokens = ttp.transcribe(text)
-    spoken = speech.synthesize(tokens, opts.rate_wpm, opts.pitch)
-    frames = animate.animate(spoken.phonemes, spoken.duration, opts.fps,
-                             life_of(tokens, spoken, opts))
+    tokens, spoken, utterance = compose(text, opts)
+    frames = animate.animate(utterance.timeline, spoken.duration, opts.fps, utterance.life)
     result = _render(face, size, make, frames, (spoken.samples, spoken.sample_rate),
                      spoken.duration, opts, phoneme_entries(spoken.phonemes), progress)
     if opts.fap is not None:
@@ -242,6 +243,180 @@ def say(text: str, opts: SayOptions,
         for target, kinds in _cue_exports(opts):
             exporters.export(cues, target, kinds)
     return result
+
+
+def compose(text: str, opts: SayOptions
+            ) -> tuple[tuple[ttp.Token, ...], speech.Speech, Utterance]:
+    """What the face will do for `text`: its words, its speech, and all of it as the
+    parameter stream carries it (phoneme timeline, expressions, blinks, brow raises)."""
+    tokens = ttp.transcribe(text)
+    spoken = speech.synthesize(tokens, opts.rate_wpm, opts.pitch)
+    life = life_of(tokens, spoken, opts)
+    return tokens, spoken, Utterance(opts.seed, tokens, spoken.phonemes, life,
+                                     len(spoken.samples))
+
+
+def stream_header(face: Face, opts: SayOptions) -> Header:
+    return Header(opts.fps, face.identity, opts.rate_wpm, opts.pitch, speech.VOICE,
+                  speech.SAMPLE_RATE)
+
+
+@dataclass(frozen=True)
+class EncodeResult:
+    size_bytes: int
+    audio_seconds: float
+    cost: dict[str, float]  # part -> bits of information
+
+    @property
+    def bits_per_second(self) -> float:
+        return 8 * self.size_bytes / max(self.audio_seconds, 1e-9)
+
+
+def encode(text: str, opts: SayOptions, target: Path | None) -> tuple[bytes, EncodeResult]:
+    """`text` as a parameter stream (header, one utterance, end), written to `target`
+    (None: only returned). Nothing is rendered; the face is named by its identity."""
+    if not 1 <= opts.fps <= 120:
+        raise SnhcError(f"--fps {opts.fps:g} is out of range; give 1-120")
+    if target is not None:
+        check_writable(Path(target))
+    face = load_face(opts.face, opts.face_index)
+    _, spoken, utterance = compose(text, opts)
+    writer = StreamWriter(stream_header(face, opts))
+    data = writer.utterance(utterance) + writer.end()
+    if target is not None:
+        write_bytes(Path(target), data)
+    return data, EncodeResult(len(data), spoken.duration, writer.cost)
+
+
+def stream_face(header: Header, opts: SayOptions) -> tuple[Face, tuple[int, int], Callable]:
+    """The face, size and renderer for a stream: the face the stream names (the bundled
+    one, or --face); another --face is used with a warning."""
+    face, size, make = _stage(opts)
+    if face.identity != header.face_id:
+        if opts.face is None:
+            raise SnhcError(f"the stream was made for face {header.face_id.hex()}, not the "
+                            "bundled one; give the sender's face with --face FACE.json")
+        log.warning("the stream was made for face %s; rendering it with %s (%s) instead",
+                    header.face_id.hex(), opts.face, face.identity.hex())
+    return face, size, make
+
+
+def realise(header: Header, u: Utterance, opts: SayOptions
+            ) -> tuple[SayOptions, list[animate.Frame], np.ndarray]:
+    """What a receiver draws and plays for one utterance: the sender's frames, by the same
+    code from the same events, and the speech resynthesised from the phonemes."""
+    if header.voice != speech.VOICE or header.sample_rate != speech.SAMPLE_RATE:
+        raise SnhcError(f"the stream's voice {header.voice} at {header.sample_rate} Hz is "
+                        f"not this snhc-gl's ({speech.VOICE} at {speech.SAMPLE_RATE} Hz)")
+    opts = replace(opts, fps=header.fps, seed=u.seed, rate_wpm=header.rate_wpm,
+                   pitch=header.pitch)
+    spoken = speech.synthesize(u.tokens, header.rate_wpm, header.pitch)
+    samples = spoken.samples
+    if spoken.phonemes != u.timeline or len(samples) != u.samples:
+        log.warning("the resynthesised speech differs from the sender's (another espeak-ng?);"
+                    " the face follows the sender's timing")
+        samples = _fit_length(samples, u.samples)
+    frames = animate.animate(u.timeline, u.samples / header.sample_rate, header.fps, u.life)
+    return opts, frames, samples
+
+
+def render_utterance(header: Header, u: Utterance, opts: SayOptions, stage=None,
+                     progress=None) -> SayResult:
+    """Render one received utterance into the sinks `opts` names, as `say` would have."""
+    _check_outputs(opts)
+    face, size, make = stage or stream_face(header, opts)
+    opts, frames, samples = realise(header, u, opts)
+    return _render(face, size, make, frames, (samples, header.sample_rate),
+                   u.samples / header.sample_rate, opts, phoneme_entries(u.timeline),
+                   progress)
+
+
+def decode(data: bytes, opts: SayOptions, progress=None) -> SayResult:
+    """Render a stream: one utterance exactly as its sender would have; several one after
+    another in one video, each starting on a frame."""
+    got, reader = read_all(data)
+    if not got:
+        raise SnhcError(f"no utterance could be decoded from the stream ({len(data)} bytes, "
+                        f"{reader.packets.rejected} damaged packet(s)); is it an .snhc file?")
+    if len({(h.fps, h.face_id) for h, _ in got}) > 1:
+        raise SnhcError("the stream changes frame rate or face midway; decode its parts "
+                        "separately")
+    header = got[0][0]
+    _check_outputs(replace(opts, fps=header.fps))
+    stage = stream_face(header, opts)
+    if len(got) == 1:
+        return render_utterance(header, got[0][1], opts, stage, progress)
+    frames: list[animate.Frame] = []
+    audio: list[np.ndarray] = []
+    phonemes: list[dict] = []
+    for h, u in got:
+        sub, part, samples = realise(h, u, opts)
+        offset = len(frames) / h.fps
+        end = round((len(frames) + len(part)) / h.fps * h.sample_rate)
+        audio.append(_fit_length(samples, end - sum(len(a) for a in audio)))
+        frames += [replace(f, index=len(frames) + k, time=offset + f.time)
+                   for k, f in enumerate(part)]
+        phonemes += [{**e, "start": round(e["start"] + offset, 6),
+                      "end": round(e["end"] + offset, 6)} for e in phoneme_entries(u.timeline)]
+    samples = np.concatenate(audio)
+    opts = replace(opts, fps=header.fps, seed=got[0][1].seed)
+    return _render(*stage, frames, (samples, header.sample_rate),
+                   len(samples) / header.sample_rate, opts, phonemes, progress)
+
+
+def send(address: tuple[str, int], texts: Iterable[str], opts: SayOptions,
+         skip_bad: bool = False) -> tuple[int, int]:
+    """Speak each text to a receiver or relay as one utterance, sent as soon as it is
+    ready (seeds opts.seed, +1, +2, ...). `skip_bad`: a text with nothing to say is skipped
+    with a warning (typed lines) instead of ending the session. Returns (utterances,
+    bytes sent)."""
+    from .stream import link
+    face = load_face(opts.face, opts.face_index)
+    writer = StreamWriter(stream_header(face, opts))
+    count = 0
+
+    def packets():
+        nonlocal count
+        for i, text in enumerate(texts):
+            try:
+                _, _, u = compose(text, replace(opts, seed=opts.seed + i))
+            except SnhcError as exc:
+                if not skip_bad:
+                    raise
+                log.warning("skipped %r: %s", text[:40], exc)
+                continue
+            count += 1
+            yield writer.utterance(u)
+        yield writer.end()
+    sent = link.send(address, writer.header_packet(), packets())
+    return count, sent
+
+
+def receive(sock, folder: Path, opts: SayOptions, trace: bool = False, wav: bool = False,
+            announce: Callable[[str], None] = lambda m: None):
+    """Render each utterance that arrives on `sock` into folder/0001.mp4, 0002.mp4, ...
+    (with .json traces and .wav speech if asked) as soon as it is in."""
+    from .stream import link
+    stages: dict[bytes, tuple] = {}
+    count = 0
+
+    def show(header: Header, u: Utterance) -> None:
+        nonlocal count
+        count += 1
+        name = Path(folder) / f"{count:04d}"
+        o = replace(opts, output=name.with_suffix(".mp4"),
+                    trace=name.with_suffix(".json") if trace else None,
+                    wav=name.with_suffix(".wav") if wav else None)
+        if header.face_id not in stages:
+            stages[header.face_id] = stream_face(header, opts)
+        result = render_utterance(header, u, o, stages[header.face_id])
+        announce(f"{o.output.name}: {result.audio_seconds:.2f} s, {u.text}")
+    return link.receive(sock, show)
+
+
+def _fit_length(samples: np.ndarray, n: int) -> np.ndarray:
+    """`samples` cut or padded with silence to n."""
+    return np.concatenate([samples[:n], np.zeros(max(0, n - len(samples)), samples.dtype)])
 
 
 def _render(face: Face, size, make, frames: list[animate.Frame], audio, duration: float,

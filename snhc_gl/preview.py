@@ -14,7 +14,9 @@ replays; Ctrl+S saves the last utterance as an MP4 in the working folder; Esc qu
 from __future__ import annotations
 
 import io
+import queue
 import sys
+import threading
 import time
 import wave
 from dataclasses import dataclass
@@ -40,6 +42,7 @@ class Utterance:
     start: expression.Expression
     spoken: speech.Speech
     frames: list[animate.Frame]
+    fps: float = FPS
 
 
 def _open_window(size: tuple[int, int], visible: bool):
@@ -187,7 +190,7 @@ class Preview:
         t = self.clock()
         if t is not None and self.utterance is not None:
             frames = self.utterance.frames
-            index = int(t * FPS)
+            index = int(t * self.utterance.fps)
             if index < len(frames):
                 self.last_frame_index = index
                 self.shown = frames[index].expression
@@ -298,11 +301,26 @@ class Preview:
         self.window.flip()
         return image
 
-    def run(self, frames: int | None = None, screenshot: Path | None = None) -> None:
-        """Run until Esc, or for `frames` frames; then save `screenshot` if asked."""
+    def run(self, frames: int | None = None, screenshot: Path | None = None,
+            inbox: queue.Queue | None = None) -> None:
+        """Run until Esc, or for `frames` frames; then save `screenshot` if asked.
+        `inbox`: utterances to play one after another as they come (a received stream);
+        None in it ends the run once everything before it has played."""
         count = 0
         image = None
         while not self.quit and (frames is None or count < frames):
+            if inbox is not None and self.speaking_since is None:
+                try:
+                    item = inbox.get_nowait()
+                except queue.Empty:
+                    pass
+                else:
+                    if item is None:
+                        break
+                    if isinstance(item, BaseException):
+                        raise item
+                    self.utterance = item
+                    self.replay()
             last = frames is not None and count == frames - 1
             shot = self.step(capture=screenshot is not None and last)
             image = shot if shot is not None else image
@@ -319,3 +337,57 @@ class Preview:
             self._closed = True
             self.ctx.error  # reading it clears a GL error pyglet would raise on
             self.window.close()
+
+
+# ---- streams ------------------------------------------------------------------------------
+
+def _prepared(header, u, opts: pipeline.SayOptions) -> Utterance:
+    """A received utterance made ready to play: frames and resynthesised speech."""
+    _, frames, samples = pipeline.realise(header, u, opts)
+    spoken = speech.Speech(samples, header.sample_rate, u.timeline)
+    return Utterance(u.text, u.life.start, spoken, frames, header.fps)
+
+
+def play_stream(data: bytes, opts: pipeline.SayOptions) -> None:
+    """Play every utterance of a stream in the window, then close it."""
+    from .stream.session import read_all
+    got, reader = read_all(data)
+    if not got:
+        raise SnhcError("no utterance could be decoded from the stream; is it an .snhc file?")
+    face = pipeline.stream_face(got[0][0], opts)[0]
+    inbox: queue.Queue = queue.Queue()
+    for header, u in got:
+        inbox.put(_prepared(header, u, opts))
+    inbox.put(None)
+    _run_window(face, inbox)
+
+
+def play_link(sock, opts: pipeline.SayOptions):
+    """Play utterances in the window as they arrive on `sock` (read in a thread)."""
+    from .stream import link
+    face = pipeline.load_face(opts.face, opts.face_index)
+    inbox: queue.Queue = queue.Queue()
+    result: list = []
+
+    def arrived(header, u) -> None:
+        if header.face_id != face.identity and opts.face is None:
+            pipeline.stream_face(header, opts)  # raises: the stream's face is not here
+        inbox.put(_prepared(header, u, opts))
+
+    def read() -> None:
+        try:
+            result.append(link.receive(sock, arrived))
+            inbox.put(None)
+        except BaseException as exc:  # to the window's thread, which reports it
+            inbox.put(exc)
+    threading.Thread(target=read, daemon=True).start()
+    _run_window(face, inbox)
+    return result[0] if result else link.Received(reason="the window was closed")
+
+
+def _run_window(face: Face, inbox: queue.Queue) -> None:
+    app = Preview(face)
+    try:
+        app.run(inbox=inbox)
+    finally:
+        app.close()

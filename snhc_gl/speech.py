@@ -145,7 +145,7 @@ def _timeline(expected: list[tuple[str, int | None, str, int]],
 def _whole_milliseconds(timeline: tuple[Timed, ...], duration: float) -> tuple[Timed, ...]:
     """Every boundary on whole milliseconds (the last end stays the audio's end): far finer
     than a frame, and exactly what the parameter stream (stream/) carries."""
-    last_ms = int(duration * 1000)
+    last_ms = round(duration * SAMPLE_RATE) * 1000 // SAMPLE_RATE  # integer: exact
 
     def ms(t: float) -> float:
         return min(round(t * 1000), last_ms) / 1000

@@ -61,6 +61,16 @@ def write_text(path: Path, text: str) -> None:
         raise
 
 
+def write_bytes(path: Path, data: bytes) -> None:
+    tmp = _temp_beside(path, ".bin")
+    try:
+        tmp.write_bytes(data)
+        publish(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
 def write_wav(path: Path, samples: np.ndarray, rate: int) -> None:
     tmp = _temp_beside(path, ".wav")
     try:

@@ -1,0 +1,292 @@
+"""The live link: streams over TCP. A sender connects to a receiver, or to a relay that fans
+the stream out to any number of subscribing receivers.
+
+A connection to a relay says what it is by its first bytes: a publisher's stream starts
+with a packet's sync marker, a subscriber sends SUBSCRIBE. TCP delivers bytes intact, so a
+peer whose bytes are not valid packets is broken or hostile: its connection is closed with
+the reason logged, and nobody else notices. Every read has a timeout and a size bound: a
+packet once begun must be complete within PACKET_TIMEOUT, a quiet link is closed after
+IDLE_TIMEOUT, and no reader holds more than one packet's bytes.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import logging
+import socket
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+
+from ..errors import SnhcError
+from .codec import Header, Utterance
+from .packets import END, HEADER, SYNC, Packet, PacketReader
+from .session import StreamReader
+
+log = logging.getLogger("snhc_gl")
+
+SUBSCRIBE = b"SNHC-SUBSCRIBE\n"
+CONNECT_TIMEOUT = 10.0
+HELLO_TIMEOUT = 10.0  # for a new connection's first bytes
+PACKET_TIMEOUT = 10.0  # for the rest of a packet once its first bytes have come
+IDLE_TIMEOUT = 3600.0  # for a link with nothing to say (a sender may pause for a while)
+WRITE_TIMEOUT = 10.0  # for a subscriber to take what it was sent
+QUEUE_PACKETS = 256  # a subscriber this many packets behind is dropped
+READ_SIZE = 4096
+
+
+def parse_address(text: str, default_host: str = "127.0.0.1") -> tuple[str, int]:
+    """'HOST:PORT' or 'PORT' -> (host, port); SnhcError if it is neither."""
+    host, _, port = text.rpartition(":")
+    try:
+        number = int(port)
+    except ValueError:
+        number = -1
+    if not 0 <= number <= 65535:
+        raise SnhcError(f"{text!r} is not HOST:PORT or PORT (a port is 0-65535)")
+    return host.strip("[]") or default_host, number
+
+
+class LinkError(Exception):
+    """Why a connection is being closed."""
+
+
+def _check(reader: PacketReader) -> None:
+    if reader.skipped or reader.rejected:
+        raise LinkError(f"malformed stream ({reader.skipped} stray bytes, {reader.rejected} "
+                        "bad packets)")
+
+
+# ---- sending -----------------------------------------------------------------------------
+
+def send(address: tuple[str, int], header_packet: bytes,
+         utterances: Iterable[bytes]) -> int:
+    """Connect and send the header, each utterance's packets as it is ready, then the end
+    packet (the last item of `utterances`). Returns the bytes sent."""
+    try:
+        sock = socket.create_connection(address, timeout=CONNECT_TIMEOUT)
+    except OSError as exc:
+        raise SnhcError(f"cannot connect to {address[0]}:{address[1]}: "
+                        f"{exc.strerror or exc}; is a receiver or relay listening there?") \
+            from None
+    sent = 0
+    with sock:
+        try:
+            sock.sendall(header_packet)
+            sent += len(header_packet)
+            for data in utterances:
+                sock.sendall(data)
+                sent += len(data)
+            sock.shutdown(socket.SHUT_WR)
+        except OSError as exc:
+            raise SnhcError(f"the link to {address[0]}:{address[1]} broke: "
+                            f"{exc.strerror or exc}") from None
+    return sent
+
+
+# ---- receiving ---------------------------------------------------------------------------
+
+@dataclass
+class Received:
+    utterances: int = 0
+    reason: str = "end of stream"
+
+
+def receive(sock: socket.socket, on_utterance: Callable[[Header, Utterance], None],
+            idle_timeout: float = IDLE_TIMEOUT) -> Received:
+    """Read a stream from a connected socket, calling `on_utterance` for each utterance as
+    soon as its packet is in, until the end packet or the peer closes."""
+    stream = StreamReader()
+    got = Received()
+    with sock:
+        while not stream.ended:
+            sock.settimeout(PACKET_TIMEOUT if stream.packets.pending else idle_timeout)
+            try:
+                data = sock.recv(READ_SIZE)
+            except TimeoutError:
+                got.reason = "timed out waiting for the sender"
+                break
+            except OSError as exc:
+                got.reason = f"connection lost: {exc.strerror or exc}"
+                break
+            if not data:
+                if stream.packets.pending:
+                    got.reason = "connection closed inside a packet"
+                elif stream.header is None:
+                    got.reason = "connection closed before any stream header"
+                break
+            items = stream.feed(data)
+            try:
+                _check(stream.packets)
+            except LinkError as exc:
+                got.reason = str(exc)
+                break
+            for header, utterance in items:
+                got.utterances += 1
+                on_utterance(header, utterance)
+    return got
+
+
+def accept_one(address: tuple[str, int], ready: Callable[[tuple[str, int]], None],
+               timeout: float = IDLE_TIMEOUT) -> socket.socket:
+    """Listen on `address`, tell `ready` the address bound, return the first connection."""
+    with socket.create_server(address) as server:
+        ready(server.getsockname()[:2])
+        server.settimeout(timeout)
+        try:
+            conn, _ = server.accept()
+        except TimeoutError:
+            raise SnhcError(f"no sender connected within {timeout:g} s") from None
+    return conn
+
+
+def subscribe(address: tuple[str, int]) -> socket.socket:
+    """A connection to a relay that has asked for its stream."""
+    try:
+        sock = socket.create_connection(address, timeout=CONNECT_TIMEOUT)
+        sock.sendall(SUBSCRIBE)
+    except OSError as exc:
+        raise SnhcError(f"cannot connect to the relay at {address[0]}:{address[1]}: "
+                        f"{exc.strerror or exc}") from None
+    return sock
+
+
+# ---- the relay ---------------------------------------------------------------------------
+
+class Relay:
+    """An asyncio server that forwards one publisher's packets to every subscriber.
+
+    The last header packet is kept and sent first to whoever subscribes later, so a late
+    joiner starts at the next utterance. A subscriber that falls QUEUE_PACKETS behind, or
+    that sends anything, is dropped; a publisher sending what is not a stream is cut off.
+    """
+
+    def __init__(self, once: bool = False, say: Callable[[str], None] = lambda m: None):
+        self.once, self.say = once, say
+        self.subscribers: dict[asyncio.Queue, str] = {}
+        self.header: bytes | None = None
+        self.publishing = False
+        self.done = asyncio.Event()
+        self.last_seq = 0
+
+    async def serve(self, address: tuple[str, int], ready=None) -> None:
+        server = await asyncio.start_server(self._client, *address)
+        async with server:
+            bound = server.sockets[0].getsockname()[:2]
+            self.say(f"relay listening on {bound[0]}:{bound[1]}")
+            if ready is not None:
+                ready(bound)
+            await self.done.wait()
+            await asyncio.sleep(0)  # let the subscriber writers flush their last packets
+            for queue in list(self.subscribers):
+                await asyncio.wait_for(self._flushed(queue), WRITE_TIMEOUT * 2)
+
+    async def _flushed(self, queue: asyncio.Queue) -> None:
+        while queue in self.subscribers and not queue.empty():
+            await asyncio.sleep(0.05)
+
+    async def _client(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter):
+        peer = "%s:%s" % writer.get_extra_info("peername")[:2]
+        try:
+            first = await asyncio.wait_for(reader.readexactly(len(SYNC)), HELLO_TIMEOUT)
+            if first == SYNC:
+                await self._publisher(first, reader, peer)
+            elif first == SUBSCRIBE[:len(SYNC)]:
+                rest = await asyncio.wait_for(
+                    reader.readexactly(len(SUBSCRIBE) - len(SYNC)), HELLO_TIMEOUT)
+                if first + rest != SUBSCRIBE:
+                    raise LinkError("not a subscription request")
+                await self._subscriber(reader, writer, peer)
+            else:
+                raise LinkError("neither a stream nor a subscription request")
+        except (LinkError, asyncio.IncompleteReadError, asyncio.TimeoutError,
+                ConnectionError) as exc:
+            reason = str(exc) or type(exc).__name__
+            log.warning("relay: closed %s: %s", peer, reason)
+        finally:
+            writer.close()
+            try:
+                await writer.wait_closed()
+            except ConnectionError:
+                pass
+
+    async def _publisher(self, first: bytes, reader: asyncio.StreamReader, peer: str):
+        if self.publishing:
+            raise LinkError("another publisher is already sending")
+        self.publishing = True
+        self.say(f"publisher {peer} connected")
+        packets, ended = PacketReader(), False
+        try:
+            data = first
+            while not ended:
+                for p in packets.feed(data):
+                    self._broadcast(p)
+                    ended = ended or p.type == END
+                _check(packets)
+                if ended:
+                    break
+                wait = PACKET_TIMEOUT if packets.pending else IDLE_TIMEOUT
+                data = await asyncio.wait_for(reader.read(READ_SIZE), wait)
+                if not data:
+                    raise LinkError("the publisher left without an end packet")
+        finally:
+            self.publishing = False
+            if not ended:  # subscribers still learn that this stream is over
+                self._broadcast(Packet(END, (self.last_seq + 1) % 256, b""))
+            self.say(f"publisher {peer} finished")
+            if self.once:
+                self.done.set()
+
+    def _broadcast(self, packet: Packet) -> None:
+        data = packet.pack()
+        self.last_seq = packet.seq
+        if packet.type == HEADER:
+            self.header = data
+        for queue, peer in list(self.subscribers.items()):
+            try:
+                queue.put_nowait(data)
+            except asyncio.QueueFull:
+                self.subscribers.pop(queue, None)  # its writer stops at the next packet
+                log.warning("relay: dropped subscriber %s: more than %d packets behind",
+                            peer, QUEUE_PACKETS)
+
+    async def _subscriber(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter,
+                          peer: str) -> None:
+        queue: asyncio.Queue = asyncio.Queue(QUEUE_PACKETS)
+        if self.header is not None and self.publishing:
+            queue.put_nowait(self.header)
+        self.subscribers[queue] = peer
+        self.say(f"subscriber {peer} joined ({len(self.subscribers)} listening)")
+        listen = asyncio.ensure_future(reader.read(1))  # a subscriber has nothing to say
+        try:
+            while queue in self.subscribers:
+                get = asyncio.ensure_future(queue.get())
+                done, _ = await asyncio.wait({get, listen}, timeout=IDLE_TIMEOUT,
+                                             return_when=asyncio.FIRST_COMPLETED)
+                if listen in done:
+                    get.cancel()
+                    if listen.result():
+                        raise LinkError("a subscriber sent data")
+                    raise LinkError("the subscriber left")
+                if not done:
+                    get.cancel()
+                    raise LinkError("idle for too long")
+                data = get.result()
+                writer.write(data)
+                await asyncio.wait_for(writer.drain(), WRITE_TIMEOUT)
+                if data[2:3] == END:
+                    self.say(f"subscriber {peer} has the whole stream")
+                    break
+        finally:
+            listen.cancel()
+            self.subscribers.pop(queue, None)
+
+
+def run_relay(address: tuple[str, int], once: bool, say: Callable[[str], None],
+              ready=None) -> None:
+    relay = Relay(once, say)
+    try:
+        asyncio.run(relay.serve(address, ready))
+    except OSError as exc:
+        raise SnhcError(f"the relay cannot listen on {address[0]}:{address[1]}: "
+                        f"{exc.strerror or exc}") from None
+

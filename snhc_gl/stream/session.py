@@ -1,0 +1,104 @@
+"""A stream as a sequence of packets: the writer (header, utterances, end) and the reader
+that turns packets back into (header, utterance) pairs, tolerating loss and damage."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+
+from .arith import CodingError
+from .codec import Header, Utterance, decode_utterance, encode_utterance
+from .packets import END, HEADER, UTTERANCE, Packet, PacketReader
+
+log = logging.getLogger("snhc_gl")
+HEADER_EVERY = 10.0  # seconds of speech between repeats of the header (joining mid-stream)
+
+
+class StreamWriter:
+    """Packets for a header and the utterances that follow it."""
+
+    def __init__(self, header: Header) -> None:
+        self.header, self.seq = header, 0
+        self.since_header: float | None = None  # speech seconds since the last header
+        self.cost: dict[str, float] = {}  # part -> information bits, all utterances so far
+
+    def _packet(self, kind: bytes, payload: bytes) -> bytes:
+        data = Packet(kind, self.seq, payload).pack()
+        self.seq = (self.seq + 1) % 256
+        return data
+
+    def header_packet(self) -> bytes:
+        self.since_header = 0.0
+        return self._packet(HEADER, self.header.pack())
+
+    def utterance(self, u: Utterance) -> bytes:
+        """The utterance's packet, after a header when one is due."""
+        out = b""
+        if self.since_header is None or self.since_header >= HEADER_EVERY:
+            out += self.header_packet()
+        payload, cost = encode_utterance(u, self.header.sample_rate)
+        for part, bits in cost.items():
+            self.cost[part] = self.cost.get(part, 0.0) + bits
+        self.since_header = (self.since_header or 0.0) + u.samples / self.header.sample_rate
+        return out + self._packet(UTTERANCE, payload)
+
+    def end(self) -> bytes:
+        return self._packet(END, b"")
+
+
+@dataclass
+class StreamReader:
+    """Packets in, (header, utterance) out. Utterances before the first header, damaged
+    packets and undecodable payloads are dropped with a logged reason."""
+
+    packets: PacketReader = field(default_factory=PacketReader)
+    header: Header | None = None
+    ended: bool = False
+    dropped: int = 0  # packets that checked out but could not be used
+    _seq: int | None = None
+
+    def feed(self, data: bytes) -> list[tuple[Header, Utterance]]:
+        return self._take(self.packets.feed(data))
+
+    def finish(self) -> list[tuple[Header, Utterance]]:
+        return self._take(self.packets.finish())
+
+    def _take(self, packets: list[Packet]) -> list[tuple[Header, Utterance]]:
+        out = []
+        for p in packets:
+            if self._seq is not None and p.seq != (self._seq + 1) % 256:
+                log.warning("stream: %d packet(s) lost before packet %d",
+                            (p.seq - self._seq - 1) % 256, p.seq)
+            self._seq = p.seq
+            if p.type == END:
+                self.ended = True
+            elif p.type == HEADER:
+                try:
+                    self.header = Header.unpack(p.payload)
+                except CodingError as exc:
+                    self._drop(f"bad header packet: {exc}")
+            elif self.header is None:
+                self._drop("an utterance before any header (joined mid-stream)")
+            else:
+                try:
+                    out.append((self.header, decode_utterance(p.payload,
+                                                              self.header.sample_rate)))
+                except CodingError as exc:
+                    self._drop(f"undecodable utterance packet: {exc}")
+        return out
+
+    def _drop(self, why: str) -> None:
+        self.dropped += 1
+        log.warning("stream: dropped %s", why)
+
+
+def read_all(data: bytes) -> tuple[list[tuple[Header, Utterance]], StreamReader]:
+    reader = StreamReader()
+    got = reader.feed(data) + reader.finish()
+    return got, reader
+
+
+def chunks(data: bytes, size: int) -> Iterator[bytes]:
+    for i in range(0, len(data), size):
+        yield data[i:i + size]
