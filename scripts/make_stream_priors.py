@@ -64,7 +64,8 @@ def main() -> None:
     for table in ("phoneme_after", "letter_after"):  # one line per context
         rows = [f'  {json.dumps(k)}: {json.dumps(v, separators=(",", ":"))}'
                 for k, v in data[table].items()]
-        lines += [f' "{table}": {{', ",\n".join(rows), " }" + ("," if table == "phoneme_after" else "")]
+        last = table == "letter_after"
+        lines += [f' "{table}": {{', ",\n".join(rows), " }" + ("" if last else ",")]
     OUT.write_text("\n".join(lines) + "\n}\n", encoding="utf-8")
     print(f"wrote {OUT} ({OUT.stat().st_size} bytes)")
 

@@ -329,7 +329,7 @@ def cmd_receive(args: argparse.Namespace) -> int:
     else:
         got = pipeline.receive(sock, args.output, opts, args.trace, args.wav, _say)
     _say(f"received {got.utterances} utterance(s); {got.reason}")
-    return 0
+    return 0 if got.reason == link.END_OF_STREAM else 1
 
 
 def cmd_relay(args: argparse.Namespace) -> int:

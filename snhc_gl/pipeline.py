@@ -4,6 +4,7 @@ tweens -> vertices -> rendered frames -> sinks (MP4, PNG frames, WAV, trace)."""
 from __future__ import annotations
 
 import json
+import math
 import os
 import sys
 import tempfile
@@ -352,9 +353,13 @@ def decode(data: bytes, opts: SayOptions, progress=None) -> SayResult:
     for h, u in got:
         sub, part, samples = realise(h, u, opts)
         offset = len(frames) / h.fps
-        end = round((len(frames) + len(part)) / h.fps * h.sample_rate)
+        # Each utterance gets the whole frames its audio needs (its last frame held), and
+        # its audio is padded to them: the next one starts on a frame, nothing overlaps.
+        n = max(len(part), math.ceil(u.samples / h.sample_rate * h.fps - 1e-9))
+        part += [part[-1]] * (n - len(part))
+        end = round((len(frames) + n) / h.fps * h.sample_rate)
         audio.append(_fit_length(samples, end - sum(len(a) for a in audio)))
-        frames += [replace(f, index=len(frames) + k, time=offset + f.time)
+        frames += [replace(f, index=len(frames) + k, time=offset + k / h.fps)
                    for k, f in enumerate(part)]
         phonemes += [{**e, "start": round(e["start"] + offset, 6),
                       "end": round(e["end"] + offset, 6)} for e in phoneme_entries(u.timeline)]

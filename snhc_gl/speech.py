@@ -15,7 +15,7 @@ import numpy as np
 from . import _espeak
 from .errors import SnhcError
 from .phonetics import SILENCE
-from .ttp import Mark, Pause, Token, Word
+from .ttp import Pause, Token, Word
 
 SAMPLE_RATE = 22050
 DEFAULT_RATE_WPM = 175

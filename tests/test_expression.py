@@ -9,7 +9,6 @@ from snhc_gl import expression as E
 from snhc_gl import idle, pipeline
 from snhc_gl.errors import SnhcError
 from snhc_gl.face import default_face
-from snhc_gl.fap import N_FAPS
 from snhc_gl.ttp import Mark, transcribe
 
 FACE = default_face()

@@ -181,3 +181,32 @@ def test_resizing_keeps_the_faces_aspect_ratio(app):
     width = lit.max() - lit.min() + 1
     w, h = FACE.size
     assert abs(width - 400 * w / h) <= 3  # letterboxed, not stretched
+
+
+def test_a_received_stream_plays_through_and_the_window_closes(app, tmp_path):
+    import queue
+
+    from snhc_gl import pipeline
+    from snhc_gl.preview import _prepared
+    from snhc_gl.stream.session import read_all
+    data, _ = pipeline.encode("[joy] Hello there.", pipeline.SayOptions(), None)
+    (header, u), = read_all(data)[0]
+    inbox = queue.Queue()
+    played = _prepared(header, u, pipeline.SayOptions())
+    inbox.put(played)
+    inbox.put(None)
+    started = time.perf_counter()
+    app.run(inbox=inbox)
+    took = time.perf_counter() - started
+    assert app.utterance is played and app.speaking_since is None  # played, then done
+    assert app.last_frame_index >= len(played.frames) - 3
+    assert u.samples / header.sample_rate <= took < u.samples / header.sample_rate + 5
+
+
+def test_decode_preview_runs_in_a_window(display, tmp_path):
+    from snhc_gl import pipeline
+    pipeline.encode("Hi.", pipeline.SayOptions(), tmp_path / "hi.snhc")
+    r = subprocess.run([sys.executable, "-m", "snhc_gl.cli", "decode", str(tmp_path / "hi.snhc"),
+                        "--preview"], capture_output=True, text=True, timeout=60,
+                       env={**os.environ, "DISPLAY": display})
+    assert r.returncode == 0 and "Traceback" not in r.stderr

@@ -33,7 +33,7 @@ SYMBOLS = tuple(s for s in PHONEMES if s != SILENCE)
 STRESSES = (None, 0, 1, 2)
 WORD, PHONE, SILENCE_EVENT, EXPRESSION, BLINK, BROW, END = range(7)
 EVENT_NAMES = ("word", "phoneme", "silence", "expression", "blink", "brow", "end")
-PAUSES = (None, False, True)  # before a word: none, short (comma), long (full stop)
+PAUSES = (None, False, True)  # the pauses before a word: no more, short (comma), long (stop)
 END_OF_WORD = 256  # the text alphabet: bytes 0-255 (UTF-8), then this
 MAX_WORD_BYTES = 255
 MAX_EVENTS = 200_000  # an utterance longer than this is refused, sending or receiving
@@ -210,7 +210,8 @@ def encode_utterance(u: Utterance, sample_rate: int) -> tuple[bytes, dict[str, f
             if seg.word_index != word_index:
                 word_index = seg.word_index
                 event(WORD, PART_TEXT)
-                enc.symbol(m.pause, PAUSES.index(pauses[word_index]), PART_TEXT)
+                for long in pauses[word_index] + [None]:
+                    enc.symbol(m.pause, PAUSES.index(long), PART_TEXT)
                 text = words[word_index].text.encode("utf-8")[:MAX_WORD_BYTES]
                 prev = None
                 for byte in text:
@@ -230,18 +231,20 @@ def encode_utterance(u: Utterance, sample_rate: int) -> tuple[bytes, dict[str, f
         clock = end
     event(END, PART_PHONEMES)
     enc.uint(m.lengths["end"], _zigzag(u.samples - clock * sample_rate // 1000), PART_PHONEMES)
+    for long in pauses[-1] + [None]:  # after the last word
+        enc.symbol(m.pause, PAUSES.index(long), PART_TEXT)
     return enc.finish(), dict(enc.cost)
 
 
-def _pauses_before_words(tokens: tuple[Token, ...]) -> list[bool | None]:
-    out: list[bool | None] = []
-    pause: bool | None = None
+def _pauses_before_words(tokens: tuple[Token, ...]) -> list[list[bool]]:
+    """For each word the pauses (long or not) just before it, and last those after the
+    last word: all that espeak-ng's input has besides the words."""
+    out: list[list[bool]] = [[]]
     for tok in tokens:
         if isinstance(tok, Pause):
-            pause = tok.long or bool(pause)
+            out[-1].append(tok.long)
         elif isinstance(tok, Word):
-            out.append(pause)
-            pause = None
+            out.append([])
     return out
 
 
@@ -266,11 +269,7 @@ def decode_utterance(data: bytes, sample_rate: int) -> Utterance:
         if kind == END:
             break
         if kind == WORD:
-            pause = PAUSES[dec.symbol(m.pause)]
-            if pause is not None:
-                if not words:
-                    raise CodingError("a pause before the first word")
-                order.append(Pause("." if pause else ",", pause))
+            order += _decode_pauses(dec, m)
             text, prev = bytearray(), None
             while True:
                 byte = dec.symbol(m.letter_after(prev))
@@ -315,6 +314,7 @@ def decode_utterance(data: bytes, sample_rate: int) -> Utterance:
         timeline.append(Timed(symbol, clock / 1000, (clock + length) / 1000, word, stress, index))
         clock += length
     samples = clock * sample_rate // 1000 + _unzigzag(dec.uint(m.lengths["end"]))
+    order += _decode_pauses(dec, m)
     if not timeline or samples <= 0 or int(samples * 1000 // sample_rate) != clock:
         raise CodingError("the utterance's audio length does not match its phonemes")
     timeline[-1] = Timed(timeline[-1].symbol, timeline[-1].start, samples / sample_rate,
@@ -325,6 +325,15 @@ def decode_utterance(data: bytes, sample_rate: int) -> Utterance:
                    for t in order)
     return Utterance(seed, tokens, tuple(timeline),
                      Life(start, tuple(changes), tuple(blinks), tuple(brows)), samples)
+
+
+def _decode_pauses(dec: Decoder, m: _Models) -> list[Pause]:
+    out = []
+    while (long := PAUSES[dec.symbol(m.pause)]) is not None:
+        if len(out) >= 16:
+            raise CodingError("more than 16 pauses in a row")
+        out.append(Pause("." if long else ",", long))
+    return out
 
 
 def _expression(select: int, intensity: int) -> Expression:

@@ -51,9 +51,8 @@ class LinkError(Exception):
 
 
 def _check(reader: PacketReader) -> None:
-    if reader.skipped or reader.rejected:
-        raise LinkError(f"malformed stream ({reader.skipped} stray bytes, {reader.rejected} "
-                        "bad packets)")
+    if reader.broken:
+        raise LinkError(f"malformed stream: {reader.broken}")
 
 
 # ---- sending -----------------------------------------------------------------------------
@@ -85,17 +84,20 @@ def send(address: tuple[str, int], header_packet: bytes,
 
 # ---- receiving ---------------------------------------------------------------------------
 
+END_OF_STREAM = "end of stream"
+
+
 @dataclass
 class Received:
     utterances: int = 0
-    reason: str = "end of stream"
+    reason: str = END_OF_STREAM  # or why the link ended early
 
 
 def receive(sock: socket.socket, on_utterance: Callable[[Header, Utterance], None],
             idle_timeout: float = IDLE_TIMEOUT) -> Received:
     """Read a stream from a connected socket, calling `on_utterance` for each utterance as
     soon as its packet is in, until the end packet or the peer closes."""
-    stream = StreamReader()
+    stream = StreamReader(PacketReader(strict=True))
     got = Received()
     with sock:
         while not stream.ended:
@@ -214,7 +216,7 @@ class Relay:
             raise LinkError("another publisher is already sending")
         self.publishing = True
         self.say(f"publisher {peer} connected")
-        packets, ended = PacketReader(), False
+        packets, ended = PacketReader(strict=True), False
         try:
             data = first
             while not ended:

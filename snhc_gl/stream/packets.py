@@ -40,10 +40,16 @@ class Packet:
 
 
 class PacketReader:
-    """Turns bytes, fed in any pieces, into the valid packets they hold."""
+    """Turns bytes, fed in any pieces, into the valid packets they hold.
 
-    def __init__(self) -> None:
+    `strict` (a TCP link, where bytes arrive intact): the first byte that is not part of a
+    valid packet stops the reader for good; `broken` says why, and only the packets before
+    it are returned."""
+
+    def __init__(self, strict: bool = False) -> None:
         self.buffer = bytearray()
+        self.strict = strict
+        self.broken: str | None = None
         self.skipped = 0  # bytes thrown away: not inside any valid packet
         self.rejected = 0  # candidate packets that failed their check
 
@@ -61,7 +67,7 @@ class PacketReader:
     def _drain(self, final: bool) -> list[Packet]:
         out: list[Packet] = []
         buf = self.buffer
-        while True:
+        while self.broken is None:
             at = buf.find(SYNC)
             if at < 0:  # keep a last byte that may begin a marker
                 keep = 1 if buf[-1:] == SYNC[:1] else 0
@@ -87,16 +93,23 @@ class PacketReader:
                 continue
             out.append(Packet(kind, seq, bytes(buf[_FIXED.size:_FIXED.size + length])))
             del buf[:end]
+        return out
 
     def _skip(self, n: int) -> None:
         if n > 0:
+            if self.strict:
+                self.broken = self.broken or f"{n} stray bytes where a packet should begin"
+                return
             del self.buffer[:n]
             self.skipped += n
 
     def _reject(self) -> None:
         """A false or damaged packet at the front: step past its sync marker's first byte."""
         self.rejected += 1
-        self._skip(1)
+        if self.strict:
+            self.broken = "a damaged or unknown packet"
+        else:
+            self._skip(1)
 
     def _give_up_one(self, out: list[Packet]) -> list[Packet]:
         self._skip(len(self.buffer))

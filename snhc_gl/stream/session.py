@@ -52,7 +52,7 @@ class StreamReader:
     """Packets in, (header, utterance) out. Utterances before the first header, damaged
     packets and undecodable payloads are dropped with a logged reason."""
 
-    packets: PacketReader = field(default_factory=PacketReader)
+    packets: PacketReader = field(default_factory=PacketReader)  # strict on a TCP link
     header: Header | None = None
     ended: bool = False
     dropped: int = 0  # packets that checked out but could not be used

@@ -1,0 +1,289 @@
+"""The live link on loopback: send, receive and the relay, with peers that leave or lie."""
+
+import asyncio
+import json
+import re
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+
+from snhc_gl import pipeline
+from snhc_gl.cli import main
+from snhc_gl.stream import link, session
+from snhc_gl.stream.packets import PacketReader
+
+LINES = ["Hello everyone.", "[joy] It is good to see you.", "Let us begin."]
+
+
+@pytest.fixture(scope="module")
+def stream():
+    """A short stream as the packets a sender writes: header, three utterances, end."""
+    writer = session.StreamWriter(pipeline.stream_header(pipeline.load_face(None),
+                                                         pipeline.SayOptions()))
+    chunks = [writer.header_packet()]
+    for i, line in enumerate(LINES):
+        chunks.append(writer.utterance(pipeline.compose(line, pipeline.SayOptions(seed=i))[2]))
+    chunks.append(writer.end())
+    return chunks
+
+
+class RelayThread:
+    def __init__(self, once=True):
+        self.relay = link.Relay(once)
+        self.address = None
+        ready = threading.Event()
+
+        def bound(address):
+            self.address = address
+            ready.set()
+        self.thread = threading.Thread(
+            target=lambda: asyncio.run(self.relay.serve(("127.0.0.1", 0), bound)), daemon=True)
+        self.thread.start()
+        assert ready.wait(5)
+
+    def wait_for_subscribers(self, n):
+        deadline = time.time() + 5
+        while len(self.relay.subscribers) < n:
+            assert time.time() < deadline, "subscribers did not register"
+            time.sleep(0.01)
+
+
+def read_to_end(sock, limit=None):
+    """Everything a subscriber gets, or (with `limit`) the first `limit` packets."""
+    sock.settimeout(10)
+    data, reader, count = b"", PacketReader(), 0
+    while True:
+        chunk = sock.recv(4096)
+        if not chunk:
+            return data
+        data += chunk
+        count += len(reader.feed(chunk))
+        if limit is not None and count >= limit:
+            return data
+
+
+def publish(address, chunks, pause=0.0, between=None):
+    with socket.create_connection(address) as pub:
+        for i, c in enumerate(chunks):
+            pub.sendall(c)
+            if between is not None:
+                between(i)
+            time.sleep(pause)
+
+
+def test_relay_fans_out_and_a_subscriber_that_leaves_harms_nobody(stream):
+    relay = RelayThread()
+    subs = [link.subscribe(relay.address) for _ in range(3)]
+    relay.wait_for_subscribers(3)
+    results = {}
+
+    def collect(i):
+        results[i] = read_to_end(subs[i], limit=2 if i == 1 else None)
+        if i == 1:
+            subs[1].close()  # this one goes away after the first utterance
+    threads = [threading.Thread(target=collect, args=(i,)) for i in range(3)]
+    for t in threads:
+        t.start()
+    publish(relay.address, stream, pause=0.1)
+    for t in threads:
+        t.join(15)
+    relay.thread.join(15)
+    whole = b"".join(stream)
+    assert results[0] == whole and results[2] == whole
+    assert whole.startswith(results[1]) and len(results[1]) < len(whole)
+    assert not relay.thread.is_alive()
+
+
+def test_a_late_subscriber_gets_the_header_then_the_next_utterance(stream):
+    relay = RelayThread()
+    early = link.subscribe(relay.address)
+    relay.wait_for_subscribers(1)
+    got = {}
+    t0 = threading.Thread(target=lambda: got.setdefault("early", read_to_end(early)))
+    t0.start()
+
+    def join_late(i):
+        if i == 1:  # after the header and the first utterance
+            got["late_sock"] = link.subscribe(relay.address)
+            relay.wait_for_subscribers(2)
+            threading.Thread(target=lambda: got.setdefault(
+                "late", read_to_end(got["late_sock"]))).start()
+    publish(relay.address, stream, pause=0.05, between=join_late)
+    relay.thread.join(15)
+    t0.join(5)
+    deadline = time.time() + 5
+    while "late" not in got and time.time() < deadline:
+        time.sleep(0.01)
+    assert got["early"] == b"".join(stream)
+    assert got["late"] == stream[0] + b"".join(stream[2:])
+    decoded, _ = session.read_all(got["late"])
+    assert [u.text for _, u in decoded] == ["It is good to see you", "Let us begin"]
+
+
+def test_hostile_peers_are_cut_off_and_the_stream_goes_on(stream, caplog):
+    relay = RelayThread()
+    good = link.subscribe(relay.address)
+    chatty = link.subscribe(relay.address)
+    relay.wait_for_subscribers(2)
+    got = {}
+    t = threading.Thread(target=lambda: got.setdefault("good", read_to_end(good)))
+    t.start()
+    chatty.sendall(b"let me in")  # a subscriber has nothing to say
+    with socket.create_connection(relay.address) as junk:  # neither stream nor hello
+        junk.sendall(b"GET / HTTP/1.1\r\n\r\n")
+        junk.settimeout(5)
+        assert junk.recv(100) == b""  # closed on it
+    with socket.create_connection(relay.address) as pub:
+        pub.sendall(stream[0] + stream[1])
+        time.sleep(0.2)
+        damaged = bytearray(stream[2])
+        damaged[12] ^= 0xFF
+        pub.sendall(bytes(damaged) + stream[3])  # a bad packet: the publisher is cut off
+        pub.settimeout(5)
+        assert pub.recv(100) == b""
+    relay.thread.join(15)
+    t.join(5)
+    packets = PacketReader().feed(got["good"])
+    assert [p.type for p in packets] == [b"H", b"U", b"E"]  # what came intact, then an end
+    assert got["good"].startswith(stream[0] + stream[1])
+    log = caplog.text
+    assert "a subscriber sent data" in log and "malformed stream" in log
+    assert "neither a stream nor a subscription" in log
+
+
+def test_a_second_publisher_is_refused_while_one_is_sending(stream, caplog):
+    relay = RelayThread()
+    first = socket.create_connection(relay.address)
+    first.sendall(stream[0])
+    time.sleep(0.2)
+    with socket.create_connection(relay.address) as second:
+        second.sendall(stream[0])
+        second.settimeout(5)
+        assert second.recv(10) == b""
+    first.sendall(b"".join(stream[1:]))
+    first.close()
+    relay.thread.join(15)
+    assert "another publisher" in caplog.text
+
+
+# ---- the commands, as separate processes ------------------------------------------------
+
+def spawn(*args, **kw):
+    return subprocess.Popen([sys.executable, "-m", "snhc_gl.cli", *args],
+                            stderr=subprocess.PIPE, text=True, **kw)
+
+
+def announced_port(proc, pattern=r"listening on [\d.]+:(\d+)"):
+    line = proc.stderr.readline()
+    m = re.search(pattern, line)
+    assert m, line
+    return int(m.group(1))
+
+
+def wait_for(path, proc=None, timeout=120):
+    deadline = time.time() + timeout
+    while not path.exists():
+        assert time.time() < deadline, f"{path} never came"
+        assert proc is None or proc.poll() is None, proc.stderr.read()
+        time.sleep(0.05)
+
+
+SMALL = ["--size", "128x150"]
+
+
+def test_the_receiver_renders_the_first_utterance_before_the_sender_is_done(tmp_path):
+    rcv = spawn("receive", "--listen", "127.0.0.1:0", "-o", str(tmp_path), "--trace", *SMALL)
+    port = announced_port(rcv)
+    snd = spawn("send", "--to", f"127.0.0.1:{port}", "-f", "-", stdin=subprocess.PIPE)
+    snd.stdin.write(LINES[0] + "\n")
+    snd.stdin.flush()
+    wait_for(tmp_path / "0001.mp4", rcv)  # rendered while the sender still waits for input
+    assert snd.poll() is None
+    snd.stdin.write("\n" + LINES[1] + "\n")
+    snd.stdin.close()
+    assert snd.wait(60) == 0 and rcv.wait(120) == 0
+    assert sorted(p.name for p in tmp_path.glob("*.mp4")) == ["0001.mp4", "0002.mp4"]
+    # what the receiver drew is what `say` draws for that line and seed
+    trace = json.loads((tmp_path / "0002.json").read_text())
+    assert main(["say", LINES[1], "--seed", "1", "--trace", str(tmp_path / "say.json"),
+                 *SMALL]) == 0
+    assert trace == json.loads((tmp_path / "say.json").read_text())
+    err = rcv.stderr.read()
+    assert "received 2 utterance(s); end of stream" in err and "Traceback" not in err
+
+
+def test_three_receivers_through_a_relay_one_killed_mid_stream(tmp_path):
+    relay = spawn("relay", "--listen", "127.0.0.1:0", "--once")
+    port = announced_port(relay)
+    dirs = [tmp_path / f"r{i}" for i in range(3)]
+    receivers = []
+    for d in dirs:
+        d.mkdir()
+        receivers.append(spawn("receive", "--from", f"127.0.0.1:{port}", "-o", str(d),
+                               "--trace", *SMALL))
+    for _ in range(3):  # each subscription is announced by the relay
+        assert "joined" in relay.stderr.readline()
+    snd = spawn("send", "--to", f"127.0.0.1:{port}", "-f", "-", stdin=subprocess.PIPE)
+    snd.stdin.write(LINES[0] + "\n")
+    snd.stdin.flush()
+    wait_for(dirs[1] / "0001.mp4", receivers[1])
+    receivers[1].send_signal(signal.SIGKILL)
+    receivers[1].wait(10)
+    snd.stdin.write("\n".join(LINES[1:]) + "\n")
+    snd.stdin.close()
+    assert snd.wait(60) == 0
+    for i in (0, 2):
+        assert receivers[i].wait(120) == 0, receivers[i].stderr.read()
+    assert relay.wait(30) == 0
+    names = ["0001.json", "0002.json", "0003.json"]
+    for name in names:
+        a, b = (json.loads((d / name).read_text()) for d in (dirs[0], dirs[2]))
+        assert a == b and a["frames"]
+    assert not (dirs[1] / "0003.mp4").exists()
+    relay_log = relay.stderr.read()
+    assert relay_log.count("has the whole stream") == 2
+
+
+@pytest.mark.parametrize("args,message", [
+    (["send", "--to", "127.0.0.1:{port}", "hello"], "cannot connect"),
+    (["send", "--to", "nowhere", "hello"], "HOST:PORT"),
+    (["send", "--to", "127.0.0.1:{port}"], "no text"),
+    (["send", "--to", "127.0.0.1:{port}", "hello", "   "], "no words"),
+    (["receive", "--listen", "0"], "needs an output"),
+    (["receive", "--listen", "0", "-o", "{d}/missing"], "not a folder"),
+    (["receive", "--from", "127.0.0.1:{port}", "-o", "{d}"], "cannot connect"),
+    (["relay", "--listen", "127.0.0.1:99999"], "HOST:PORT"),
+])
+def test_link_commands_reject_bad_input_in_one_line(tmp_path, capsys, args, message):
+    with socket.socket() as s:  # a port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    code = main([a.format(d=tmp_path, port=port) for a in args])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and message in err, err
+
+
+def test_a_receiver_hangs_up_on_a_sender_that_is_not_a_stream(tmp_path):
+    rcv = spawn("receive", "--listen", "127.0.0.1:0", "-o", str(tmp_path))
+    port = announced_port(rcv)
+    with socket.create_connection(("127.0.0.1", port)) as s:
+        s.sendall(b"\xa5\x5aU\x00\x00\x05hello-and-no-checksum" * 3)
+    assert rcv.wait(30) == 1
+    err = rcv.stderr.read()
+    assert "received 0 utterance(s); malformed stream" in err and "Traceback" not in err
+    assert not list(tmp_path.iterdir())
+
+
+def test_encode_to_stdout_decodes_from_stdin(tmp_path):
+    enc = subprocess.run([sys.executable, "-m", "snhc_gl.cli", "encode", "Hi there.", "-o", "-"],
+                         capture_output=True, timeout=60)
+    assert enc.returncode == 0 and enc.stdout[:2] == b"\xa5\x5a"
+    dec = subprocess.run([sys.executable, "-m", "snhc_gl.cli", "decode", "-", "--wav",
+                          str(tmp_path / "x.wav")], input=enc.stdout, capture_output=True,
+                         timeout=60)
+    assert dec.returncode == 0 and (tmp_path / "x.wav").stat().st_size > 10000
