@@ -24,5 +24,6 @@ bench: install
 	$(VENV)/bin/python bench/render_bench.py
 	$(VENV)/bin/python bench/say_bench.py
 	$(VENV)/bin/python bench/ttp_eval.py
+	$(VENV)/bin/python bench/stream_bench.py
 
 .PHONY: install demo test bench

@@ -335,3 +335,17 @@ def test_stream_commands_reject_bad_input_in_one_line(tmp_path, capsys, args, me
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and message in err and "Traceback" not in err
     assert not (tmp_path / "o.mp4").exists() and not (tmp_path / "o.snhc").exists()
+
+
+def test_the_bitrate_bench_runs_and_meets_its_goal(capsys):
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+    import stream_bench
+    results = stream_bench.main(["--no-video"])
+    out = capsys.readouterr().out
+    assert "goal <= 500 (met)" in out
+    for r in results.values():
+        assert r["seconds"] > 10 and r["bps"] <= 500
+        assert abs(sum(r["parts"].values()) - r["bps"]) < 1  # the parts add up
+        assert r["parts"]["phonemes"] > r["parts"]["animation"] > 0
