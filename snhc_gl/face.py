@@ -180,15 +180,9 @@ class Face:
 
     def save_atomic(self, path: str | Path) -> None:
         """save() under a temporary name, renamed when complete."""
-        from .video import publish
-        path = Path(path)
-        tmp = path.with_name(f".{path.name}.tmp")
-        try:
+        from .video import replacing
+        with replacing(Path(path)) as tmp:
             self.save(tmp)
-            publish(tmp, path)
-        except BaseException:
-            tmp.unlink(missing_ok=True)
-            raise
 
     @functools.cached_property
     def identity(self) -> bytes:

@@ -8,7 +8,7 @@ from pathlib import Path
 from PIL import ImageDraw, ImageFont
 
 from .face import Face, load_photo
-from .video import publish
+from .video import replacing
 
 
 def draw_fit(face: Face, out: Path, scale: float | None = None) -> None:
@@ -26,6 +26,5 @@ def draw_fit(face: Face, out: Path, scale: float | None = None) -> None:
         draw.ellipse([x - r, y - r, x + r, y + r], fill=(255, 40, 40) if mpeg else (255, 230, 0))
         if mpeg:
             draw.text((x + 4, y - 12), name, fill=(255, 90, 90), font=font)
-    tmp = out.with_name(f".{out.name}.tmp.png")
-    image.save(tmp)
-    publish(tmp, out)
+    with replacing(out, ".png") as tmp:
+        image.save(tmp, "PNG")

@@ -26,8 +26,8 @@ from .phonetics import SILENCE, split_diphthong, viseme_of
 from .render import FrameGeometry, Placement, Renderer
 from .stream.codec import Header, Utterance
 from .stream.session import StreamWriter, read_all
-from .video import (Mp4Sink, PngSink, check_writable, publish, read_wav, write_bytes,
-                    write_text, write_wav)
+from .video import (Mp4Sink, PngSink, check_writable, read_wav, write_bytes, write_text,
+                    write_wav)
 
 MIN_SIZE, MAX_SIZE = 64, 4096
 log = logging.getLogger("snhc_gl")
@@ -663,14 +663,7 @@ def _trace(face: Face, placement: Placement, opts: SayOptions, duration: float,
 
 
 def _write_json(path: Path, data: dict) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".json", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            json.dump(data, fh, separators=(",", ":"))
-        publish(Path(tmp), path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_text(path, json.dumps(data, separators=(",", ":")))
 
 
 def terminal_progress() -> Callable[[int, int, float, float], None] | None:

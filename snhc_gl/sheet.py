@@ -16,7 +16,7 @@ from .idle import Blink, blink_faps
 from .phonetics import VISEMES
 from .render import FrameGeometry
 from .render.gl import GlRenderer
-from .video import check_writable, publish
+from .video import check_writable, replacing
 
 CELL = 200  # width of a cell in pixels
 LABEL = 20  # height of a cell's label strip
@@ -98,8 +98,7 @@ def write_sheets(face: Face, folder: Path) -> list[Path]:
         renderer.close()
     out = []
     for name, img in sheets.items():
-        tmp = folder / f".{name}.tmp.png"
-        img.save(tmp, optimize=True)
-        publish(tmp, folder / name)
+        with replacing(folder / name, ".png") as tmp:
+            img.save(tmp, "PNG", optimize=True)
         out.append(folder / name)
     return out

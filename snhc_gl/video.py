@@ -7,6 +7,7 @@ failed run leaves nothing half-written and never destroys a file the user had.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import subprocess
@@ -51,38 +52,36 @@ def publish(tmp: Path, path: Path, mode: int = 0o666) -> None:
     os.replace(tmp, path)
 
 
-def write_text(path: Path, text: str) -> None:
-    tmp = _temp_beside(path, ".txt")
+@contextlib.contextmanager
+def replacing(path: Path, suffix: str = ""):
+    """A temporary file beside `path` to write; renamed onto `path` when the block
+    completes, removed if it fails (so `path` is never half-written or lost)."""
+    path = Path(path)
+    tmp = _temp_beside(path, suffix or path.suffix)
     try:
-        tmp.write_text(text, encoding="utf-8")
+        yield tmp
         publish(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+
+
+def write_text(path: Path, text: str) -> None:
+    with replacing(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
 
 
 def write_bytes(path: Path, data: bytes) -> None:
-    tmp = _temp_beside(path, ".bin")
-    try:
+    with replacing(path) as tmp:
         tmp.write_bytes(data)
-        publish(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
 
 
 def write_wav(path: Path, samples: np.ndarray, rate: int) -> None:
-    tmp = _temp_beside(path, ".wav")
-    try:
-        with wave.open(str(tmp), "wb") as w:
-            w.setnchannels(1)
-            w.setsampwidth(2)
-            w.setframerate(rate)
-            w.writeframes(np.asarray(samples, "<i2").tobytes())
-        publish(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    with replacing(path, ".wav") as tmp, wave.open(str(tmp), "wb") as w:
+        w.setnchannels(1)
+        w.setsampwidth(2)
+        w.setframerate(rate)
+        w.writeframes(np.asarray(samples, "<i2").tobytes())
 
 
 def read_wav(path: Path) -> tuple[np.ndarray, int]:
