@@ -210,3 +210,19 @@ def test_decode_preview_runs_in_a_window(display, tmp_path):
                         "--preview"], capture_output=True, text=True, timeout=60,
                        env={**os.environ, "DISPLAY": display})
     assert r.returncode == 0 and "Traceback" not in r.stderr
+
+
+def test_receive_preview_plays_what_a_sender_sends(display):
+    import re
+    env = {**os.environ, "DISPLAY": display}
+    rcv = subprocess.Popen([sys.executable, "-m", "snhc_gl.cli", "receive", "--listen",
+                            "127.0.0.1:0", "--preview"], stderr=subprocess.PIPE, text=True,
+                           env=env)
+    port = re.search(r"listening on [\d.]+:(\d+)", rcv.stderr.readline()).group(1)
+    snd = subprocess.run([sys.executable, "-m", "snhc_gl.cli", "send", "--to",
+                          f"127.0.0.1:{port}", "Hello there."], capture_output=True, text=True,
+                         timeout=60)
+    assert snd.returncode == 0, snd.stderr
+    assert rcv.wait(60) == 0
+    err = rcv.stderr.read()
+    assert "received 1 utterance(s); end of stream" in err and "Traceback" not in err
