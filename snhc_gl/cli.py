@@ -27,6 +27,19 @@ def _size(text: str) -> tuple[int, int]:
     return w, h
 
 
+MAX_SEED = 2 ** 32 - 1
+
+
+def _seed(text: str) -> int:
+    try:
+        seed = int(text)
+    except ValueError:
+        seed = -1
+    if not 0 <= seed <= MAX_SEED:
+        raise argparse.ArgumentTypeError(f"--seed {text!r} is not a whole number 0-{MAX_SEED}")
+    return seed
+
+
 def _place(text: str | None) -> tuple[float, float, float] | None:
     if text is None:
         return None
@@ -64,7 +77,7 @@ def _text_arguments(p: argparse.ArgumentParser) -> None:
 def _speech_arguments(p: argparse.ArgumentParser) -> None:
     """What the face does while it speaks: the options say, encode and send share."""
     p.add_argument("--fps", type=float, default=30.0, help="frame rate (default 30, NTSC)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
     p.add_argument("--rate", type=int, default=speech.DEFAULT_RATE_WPM,
                    help=f"speaking rate in words per minute (default {speech.DEFAULT_RATE_WPM})")
     p.add_argument("--pitch", type=int, default=speech.DEFAULT_PITCH,
@@ -197,7 +210,7 @@ def build_parser() -> argparse.ArgumentParser:
     pv.add_argument("text", nargs="?", help="a line to speak at once")
     pv.add_argument("--face", type=Path, help="face model or photo (default: the bundled one)")
     pv.add_argument("--expression", default="neutral", help="starting expression NAME[:0-15]")
-    pv.add_argument("--seed", type=int, default=0, help="random seed for blinks")
+    pv.add_argument("--seed", type=_seed, default=0, help="random seed for blinks")
     pv.add_argument("--frames", type=int, help="run for N frames, then close (scripts, tests)")
     pv.add_argument("--screenshot", type=Path, help="with --frames: save the last frame as PNG")
 

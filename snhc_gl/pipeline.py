@@ -250,6 +250,8 @@ def compose(text: str, opts: SayOptions
             ) -> tuple[tuple[ttp.Token, ...], speech.Speech, Utterance]:
     """What the face will do for `text`: its words, its speech, and all of it as the
     parameter stream carries it (phoneme timeline, expressions, blinks, brow raises)."""
+    if not 0 <= opts.seed < 2 ** 32:
+        raise SnhcError(f"--seed {opts.seed} is out of range; give 0-{2 ** 32 - 1}")
     tokens = ttp.transcribe(text)
     spoken = speech.synthesize(tokens, opts.rate_wpm, opts.pitch)
     life = life_of(tokens, spoken, opts)
@@ -384,7 +386,7 @@ def send(address: tuple[str, int], texts: Iterable[str], opts: SayOptions,
         nonlocal count
         for i, text in enumerate(texts):
             try:
-                _, _, u = compose(text, replace(opts, seed=opts.seed + i))
+                _, _, u = compose(text, replace(opts, seed=(opts.seed + i) % 2 ** 32))
             except SnhcError as exc:
                 if not skip_bad:
                     raise

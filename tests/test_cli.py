@@ -31,6 +31,8 @@ BAD = [
     (["say", "hello", "-o", "{d}/o.mp4", "--fps", "0"], "out of range"),
     (["say", "hello", "-o", "{d}/o.mp4", "--fps", "121"], "out of range"),
     (["say", "hello", "-o", "{d}/o.mp4", "--rate", "5"], "out of range"),
+    (["say", "hello", "-o", "{d}/o.mp4", "--seed", "-3"], "0-4294967295"),
+    (["say", "hello", "-o", "{d}/o.mp4", "--seed", "2e3"], "whole number"),
     (["say", "hello"], "needs an output"),
     (["say", "-f", "{d}/missing.txt", "-o", "{d}/o.mp4"], "cannot read"),
     (["say", "hello", "-o", "{d}/o.mp4", "--bogus"], "unrecognized"),

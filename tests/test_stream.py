@@ -328,6 +328,7 @@ def test_decode_refuses_a_stream_for_another_face(tmp_path, capsys):
     (["decode", "{d}/junk.snhc"], "needs an output"),
     (["encode", "", "-o", "{d}/o.snhc"], "no words"),
     (["encode", "hi", "-o", "{d}/nofolder/o.snhc"], "does not exist"),
+    (["encode", "hi", "-o", "{d}/o.snhc", "--seed", "99999999999"], "0-4294967295"),
 ])
 def test_stream_commands_reject_bad_input_in_one_line(tmp_path, capsys, args, message):
     (tmp_path / "junk.snhc").write_bytes(bytes(range(256)) * 4)

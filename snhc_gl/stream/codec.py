@@ -212,7 +212,10 @@ def encode_utterance(u: Utterance, sample_rate: int) -> tuple[bytes, dict[str, f
                 event(WORD, PART_TEXT)
                 for long in pauses[word_index] + [None]:
                     enc.symbol(m.pause, PAUSES.index(long), PART_TEXT)
-                text = words[word_index].text.encode("utf-8")[:MAX_WORD_BYTES]
+                text = words[word_index].text.encode("utf-8")
+                if len(text) > MAX_WORD_BYTES:
+                    raise SnhcError(f"the word {words[word_index].text[:20]!r}... is longer "
+                                    f"than the stream's {MAX_WORD_BYTES} bytes")
                 prev = None
                 for byte in text:
                     enc.symbol(m.letter_after(prev), byte, PART_TEXT)
