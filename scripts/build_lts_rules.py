@@ -9,12 +9,12 @@ bench/ttp_eval.py). Steps:
 1. Align letters with phonemes (first pronunciation, Table 1 symbols, stress dropped): each
    letter yields nothing, one phoneme or two (x -> k s), by Viterbi EM over letter/chunk
    counts, four rounds.
-2. For every letter occurrence, count its chunk under each context of the chain
-   CONTEXTS (left letters, right letters), each context one letter wider than the last.
-3. Keep a rule `left[letter]right -> chunk` when its majority chunk differs from what the
-   next narrower context already predicts; the engine (snhc_gl/ttp/rules.py) applies the
-   widest rule that matches. Pruning by that test loses nothing: the table predicts every
-   training context exactly as the full count table would.
+2. Read each aligned word as a sequence of tokens `letter:sounds`, from `_` (its start) to
+   `[_]` (its end), and count every token after every history of up to ORDER - 1 tokens
+   (never reaching back past the start).
+3. Narrower histories get Kneser-Ney continuation counts (after how many different wider
+   histories the token came) instead of plain counts, except those that begin at the start
+   of a word, which no wider history contains. snhc_gl/ttp/rules.py reads the counts.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from snhc_gl.ttp.lexicon import sound_from_arpabet  # noqa: E402
-from snhc_gl.ttp.rules import BOUNDARY, CONTEXTS, SILENT  # noqa: E402
+from snhc_gl.ttp.rules import BOUNDARY, ORDER, token  # noqa: E402
 
 OUT = ROOT / "assets" / "lts_rules.txt.gz"
 
@@ -95,51 +95,53 @@ def em_align(pairs):
     return aligned
 
 
-def induce(aligned):
-    pad = BOUNDARY * max(max(c) for c in CONTEXTS)
-    stats = collections.defaultdict(collections.Counter)
+def count_rules(aligned) -> dict[tuple[str, ...], collections.Counter]:
+    """History (tuple of tokens) -> Counter of the tokens after it (Kneser-Ney counts)."""
+    plain = collections.defaultdict(collections.Counter)
     for word, chunks in aligned:
-        padded = pad + word + pad
-        for i, (letter, chunk) in enumerate(zip(word, chunks)):
-            p = i + len(pad)
-            for left, right in CONTEXTS:
-                stats[padded[p - left:p], letter, padded[p + 1:p + 1 + right]][chunk] += 1
+        seq = [BOUNDARY] + [token(l, c) for l, c in zip(word, chunks)] + [token(BOUNDARY, ())]
+        for i in range(1, len(seq)):
+            for k in range(0, min(ORDER - 1, i) + 1):
+                plain[tuple(seq[i - k:i])][seq[i]] += 1
     rules = {}
-    for level, (left, right) in enumerate(CONTEXTS):  # narrow to wide
-        for (lc, letter, rc), cnt in stats.items():
-            if (len(lc), len(rc)) != (left, right):
-                continue
-            best = min(cnt.items(), key=lambda kv: (-kv[1], kv[0]))[0]
-            narrower = None
-            for l2, r2 in reversed(CONTEXTS[:level]):
-                key = (lc[len(lc) - l2:] if l2 else "", letter, rc[:r2])
-                if key in rules:
-                    narrower = rules[key]
-                    break
-            if narrower != best:
-                rules[lc, letter, rc] = best
+    for history, counts in plain.items():
+        if len(history) == ORDER - 1 or (history and history[0] == BOUNDARY):
+            rules[history] = counts  # the widest: plain counts
+    cont = collections.defaultdict(collections.Counter)
+    for history, counts in plain.items():
+        if history:
+            for nxt in counts:
+                cont[history[1:]][nxt] += 1
+    for history, counts in cont.items():
+        if history not in rules:
+            rules[history] = counts
     return rules
 
 
 def main() -> None:
     pairs = training_words()
     aligned = em_align(pairs)
-    rules = induce(aligned)
+    rules = count_rules(aligned)
     lines = [
-        "# snhc-gl letter-to-sound rules (RB-TTP), one per line: left[letter]right -> phonemes",
-        "# Phonemes are the paper's Table 1 symbols without stress; '-' is a silent letter;",
-        f"# '{BOUNDARY}' in a context is the word boundary. The widest matching context wins.",
+        "# snhc-gl letter-to-sound rules (RB-TTP), one per line: HISTORY [letter] -> sounds COUNT",
+        "# HISTORY: the letters before, each with the sounds it made (letter:sounds, '-' for",
+        f"# none, '+' between two), at most {ORDER - 1}; '{BOUNDARY}' is the start of the word, "
+        f"[{BOUNDARY}] its end.",
+        "# COUNT: how often the letter made these sounds after HISTORY in the training words",
+        "# (for a history narrower than the widest, not reaching the word's start: after how",
+        "# many different wider histories; Kneser-Ney). snhc_gl/ttp/rules.py explains the use.",
         f"# Induced by scripts/build_lts_rules.py from {len(pairs)} CMUdict training words",
-        "# (zlib.crc32(word) % 10 != 0); contexts (left, right) widen in this order:",
-        "# " + " ".join(f"{a},{b}" for a, b in CONTEXTS),
+        "# (zlib.crc32(word) % 10 != 0).",
     ]
-    order = sorted(rules, key=lambda k: (k[1], len(k[0]) + len(k[2]), k[0][::-1], k[2]))
-    for lc, letter, rc in order:
-        chunk = rules[lc, letter, rc]
-        lines.append(f"{lc}[{letter}]{rc} -> {' '.join(chunk) if chunk else SILENT}")
+    for history in sorted(rules, key=lambda h: (len(h), h)):
+        for nxt, count in sorted(rules[history].items()):
+            letter, made = nxt.split(":")
+            sounds = made.replace("+", " ")
+            lines.append(f"{' '.join(history + ('',))}[{letter}] -> {sounds} {count}".lstrip())
     with gzip.open(OUT, "wt", encoding="utf-8", compresslevel=9) as fh:
         fh.write("\n".join(lines) + "\n")
-    print(f"{len(rules)} rules from {len(aligned)} aligned words -> {OUT}")
+    print(f"{len(lines) - 8} rules over {len(rules)} histories from {len(aligned)} aligned "
+          f"words -> {OUT}")
 
 
 if __name__ == "__main__":

@@ -99,6 +99,8 @@ class Preview:
         self.audio = self._audio_driver()
         from . import _espeak
         _espeak.warm_up()  # so that Enter is answered within a frame or two
+        from .ttp.rules import rule_table  # and a first unknown word, too (~1.5 s to load)
+        threading.Thread(target=rule_table, daemon=True).start()
         self.window.push_handlers(on_text=self.on_text, on_key_press=self.on_key_press,
                                   on_key_release=self.on_key_release, on_close=self.on_close,
                                   on_resize=self.on_resize)

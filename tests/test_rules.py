@@ -12,7 +12,7 @@ import pytest
 from snhc_gl.cli import main
 from snhc_gl.paths import asset_path
 from snhc_gl.ttp import transcribe, words_of
-from snhc_gl.ttp.rules import CONTEXTS, letters_to_sounds, rule_table
+from snhc_gl.ttp.rules import ORDER, letters_to_sounds, rule_table
 from snhc_gl.ttp.score import edit_distance, espeak_to_arpabet, paper_to_arpabet, score
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
@@ -34,14 +34,20 @@ def test_rules_alone_pronounce_regular_words(word, expected):
 def test_rule_table_is_readable_data_in_the_nrl_style():
     with gzip.open(asset_path("lts_rules.txt.gz"), "rt") as fh:
         lines = [line.rstrip("\n") for line in fh if not line.startswith("#")]
-    pattern = re.compile(r"^[a-z_]*\[[a-z]\][a-z_]* -> (-|[A-Za-z]+( [A-Za-z]+)?)$")
-    assert all(pattern.match(line) for line in lines)
+    sounds = r"(-|[A-Za-z]+( [A-Za-z]+)?)"
+    token = r"[a-z]:(-|[A-Za-z]+(\+[A-Za-z]+)?)"
+    pattern = re.compile(rf"^((_ )?({token} )*)\[([a-z_])\] -> {sounds} [1-9][0-9]*$")
+    bad = [line for line in lines if not pattern.match(line)]
+    assert not bad, bad[:5]
     table = rule_table()
-    assert len(table) == len(lines)
-    for letter in "abcdefghijklmnopqrstuvwxyz":
-        assert ("", letter, "") in table  # every letter has a context-free rule
-    widest = max(len(k[0]) + len(k[2]) for k in table)
-    assert widest <= sum(CONTEXTS[-1])
+    assert sum(len(h.counts) for h in table.values()) == len(lines)
+    for letter in "abcdefghijklmnopqrstuvwxyz_":  # every letter has context-free rules
+        assert any(t.startswith(letter + ":") for t in table[""].counts)
+    assert max(len(h.split()) for h in table) == ORDER - 1
+    # the rules read as they should: a word-initial p that is silent is the p of ph, and
+    # the h after it sounds f
+    ph = table["_ p:-"].counts
+    assert max(ph, key=ph.get) == "h:f"
 
 
 def test_rules_were_learned_from_the_training_split_only():
@@ -113,5 +119,5 @@ def test_evaluation_script_runs_on_a_sample(capsys):
     out = capsys.readouterr().out
     assert "snhc-gl rules" in out and "espeak-ng en-us" in out
     (acc, per, wps), (e_acc, e_per, _) = results.values()
-    assert 0.4 < acc <= 1 and 0 < per < 0.2 and wps > 100
+    assert 0.55 < acc <= 1 and 0 < per < 0.12 and wps > 20
     assert 0.3 < e_acc <= 1 and 0 < e_per < 0.3

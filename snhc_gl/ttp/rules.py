@@ -1,57 +1,134 @@
-"""The letter-to-sound engine of RB-TTP: context-sensitive rules `left[letter]right -> phonemes`
-in the NRL style (reference/mesh_render_ttp.md §5), read from assets/lts_rules.txt.gz.
+"""The letter-to-sound engine of RB-TTP: context-sensitive rules `left[letter] -> phonemes`
+(the NRL shape, reference/mesh_render_ttp.md §5) whose left context is the letters before
+together with the sounds they made, read from assets/lts_rules.txt.gz.
 
-For each letter the engine tries the widest context of CONTEXTS first and takes the first
-rule that matches; every letter has a context-free rule, so every word gets a
-pronunciation. Stress is not in the rules: the first full vowel of a word is given primary
-stress, the rest none (the schwa AX is never stressed).
+A rule says how often, in the training words, a letter made some sounds after a history
+(up to ORDER - 1 letters back, each as `letter:sounds`; `_` is the start of the word, and
+`[_]` its end):
+
+    _ p:f h:- [o] -> OW 212      "after word-initial ph sounding f, o sounds OW"
+
+Every history has its narrower ones beneath it, down to the context-free `[o] -> OW`, so any
+word can be pronounced. A word's pronunciation is the sequence of rule outputs that the
+rules make most probable, found by a beam search from the first letter to the end. A rule's
+probability is its count, discounted, plus a share of what the narrower history predicts
+(interpolated Kneser-Ney, the smoothing of joint-sequence models: Bisani & Ney 2008): that
+is why narrower rules hold continuation counts (after how many different wider histories),
+the widest ones plain counts.
+
+Stress is not in the rules: the first full vowel of a word is given primary stress, the rest
+none (the schwa AX is never stressed).
 """
 
 from __future__ import annotations
 
 import functools
 import gzip
+import math
+from dataclasses import dataclass
 
 from ..paths import asset_path
 from ..phonetics import PHONEMES
 from .types import Sound
 
-BOUNDARY = "_"
-SILENT = "-"
-#: (left letters, right letters), narrow to wide; each one letter wider than the last.
-CONTEXTS = ((0, 0), (0, 1), (1, 1), (1, 2), (2, 2), (2, 3), (3, 3), (3, 4), (4, 4), (4, 5),
-            (5, 5), (5, 6), (6, 6))
-_PAD = BOUNDARY * max(max(c) for c in CONTEXTS)
+BOUNDARY = "_"  # the start of a word in a history; `[_]` is its end
+SILENT = "-"  # a letter that makes no sound
+ORDER = 5  # a rule sees at most ORDER - 1 letters back
+DISCOUNT = 0.85
+BEAM = 16
+
+
+def token(letter: str, sounds: tuple[str, ...]) -> str:
+    """A letter with the sounds it made, as rules write it: `x:k+s`, `e:-`."""
+    return f"{letter}:{'+'.join(sounds) if sounds else SILENT}"
+
+
+@dataclass
+class _History:
+    counts: dict[str, int]  # next token -> count
+    total: int = 0
+
+    @property
+    def kinds(self) -> int:
+        return len(self.counts)
 
 
 @functools.cache
-def rule_table() -> dict[tuple[str, str, str], tuple[str, ...]]:
-    table = {}
+def rule_table() -> dict[str, _History]:
+    """History (tokens joined by spaces; '' for none) -> what follows it, with counts."""
+    table: dict[str, _History] = {}
     with gzip.open(asset_path("lts_rules.txt.gz"), "rt", encoding="utf-8") as fh:
         for line in fh:
             if line.startswith("#") or not line.strip():
                 continue
             pattern, _, out = line.rstrip("\n").partition(" -> ")
-            left, rest = pattern.split("[", 1)
-            letter, right = rest.split("]", 1)
-            table[left, letter, right] = () if out == SILENT else tuple(out.split())
+            history, _, letter = pattern.rpartition("[")
+            *sounds, count = out.split()
+            nxt = token(letter[:-1], () if sounds == [SILENT] else tuple(sounds))
+            h = table.setdefault(history.strip(), _History({}))
+            h.counts[nxt] = int(count)
+            h.total += int(count)
     return table
 
 
+@functools.cache
+def _choices() -> dict[str, tuple[str, ...]]:
+    """Each letter's possible tokens (what the context-free rules say it can sound)."""
+    out: dict[str, list[str]] = {}
+    for nxt in rule_table()[""].counts:
+        out.setdefault(nxt.split(":")[0], []).append(nxt)
+    return {k: tuple(v) for k, v in out.items()}
+
+
+def _probability(history: tuple[str, ...], nxt: str, cache: dict) -> float:
+    key = (history, nxt)
+    if key in cache:
+        return cache[key]
+    table = rule_table()
+    if history:
+        lower = _probability(history[1:], nxt, cache)
+    else:
+        lower = 1.0 / len(table[""].counts)  # every known token alike
+    h = table.get(" ".join(history))
+    if h is None:
+        p = lower
+    else:
+        c = h.counts.get(nxt, 0)
+        p = max(c - DISCOUNT, 0.0) / h.total + DISCOUNT * h.kinds / h.total * lower
+    cache[key] = p
+    return p
+
+
+@functools.lru_cache(maxsize=4096)
 def letters_to_sounds(word: str) -> tuple[Sound, ...]:
     """Pronounce a word by the rules alone (letters a-z; others are skipped)."""
-    table = rule_table()
     letters = "".join(ch for ch in word.lower() if "a" <= ch <= "z")
-    padded = _PAD + letters + _PAD
-    symbols: list[str] = []
-    for i, letter in enumerate(letters):
-        p = i + len(_PAD)
-        for left, right in reversed(CONTEXTS):
-            chunk = table.get((padded[p - left:p], letter, padded[p + 1:p + 1 + right]))
-            if chunk is not None:
-                symbols.extend(chunk)
-                break
-    return stress(symbols)
+    choices = _choices()
+    cache: dict = {}
+    # hypotheses: (log probability, history tokens, sounds so far)
+    beam: list[tuple[float, tuple[str, ...], tuple[str, ...]]] = [(0.0, (BOUNDARY,), ())]
+    for letter in letters:
+        grown = []
+        for score, history, sounds in beam:
+            for nxt in choices.get(letter, ()):
+                p = _probability(history, nxt, cache)
+                made = nxt.split(":")[1]
+                more = () if made == SILENT else tuple(made.split("+"))
+                grown.append((score + math.log(p), (history + (nxt,))[-(ORDER - 1):],
+                              sounds + more))
+        grown.sort(key=lambda g: -g[0])
+        beam, seen = [], set()
+        for g in grown:  # one hypothesis per history: the rest can never do better
+            if g[1] not in seen:
+                seen.add(g[1])
+                beam.append(g)
+                if len(beam) == BEAM:
+                    break
+        if not beam:
+            return ()
+    end = token(BOUNDARY, ())
+    best = max(beam, key=lambda g: g[0] + math.log(_probability(g[1], end, cache)))
+    return stress(list(best[2]))
 
 
 def stress(symbols: list[str]) -> tuple[Sound, ...]:
