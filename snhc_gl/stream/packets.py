@@ -75,7 +75,7 @@ class PacketReader:
                 return out
             self._skip(at)
             if len(buf) < _FIXED.size:
-                return out if not final else self._give_up_one(out)
+                return out  # (at the end, finish() counts the rest as skipped)
             _, kind, seq, length = _FIXED.unpack_from(buf)
             if kind not in TYPES:
                 self._reject()
@@ -110,10 +110,6 @@ class PacketReader:
             self.broken = "a damaged or unknown packet"
         else:
             self._skip(1)
-
-    def _give_up_one(self, out: list[Packet]) -> list[Packet]:
-        self._skip(len(self.buffer))
-        return out
 
     @property
     def pending(self) -> int:

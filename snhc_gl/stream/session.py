@@ -4,7 +4,6 @@ that turns packets back into (header, utterance) pairs, tolerating loss and dama
 from __future__ import annotations
 
 import logging
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 from .arith import CodingError
@@ -97,8 +96,3 @@ def read_all(data: bytes) -> tuple[list[tuple[Header, Utterance]], StreamReader]
     reader = StreamReader()
     got = reader.feed(data) + reader.finish()
     return got, reader
-
-
-def chunks(data: bytes, size: int) -> Iterator[bytes]:
-    for i in range(0, len(data), size):
-        yield data[i:i + size]
