@@ -350,3 +350,12 @@ def test_the_bitrate_bench_runs_and_meets_its_goal(capsys):
         assert r["seconds"] > 10 and r["bps"] <= 500
         assert abs(sum(r["parts"].values()) - r["bps"]) < 1  # the parts add up
         assert r["parts"]["phonemes"] > r["parts"]["animation"] > 0
+
+
+def test_a_strict_reader_stops_at_the_first_stray_byte():
+    want = packets_of(3)
+    good = b"".join(p.pack() for p in want)
+    reader = PacketReader(strict=True)
+    got = reader.feed(good[:len(want[0].pack())] + b"junk" + good[len(want[0].pack()):])
+    assert got == want[:1] and reader.broken and "stray" in reader.broken
+    assert reader.feed(good) == []  # broken for good

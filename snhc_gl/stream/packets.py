@@ -74,6 +74,8 @@ class PacketReader:
                 self._skip(len(buf) - keep)
                 return out
             self._skip(at)
+            if self.broken:
+                break
             if len(buf) < _FIXED.size:
                 return out  # (at the end, finish() counts the rest as skipped)
             _, kind, seq, length = _FIXED.unpack_from(buf)
