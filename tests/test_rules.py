@@ -83,6 +83,8 @@ def test_rules_give_every_word_one_stressed_vowel():
         sounds = letters_to_sounds(w)
         assert sum(1 for s in sounds if s.stress == 1) <= 1
     assert words_of(transcribe("Zyxwv"))[0].sounds  # even unpronounceable input
+    for w in ("the", "she", "by", "eye", "rhythm"):  # a syllable nucleus in every word
+        assert any(s.stress is not None for s in letters_to_sounds(w)), w
 
 
 # ---- the scorer ---------------------------------------------------------------------------

@@ -127,7 +127,9 @@ def letters_to_sounds(word: str) -> tuple[Sound, ...]:
         if not beam:
             return ()
     end = token(BOUNDARY, ())
-    best = max(beam, key=lambda g: g[0] + math.log(_probability(g[1], end, cache)))
+    # Every word has a syllable nucleus: a hypothesis with a vowel wins if there is one.
+    voiced = [g for g in beam if any(PHONEMES[p].is_vowel for p in g[2])] or beam
+    best = max(voiced, key=lambda g: g[0] + math.log(_probability(g[1], end, cache)))
     return stress(list(best[2]))
 
 
