@@ -99,8 +99,6 @@ class Preview:
         self.audio = self._audio_driver()
         from . import _espeak
         _espeak.warm_up()  # so that Enter is answered within a frame or two
-        from .ttp.rules import rule_table  # and a first unknown word, too (~1.5 s to load)
-        threading.Thread(target=rule_table, daemon=True).start()
         self.window.push_handlers(on_text=self.on_text, on_key_press=self.on_key_press,
                                   on_key_release=self.on_key_release, on_close=self.on_close,
                                   on_resize=self.on_resize)
@@ -220,8 +218,10 @@ class Preview:
         self._display.render()
         ctx.viewport = (0, 0, ww, wh)
         e = self.shown
+        speaking = self.speaking_since is not None and self.utterance is not None
+        said = f"    \u201c{self.utterance.text}\u201d" if speaking and not self.line else ""
         self.label.text = (f"> {self.line}_    {e.name} {e.intensity}    "
-                           f"{self.frame_rate():.0f} fps")
+                           f"{self.frame_rate():.0f} fps{said}")
         self.label.draw()
         self.frames_drawn += 1
 

@@ -133,14 +133,16 @@ def test_animation_follows_the_clock_when_frames_are_dropped(app):
     seen = []
     for _ in range(6):
         time.sleep(0.11)  # a slow machine: several frames' worth between draws
+        before = app.clock()
         app.step()
-        t = app.clock()
-        if t is None:
+        after = app.clock()
+        if after is None:
             break
-        seen.append((app.last_frame_index, t))
+        seen.append((app.last_frame_index, before, after))
     assert len(seen) >= 4
-    for index, t in seen:
-        assert abs(index - t * 30) <= 1.5  # drawn frame within a frame of the clock
+    assert seen[-1][0] - seen[0][0] >= 10  # frames were skipped to keep up
+    for index, before, after in seen:  # the frame drawn is the clock's, whatever the delay
+        assert int(before * 30) <= index <= after * 30
 
 
 def test_first_frame_of_a_ten_word_sentence_within_200_ms(app):
@@ -226,3 +228,12 @@ def test_receive_preview_plays_what_a_sender_sends(display):
     assert rcv.wait(60) == 0
     err = rcv.stderr.read()
     assert "received 1 utterance(s); end of stream" in err and "Traceback" not in err
+
+
+def test_the_status_line_captions_what_is_being_said(app):
+    app.speak("Captions please.")
+    app.step()
+    assert "Captions please" in app.label.text
+    app.speaking_since = None  # done speaking: the caption goes
+    app.step()
+    assert "Captions" not in app.label.text
