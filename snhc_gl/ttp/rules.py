@@ -56,18 +56,21 @@ class _History:
 @functools.cache
 def rule_table() -> dict[str, _History]:
     """History (tokens joined by spaces; '' for none) -> what follows it, with counts."""
+    text = gzip.decompress(asset_path("lts_rules.txt.gz").read_bytes()).decode("utf-8")
     table: dict[str, _History] = {}
-    with gzip.open(asset_path("lts_rules.txt.gz"), "rt", encoding="utf-8") as fh:
-        for line in fh:
-            if line.startswith("#") or not line.strip():
-                continue
-            pattern, _, out = line.rstrip("\n").partition(" -> ")
-            history, _, letter = pattern.rpartition("[")
-            *sounds, count = out.split()
-            nxt = token(letter[:-1], () if sounds == [SILENT] else tuple(sounds))
-            h = table.setdefault(history.strip(), _History({}))
-            h.counts[nxt] = int(count)
-            h.total += int(count)
+    key, h = None, _History({})
+    for line in text.splitlines():  # a history's rules are together: one lookup for them
+        if not line or line[0] == "#":
+            continue
+        pattern, out = line.split(" -> ")
+        history, letter = pattern.split("[")
+        sounds, count = out.rsplit(" ", 1)
+        if history != key:
+            key = history
+            h = table.setdefault(history.rstrip(), _History({}))
+        n = int(count)
+        h.counts[f"{letter[:-1]}:{sounds.replace(' ', '+')}"] = n
+        h.total += n
     return table
 
 
