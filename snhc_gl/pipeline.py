@@ -402,10 +402,13 @@ def send(address: tuple[str, int], texts: Iterable[str], opts: SayOptions,
 def receive(sock, folder: Path, opts: SayOptions, trace: bool = False, wav: bool = False,
             announce: Callable[[str], None] = lambda m: None):
     """Render each utterance that arrives on `sock` into folder/0001.mp4, 0002.mp4, ...
-    (with .json traces and .wav speech if asked) as soon as it is in."""
+    (with .json traces and .wav speech if asked) as soon as it is in. Numbering goes on
+    after the files already in the folder, so an earlier session's are kept."""
     from .stream import link
     stages: dict[bytes, tuple] = {}
-    count = 0
+    taken = [int(p.stem) for p in Path(folder).glob("[0-9][0-9][0-9][0-9]*.mp4")
+             if p.stem.isdigit()]
+    count = max(taken, default=0)
 
     def show(header: Header, u: Utterance) -> None:
         nonlocal count

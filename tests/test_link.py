@@ -197,19 +197,22 @@ SMALL = ["--size", "128x150"]
 
 
 def test_the_receiver_renders_the_first_utterance_before_the_sender_is_done(tmp_path):
+    (tmp_path / "0007.mp4").write_bytes(b"an earlier session's")
     rcv = spawn("receive", "--listen", "127.0.0.1:0", "-o", str(tmp_path), "--trace", *SMALL)
     port = announced_port(rcv)
     snd = spawn("send", "--to", f"127.0.0.1:{port}", "-f", "-", stdin=subprocess.PIPE)
     snd.stdin.write(LINES[0] + "\n")
     snd.stdin.flush()
-    wait_for(tmp_path / "0001.mp4", rcv)  # rendered while the sender still waits for input
+    wait_for(tmp_path / "0008.mp4", rcv)  # rendered while the sender still waits for input
     assert snd.poll() is None
     snd.stdin.write("\n" + LINES[1] + "\n")
     snd.stdin.close()
     assert snd.wait(60) == 0 and rcv.wait(120) == 0
-    assert sorted(p.name for p in tmp_path.glob("*.mp4")) == ["0001.mp4", "0002.mp4"]
+    assert sorted(p.name for p in tmp_path.glob("*.mp4")) == ["0007.mp4", "0008.mp4",
+                                                                "0009.mp4"]
+    assert (tmp_path / "0007.mp4").read_bytes() == b"an earlier session's"  # kept
     # what the receiver drew is what `say` draws for that line and seed
-    trace = json.loads((tmp_path / "0002.json").read_text())
+    trace = json.loads((tmp_path / "0009.json").read_text())
     assert main(["say", LINES[1], "--seed", "1", "--trace", str(tmp_path / "say.json"),
                  *SMALL]) == 0
     assert trace == json.loads((tmp_path / "say.json").read_text())
