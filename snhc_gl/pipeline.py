@@ -260,6 +260,8 @@ def compose(text: str, opts: SayOptions
 
 
 def stream_header(face: Face, opts: SayOptions) -> Header:
+    if not 1 <= opts.fps <= 120:
+        raise SnhcError(f"--fps {opts.fps:g} is out of range; give 1-120")
     return Header(opts.fps, face.identity, opts.rate_wpm, opts.pitch, speech.VOICE,
                   speech.SAMPLE_RATE)
 
@@ -278,13 +280,11 @@ class EncodeResult:
 def encode(text: str, opts: SayOptions, target: Path | None) -> tuple[bytes, EncodeResult]:
     """`text` as a parameter stream (header, one utterance, end), written to `target`
     (None: only returned). Nothing is rendered; the face is named by its identity."""
-    if not 1 <= opts.fps <= 120:
-        raise SnhcError(f"--fps {opts.fps:g} is out of range; give 1-120")
     if target is not None:
         check_writable(Path(target))
     face = load_face(opts.face, opts.face_index)
-    _, spoken, utterance = compose(text, opts)
     writer = StreamWriter(stream_header(face, opts))
+    _, spoken, utterance = compose(text, opts)
     data = writer.utterance(utterance) + writer.end()
     if target is not None:
         write_bytes(Path(target), data)
