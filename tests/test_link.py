@@ -291,3 +291,14 @@ def test_encode_to_stdout_decodes_from_stdin(tmp_path):
                           str(tmp_path / "x.wav")], input=enc.stdout, capture_output=True,
                          timeout=60)
     assert dec.returncode == 0 and (tmp_path / "x.wav").stat().st_size > 10000
+
+
+def test_a_publisher_that_stalls_inside_a_packet_is_timed_out(stream, caplog, monkeypatch):
+    monkeypatch.setattr(link, "PACKET_TIMEOUT", 0.5)
+    relay = RelayThread()
+    with socket.create_connection(relay.address) as pub:
+        pub.sendall(stream[0] + stream[1][:7])  # a header, then half a packet
+        pub.settimeout(5)
+        assert pub.recv(10) == b""
+    relay.thread.join(10)
+    assert "timed out waiting for it" in caplog.text

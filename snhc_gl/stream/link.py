@@ -202,7 +202,8 @@ class Relay:
                 raise LinkError("neither a stream nor a subscription request")
         except (LinkError, asyncio.IncompleteReadError, asyncio.TimeoutError,
                 ConnectionError) as exc:
-            reason = str(exc) or type(exc).__name__
+            reason = "timed out waiting for it" if isinstance(exc, asyncio.TimeoutError) \
+                else str(exc) or type(exc).__name__
             log.warning("relay: closed %s: %s", peer, reason)
         finally:
             writer.close()
