@@ -87,7 +87,13 @@ def warm_up() -> None:
 def _fresh_process() -> ProcessPoolExecutor:
     """A pool whose every task runs in a new process forked from a clean server."""
     methods = multiprocessing.get_all_start_methods()
-    ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    if "forkserver" in methods:
+        ctx = multiprocessing.get_context("forkserver")
+        # The server imports this module (and numpy) once; each child is forked from it
+        # with them loaded, so a synthesis does not wait for imports.
+        ctx.set_forkserver_preload([__name__])
+    else:
+        ctx = multiprocessing.get_context("spawn")
     return ProcessPoolExecutor(max_workers=1, mp_context=ctx, max_tasks_per_child=1)
 
 
