@@ -63,9 +63,9 @@ def test_scaled_photo_gives_the_scaled_model(base, tmp_path, k):
     s = transformed_fit(tmp_path, im.resize((round(im.width * k), round(im.height * k)),
                                             Image.LANCZOS), "s.png")
     for n in mpeg(face):
-        # KNOWN SHORTFALL (issue 7 stays open): at half size (256 px wide) the landmark
-        # model puts this face's eyebrows up to 8% of the eye distance off, confused by the
-        # glasses' top rim just below them; every other point meets the 3% bound.
+        # KNOWN SHORTFALL (issue 7 is blocked on it): at half size (256 px wide) the
+        # landmark model puts this face's eyebrows up to 8% of the eye distance off,
+        # confused by the glasses' top rim just below them; every other point meets 3%.
         bound = 0.09 if (k < 1 and n.startswith("4.")) else 0.03
         assert np.linalg.norm(s.point(n) - face.point(n) * k) <= bound * iod * k, n
 
