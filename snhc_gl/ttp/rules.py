@@ -48,10 +48,6 @@ class _History:
     counts: dict[str, int]  # next token -> count
     total: int = 0
 
-    @property
-    def kinds(self) -> int:
-        return len(self.counts)
-
 
 @functools.cache
 def rule_table() -> dict[str, _History]:
@@ -83,22 +79,19 @@ def _choices() -> dict[str, tuple[str, ...]]:
     return {k: tuple(v) for k, v in out.items()}
 
 
-def _probability(history: tuple[str, ...], nxt: str, cache: dict) -> float:
-    key = (history, nxt)
-    if key in cache:
-        return cache[key]
+def _chain(history: tuple[str, ...]) -> list[_History]:
+    """The rules' histories that a history backs off through, the empty one first."""
     table = rule_table()
-    if history:
-        lower = _probability(history[1:], nxt, cache)
-    else:
-        lower = 1.0 / len(table[""].counts)  # every known token alike
-    h = table.get(" ".join(history))
-    if h is None:
-        p = lower
-    else:
-        c = h.counts.get(nxt, 0)
-        p = max(c - DISCOUNT, 0.0) / h.total + DISCOUNT * h.kinds / h.total * lower
-    cache[key] = p
+    found = (table.get(" ".join(history[i:])) for i in range(len(history), -1, -1))
+    return [h for h in found if h is not None]
+
+
+def _probability(chain: list[_History], nxt: str) -> float:
+    """P(nxt | the history of `chain`), each history's discounted count interpolated with
+    what the narrower ones say, from a uniform floor up."""
+    p = 1.0 / len(chain[0].counts)  # every known token alike
+    for h in chain:
+        p = (max(h.counts.get(nxt, 0) - DISCOUNT, 0.0) + DISCOUNT * len(h.counts) * p) / h.total
     return p
 
 
@@ -107,14 +100,15 @@ def letters_to_sounds(word: str) -> tuple[Sound, ...]:
     """Pronounce a word by the rules alone (letters a-z; others are skipped)."""
     letters = "".join(ch for ch in word.lower() if "a" <= ch <= "z")
     choices = _choices()
-    cache: dict = {}
+    chains: dict[tuple[str, ...], list[_History]] = {}
     # hypotheses: (log probability, history tokens, sounds so far)
     beam: list[tuple[float, tuple[str, ...], tuple[str, ...]]] = [(0.0, (BOUNDARY,), ())]
     for letter in letters:
         grown = []
         for score, history, sounds in beam:
+            chain = chains.get(history) or chains.setdefault(history, _chain(history))
             for nxt in choices.get(letter, ()):
-                p = _probability(history, nxt, cache)
+                p = _probability(chain, nxt)
                 made = nxt.split(":")[1]
                 more = () if made == SILENT else tuple(made.split("+"))
                 grown.append((score + math.log(p), (history + (nxt,))[-(ORDER - 1):],
@@ -132,7 +126,7 @@ def letters_to_sounds(word: str) -> tuple[Sound, ...]:
     end = token(BOUNDARY, ())
     # Every word has a syllable nucleus: a hypothesis with a vowel wins if there is one.
     voiced = [g for g in beam if any(PHONEMES[p].is_vowel for p in g[2])] or beam
-    best = max(voiced, key=lambda g: g[0] + math.log(_probability(g[1], end, cache)))
+    best = max(voiced, key=lambda g: g[0] + math.log(_probability(_chain(g[1]), end)))
     return stress(list(best[2]))
 
 
