@@ -313,15 +313,19 @@ def cmd_send(args: argparse.Namespace) -> int:
 
 
 def _lines(name: str):
-    """The non-blank lines of a file or stdin, each as soon as it is read."""
+    """The non-blank lines of a file or stdin, each as soon as it is read (the file is
+    opened now, so that a missing one is reported before anything is sent)."""
     try:
         fh = sys.stdin if name == "-" else open(name, encoding="utf-8")
     except OSError as exc:
         raise SnhcError(f"cannot read -f {name}: {exc.strerror}") from None
-    with fh:
-        for line in fh:
-            if line.strip():
-                yield line.strip()
+
+    def lines():
+        with fh:
+            for line in fh:
+                if line.strip():
+                    yield line.strip()
+    return lines()
 
 
 def cmd_receive(args: argparse.Namespace) -> int:

@@ -291,16 +291,21 @@ def encode(text: str, opts: SayOptions, target: Path | None) -> tuple[bytes, Enc
     return data, EncodeResult(len(data), spoken.duration, writer.cost)
 
 
-def stream_face(header: Header, opts: SayOptions) -> tuple[Face, tuple[int, int], Callable]:
-    """The face, size and renderer for a stream: the face the stream names (the bundled
-    one, or --face); another --face is used with a warning."""
-    face, size, make = _stage(opts)
+def check_stream_face(header: Header, face: Face, opts: SayOptions) -> None:
+    """A stream may be drawn with the face it names; with another only if the user gave
+    one (--face), and then with a warning."""
     if face.identity != header.face_id:
         if opts.face is None:
             raise SnhcError(f"the stream was made for face {header.face_id.hex()}, not the "
                             "bundled one; give the sender's face with --face FACE.json")
         log.warning("the stream was made for face %s; rendering it with %s (%s) instead",
                     header.face_id.hex(), opts.face, face.identity.hex())
+
+
+def stream_face(header: Header, opts: SayOptions) -> tuple[Face, tuple[int, int], Callable]:
+    """The face, size and renderer for a stream (check_stream_face)."""
+    face, size, make = _stage(opts)
+    check_stream_face(header, face, opts)
     return face, size, make
 
 
@@ -353,7 +358,7 @@ def decode(data: bytes, opts: SayOptions, progress=None) -> SayResult:
     audio: list[np.ndarray] = []
     phonemes: list[dict] = []
     for h, u in got:
-        sub, part, samples = realise(h, u, opts)
+        _, part, samples = realise(h, u, opts)
         offset = len(frames) / h.fps
         # Each utterance gets the whole frames its audio needs (its last frame held), and
         # its audio is padded to them: the next one starts on a frame, nothing overlaps.

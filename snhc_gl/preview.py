@@ -356,7 +356,8 @@ def play_stream(data: bytes, opts: pipeline.SayOptions) -> None:
     got, reader = read_all(data)
     if not got:
         raise SnhcError("no utterance could be decoded from the stream; is it an .snhc file?")
-    face = pipeline.stream_face(got[0][0], opts)[0]
+    face = pipeline.load_face(opts.face, opts.face_index)
+    pipeline.check_stream_face(got[0][0], face, opts)
     inbox: queue.Queue = queue.Queue()
     for header, u in got:
         inbox.put(_prepared(header, u, opts))
@@ -370,10 +371,12 @@ def play_link(sock, opts: pipeline.SayOptions):
     face = pipeline.load_face(opts.face, opts.face_index)
     inbox: queue.Queue = queue.Queue()
     result: list = []
+    checked: set[bytes] = set()
 
     def arrived(header, u) -> None:
-        if header.face_id != face.identity and opts.face is None:
-            pipeline.stream_face(header, opts)  # raises: the stream's face is not here
+        if header.face_id not in checked:
+            pipeline.check_stream_face(header, face, opts)
+            checked.add(header.face_id)
         inbox.put(_prepared(header, u, opts))
 
     def read() -> None:

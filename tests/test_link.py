@@ -258,6 +258,7 @@ def test_three_receivers_through_a_relay_one_killed_mid_stream(tmp_path):
     (["send", "--to", "127.0.0.1:{port}"], "no text"),
     (["send", "--to", "127.0.0.1:{port}", "hello", "   "], "no words"),
     (["send", "--to", "127.0.0.1:{port}", "hello", "--fps", "500"], "out of range"),
+    (["send", "--to", "127.0.0.1:{port}", "-f", "{d}/missing.txt"], "cannot read"),
     (["receive", "--listen", "0"], "needs an output"),
     (["receive", "--listen", "0", "-o", "{d}/missing"], "not a folder"),
     (["receive", "--from", "127.0.0.1:{port}", "-o", "{d}"], "cannot connect"),

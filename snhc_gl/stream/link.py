@@ -168,6 +168,7 @@ class Relay:
         self.header: bytes | None = None
         self.publishing = False
         self.done = asyncio.Event()
+        self.ending: set[asyncio.Queue] = set()  # the subscribers an end packet went to
         self.last_seq = 0
 
     async def serve(self, address: tuple[str, int], ready=None) -> None:
@@ -178,12 +179,14 @@ class Relay:
             if ready is not None:
                 ready(bound)
             await self.done.wait()
-            await asyncio.sleep(0)  # let the subscriber writers flush their last packets
-            for queue in list(self.subscribers):
-                await asyncio.wait_for(self._flushed(queue), WRITE_TIMEOUT * 2)
+            try:
+                await asyncio.wait_for(self._ends_written(), WRITE_TIMEOUT * 2)
+            except asyncio.TimeoutError:
+                log.warning("relay: closing with subscribers still behind")
 
-    async def _flushed(self, queue: asyncio.Queue) -> None:
-        while queue in self.subscribers and not queue.empty():
+    async def _ends_written(self) -> None:
+        """Until every subscriber sent the end packet has written it (and left)."""
+        while self.ending & self.subscribers.keys():
             await asyncio.sleep(0.05)
 
     async def _client(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter):
@@ -244,9 +247,11 @@ class Relay:
         self.last_seq = packet.seq
         if packet.type == HEADER:
             self.header = data
+        elif packet.type == END:
+            self.ending = set(self.subscribers)
         for queue, peer in list(self.subscribers.items()):
             try:
-                queue.put_nowait(data)
+                queue.put_nowait((packet.type, data))
             except asyncio.QueueFull:
                 self.subscribers.pop(queue, None)  # its writer stops at the next packet
                 log.warning("relay: dropped subscriber %s: more than %d packets behind",
@@ -256,7 +261,7 @@ class Relay:
                           peer: str) -> None:
         queue: asyncio.Queue = asyncio.Queue(QUEUE_PACKETS)
         if self.header is not None and self.publishing:
-            queue.put_nowait(self.header)
+            queue.put_nowait((HEADER, self.header))
         self.subscribers[queue] = peer
         self.say(f"subscriber {peer} joined ({len(self.subscribers)} listening)")
         listen = asyncio.ensure_future(reader.read(1))  # a subscriber has nothing to say
@@ -273,10 +278,10 @@ class Relay:
                 if not done:
                     get.cancel()
                     raise LinkError("idle for too long")
-                data = get.result()
+                kind, data = get.result()
                 writer.write(data)
                 await asyncio.wait_for(writer.drain(), WRITE_TIMEOUT)
-                if data[2:3] == END:
+                if kind == END:
                     self.say(f"subscriber {peer} has the whole stream")
                     break
         finally:

@@ -106,7 +106,9 @@ def letters_to_sounds(word: str) -> tuple[Sound, ...]:
     for letter in letters:
         grown = []
         for score, history, sounds in beam:
-            chain = chains.get(history) or chains.setdefault(history, _chain(history))
+            chain = chains.get(history)
+            if chain is None:
+                chain = chains[history] = _chain(history)
             for nxt in choices.get(letter, ()):
                 p = _probability(chain, nxt)
                 made = nxt.split(":")[1]
