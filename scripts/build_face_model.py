@@ -2,7 +2,12 @@
 
 Build-time only (needs the `fit` extra: dlib-bin, face-recognition-models, scipy):
 
-    python scripts/build_face_model.py
+    python scripts/build_face_model.py              # both
+    python scripts/build_face_model.py --face-only  # refit the default face, mesh kept
+
+The generic mesh is the template every fit deforms; regenerating it re-runs Delaunay, whose
+triangles change with any change of the landmarks, so a change of the fitting code refits
+the default face only (--face-only).
 
 1. 68 landmarks of assets/grace_hopper.jpg from dlib's shape predictor.
 2. The generic model's vertices, built by rule from them (snhc_gl.fit.construct_from_landmarks:
@@ -115,6 +120,21 @@ def symmetric_generic(names: list[str], pos: dict[str, np.ndarray]) -> dict[str,
 
 
 def main() -> None:
+    if "--face-only" not in sys.argv:
+        write_generic()
+    fitted = fit.fit_photo(PHOTO)
+    face = Face.from_parts(PHOTO, fitted.face.names, fitted.face.neutral,
+                           fitted.face.triangles,
+                           about="Default face: the 1984 U.S. Navy portrait of Grace Hopper "
+                                 "(public domain). Fitted by scripts/build_face_model.py "
+                                 "with snhc_gl.fit.fit_photo, as `snhc-gl fit` fits any photo.",
+                           landmarks=fitted.face.landmarks)
+    face.save(ROOT / "assets" / "grace_hopper.face.json")
+    print(f"FAPU {face.fapu}")
+    print(fitted.quality.summary())
+
+
+def write_generic() -> None:
     lm = landmarks(PHOTO)
     names = fit.vertex_names()
     built = fit.construct_from_landmarks(lm)
@@ -131,14 +151,7 @@ def main() -> None:
         "mouth_loop": list(MOUTH_LOOP),
     }
     (ROOT / "assets" / "generic_face.json").write_text(json.dumps(generic, indent=1) + "\n")
-    face = fit.fit_photo(PHOTO)
-    face = Face.from_parts(PHOTO, face.names, face.neutral, face.triangles,
-                           about="Default face: the 1984 U.S. Navy portrait of Grace Hopper "
-                                 "(public domain). Fitted by scripts/build_face_model.py "
-                                 "with snhc_gl.fit.fit_photo, as `snhc-gl fit` fits any photo.",
-                           landmarks=face.landmarks)
-    face.save(ROOT / "assets" / "grace_hopper.face.json")
-    print(f"{len(names)} vertices, {len(triangles)} triangles; FAPU {face.fapu}")
+    print(f"{len(names)} vertices, {len(triangles)} triangles")
 
 
 if __name__ == "__main__":

@@ -375,13 +375,14 @@ def cmd_fit(args: argparse.Namespace) -> int:
         if target is not None:
             from .video import check_writable
             check_writable(target)
-    face = pipeline.fit_face(args.photo, args.points, args.face_index)
+    fitted = pipeline.fit_face(args.photo, args.points, args.face_index)
+    print(fitted.quality.summary(), file=sys.stderr)
     if args.output is not None:
-        face.save_atomic(args.output)
+        fitted.face.save_atomic(args.output)
         print(f"wrote {args.output}", file=sys.stderr)
     if args.preview_png is not None:
         from .overlay import draw_fit
-        draw_fit(face, args.preview_png)
+        draw_fit(fitted.face, args.preview_png, fitted.quality)
         print(f"wrote {args.preview_png}", file=sys.stderr)
     return 0
 

@@ -60,7 +60,7 @@ def load_photo(path) -> "Image.Image":
 def validate_mesh(vertices: np.ndarray, triangles: np.ndarray, size: tuple[int, int],
                   names: tuple[str, ...] | None = None) -> None:
     """Raise SnhcError unless the mesh is 85 vertices, 144 consistently oriented,
-    non-degenerate triangles, with every vertex inside the image."""
+    non-degenerate triangles, no vertex far outside the image."""
     if vertices.shape != (N_VERTICES, 2):
         raise SnhcError(f"face model has {len(vertices)} vertices; it needs {N_VERTICES}")
     if triangles.shape != (N_TRIANGLES, 3):
@@ -80,9 +80,13 @@ def validate_mesh(vertices: np.ndarray, triangles: np.ndarray, size: tuple[int, 
         odd = int(np.argmin(area) if (area > 0).sum() > (area < 0).sum() else np.argmax(area))
         raise SnhcError(f"face model {which(odd)} is flipped against the others; "
                         "its vertices cross a neighbour's")
+    # Vertices may lie off the photo (a face cut by its edge; the renderers clamp texture
+    # lookups there), but not far off.
     w, h = size
-    if np.any(vertices < 0) or np.any(vertices[:, 0] > w) or np.any(vertices[:, 1] > h):
-        raise SnhcError(f"face model has vertices outside the {w}x{h} photo")
+    if not np.all(np.isfinite(vertices)) or np.any(vertices < [-w / 2, -h / 2]) or \
+            np.any(vertices > [1.5 * w, 1.5 * h]):
+        raise SnhcError(f"face model has vertices more than half the {w}x{h} photo's size "
+                        "outside it")
 
 
 def signed_areas(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
@@ -124,6 +128,39 @@ def constrain(faps: np.ndarray) -> np.ndarray:
         if f[upper] + f[lower] > EYE_CLOSED:
             f[upper] = EYE_CLOSED - f[lower]
     return f
+
+
+#: The least part of its neutral area that animation leaves any triangle (Face._unfold).
+UNFOLD_FLOOR = 0.005
+UNFOLD_ROUNDS = 20
+
+
+def _first_drop(corners: np.ndarray, move: np.ndarray, floor: np.ndarray) -> np.ndarray:
+    """For triangles with neutral `corners` (n, 3, 2) moving by `move` (n, 3, 2): the
+    largest s in [0, 1] such that each keeps area >= floor all the way along s x move
+    (its area is a quadratic in s; the answer is just short of its first root)."""
+    p1, p2 = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
+    e1, e2 = move[:, 1] - move[:, 0], move[:, 2] - move[:, 0]
+
+    def cross(a, b):
+        return 0.5 * (a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+    # area(s) = c0 + c1 s + c2 s^2, in the sign of the neutral area (made positive here)
+    sign = np.sign(cross(p1, p2))
+    c0 = sign * cross(p1, p2) - sign * floor
+    c1 = sign * (cross(p1, e2) + cross(e1, p2))
+    c2 = sign * cross(e1, e2)
+    # Smallest root in (0, 1]: c2 ~ 0 is the linear case; c0 > 0, so a root with
+    # c2 != 0 needs a real discriminant.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        disc = np.sqrt(np.maximum(c1 * c1 - 4 * c2 * c0, 0.0))
+        quad = np.abs(c2) > 1e-12
+        r1 = np.where(quad, (-c1 - disc) / (2 * c2), -c0 / c1)
+        r2 = np.where(quad, (-c1 + disc) / (2 * c2), np.inf)
+        real = ~quad | (c1 * c1 - 4 * c2 * c0 >= 0)
+    roots = np.stack([r1, r2], 1)
+    roots = np.where(real[:, None] & (roots > 0) & (roots <= 1), roots, np.inf)
+    first = roots.min(1)
+    return np.where(np.isfinite(first), first * (1 - 1e-6), 1.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -239,10 +276,17 @@ class Face:
         # IRISD0 is one number, the mean of the two eyes' lid gaps; a real face's eyes
         # differ a little, so each eye's lid FAPs are scaled to its own gap: 1024 units
         # then close exactly that eye.
-        for (upper_fap, lower_fap), (upper, lower) in zip(EYELID_FAPS, (("3.1", "3.3"),
-                                                                      ("3.2", "3.4"))):
-            own = self.point(lower)[1] - self.point(upper)[1]
-            basis[[upper_fap, lower_fap]] *= own / self.fapu.IRISD0
+        # The pupil keeps its place between the lids: at a fraction f of the gap below the
+        # upper lid, it follows the upper lid by 1 - f and the lower lid by f, so a shut eye
+        # leaves it on the closed lid line, not beyond it.
+        for (upper_fap, lower_fap), (upper, lower, pupil) in zip(
+                EYELID_FAPS, (("3.1", "3.3", "3.5"), ("3.2", "3.4", "3.6"))):
+            top, bottom = self.point(upper)[1], self.point(lower)[1]
+            basis[[upper_fap, lower_fap]] *= (bottom - top) / self.fapu.IRISD0
+            f = float(np.clip((self.point(pupil)[1] - top) / (bottom - top), 0.0, 1.0))
+            p = self.index[pupil]
+            basis[upper_fap, p] = (1 - f) * basis[upper_fap, self.index[upper]]
+            basis[lower_fap, p] = f * basis[lower_fap, self.index[lower]]
         return basis
 
     @functools.cached_property
@@ -291,7 +335,33 @@ class Face:
             meet = (v[upper, 1] + v[lower, 1]) / 2
             v[upper[crossed], 1] = meet[crossed]
             v[lower[crossed], 1] = meet[crossed]
-        return v
+        return self._unfold(v)
+
+    @functools.cached_property
+    def _neutral_areas(self) -> np.ndarray:
+        return signed_areas(self.neutral, self.triangles)
+
+    def _unfold(self, v: np.ndarray) -> np.ndarray:
+        """The frame with every triangle keeping at least UNFOLD_FLOOR of its neutral area:
+        where FAPs would fold or flatten a triangle (a lip corner under an extreme .fap
+        value, the lids of a shut eye), its three vertices' displacements are scaled back
+        just enough, repeated while that squeezes a neighbour; a last resort scales the
+        whole frame's displacement. Frames that fold nothing are returned as they are."""
+        a0, tri = self._neutral_areas, self.triangles
+        floor = UNFOLD_FLOOR * a0
+        if np.all(signed_areas(v, tri) / a0 >= UNFOLD_FLOOR):
+            return v
+        move = v - self.neutral
+        for _ in range(UNFOLD_ROUNDS):
+            bad = np.flatnonzero(signed_areas(self.neutral + move, tri) / a0 < UNFOLD_FLOOR)
+            if not len(bad):
+                return self.neutral + move
+            keep = _first_drop(self.neutral[tri[bad]], move[tri[bad]], floor[bad])
+            scale = np.ones(len(v))
+            np.minimum.at(scale, tri[bad].ravel(), np.repeat(keep, 3))
+            move = move * scale[:, None]
+        keep = _first_drop(self.neutral[tri], move[tri], floor).min()
+        return self.neutral + keep * move
 
 
 def default_face() -> Face:

@@ -3,20 +3,23 @@ layout) or from feature points given by hand.
 
 Feature points come straight from the landmarks (the EOS ibug -> MPEG-4 table,
 reference/mpeg4_fba.md §3) or from simple combinations of them (eyelid middles, pupils).
-Every other vertex (the chin boss, cheeks, folds and the static outer ring) is placed by the
-generic model (assets/generic_face.json) under the least-squares global affine that best
-maps the generic model's known points onto the face's (the paper's Eq. 5-6), plus a smooth
-local correction: the known points' residuals, interpolated by inverse squared distance.
-Needs numpy only; the landmark detector is in landmarks.py.
+Every other vertex (the chin boss, cheeks, folds and the outer ring) follows them by an
+as-rigid-as-possible deformation of the generic model (assets/generic_face.json) under the
+least-squares global affine that best maps its known points onto the face's (the paper's
+Eq. 5-6); a relaxation then guarantees a valid mesh (meshfit.py). The fit's quality (smallest
+angle, what the relaxation moved, an estimate of yaw and tilt) comes with it. Needs numpy
+only; the landmark detector is in landmarks.py.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .face import LIP_PAIRS
+from . import meshfit
+from .face import LIP_PAIRS, MOUTH_LOOP
 
 #: Vertices taken directly from one landmark (0-based iBUG-68 index).
 FROM_LANDMARK: dict[str, int] = {
@@ -102,32 +105,109 @@ def known_from_landmarks(landmarks: np.ndarray) -> dict[str, np.ndarray]:
 def _close_mouth(out: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """A neutral face has its mouth closed: each inner-lip pair meets halfway."""
     for upper, lower in LIP_PAIRS:
+        if upper not in out or lower not in out:  # feature points given by hand
+            continue
         mid = (out[upper] + out[lower]) / 2
         out[upper], out[lower] = mid.copy(), mid.copy()
     return out
 
 
+@dataclass(frozen=True)
+class Quality:
+    """How a fit went: the mesh's smallest angle, what the relaxation had to move, and how
+    far from frontal the face looks."""
+
+    min_angle: float  # degrees, over all triangles
+    correction: float  # the relaxation's largest move, in eye distances
+    moved: tuple[str, ...]  # the vertices it moved
+    thinnest: tuple[int, ...]  # the triangles with the smallest angles, thinnest first
+    yaw: float  # degrees, estimated from the jaw halves (0: frontal)
+    tilt: float  # degrees, the eye line's slope
+
+    def summary(self) -> str:
+        return (f"fit: minimum angle {self.min_angle:.1f} deg, largest correction "
+                f"{100 * self.correction:.1f}% of the eye distance ({len(self.moved)} "
+                f"vertices moved), yaw ~{self.yaw:.0f} deg, tilt {self.tilt:.0f} deg")
+
+
+#: Estimated yaw and tilt beyond which a photo is not frontal enough to animate well.
+MAX_YAW, MAX_TILT = 25.0, 20.0
+#: How far (in eye distances) the relaxation moves a vertex to keep its angles at
+#: meshfit.MIN_ANGLE; farther only as far as a positive orientation needs.
+RELAX_REACH = 0.05
+#: The part of the face that may lie outside the photo.
+MAX_OUTSIDE = 1 / 3
+
+
+def _movable_groups(names: list[str], known: set[str]) -> list[tuple[int, ...]]:
+    """What the relaxation may move: every vertex not given; the points made from several
+    landmarks (lid middles, pupils); and the inner lip (rewritten anyway: a neutral mouth
+    is closed), each upper/lower pair as one point."""
+    idx = {n: i for i, n in enumerate(names)}
+    paired = {n for pair in LIP_PAIRS for n in pair}
+    groups = [(idx[u], idx[lo]) for u, lo in LIP_PAIRS]
+    groups += [(idx[n],) for n in names if n not in paired
+               and (n not in known or n in MOUTH_LOOP or n in FROM_COMBINATION)]
+    return sorted(groups)
+
+
 def fit_vertices(known: dict[str, np.ndarray], generic: dict[str, np.ndarray],
-                 names: list[str]) -> dict[str, np.ndarray]:
-    """All vertices of a face from some known ones: known vertices as given, the rest by the
-    generic model under the global affine of the known ones (Eq. 5-6) plus the known ones'
-    residuals interpolated by inverse squared distance (in the generic model's frame)."""
+                 names: list[str], triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """All vertices of a face (in `names` order) from some known ones, and how far the
+    relaxation moved each: the generic model under the global affine of the known points
+    (Eq. 5-6) is the rest shape of an as-rigid-as-possible deformation pinned to them, then
+    the free vertices are relaxed until every triangle is positively oriented, with angles
+    of at least meshfit.MIN_ANGLE where that is within RELAX_REACH (meshfit.relax).
+    Raises ValueError (meshfit.Inconsistent naming the vertices) when that is impossible."""
     from .affine import apply, global_transform
     have = [n for n in names if n in known]
     if len(have) < 6:
         raise ValueError(f"at least 6 known feature points are needed, got {len(have)}")
-    g_known = np.array([generic[n] for n in have])
-    f_known = np.array([known[n] for n in have], float)
-    T = global_transform(g_known, f_known)
-    residual = f_known - apply(T, g_known)
-    out = {n: np.asarray(known[n], float) for n in have}
-    for n in names:
-        if n in out:
-            continue
-        d2 = np.sum((g_known - generic[n]) ** 2, axis=1)
-        w = 1.0 / (d2 + 1e-3)
-        out[n] = apply(T, np.asarray(generic[n])) + (w[:, None] * residual).sum(0) / w.sum()
-    return _close_mouth(out)
+    T = global_transform(np.array([generic[n] for n in have]),
+                         np.array([known[n] for n in have], float))
+    rest = apply(T, np.array([generic[n] for n in names]))
+    pins = _close_mouth({n: np.asarray(known[n], float) for n in have})
+    idx = {n: i for i, n in enumerate(names)}
+    placed = meshfit.arap(rest, triangles, {idx[n]: p for n, p in pins.items()}, rest)
+    placed = _close_mouth(dict(zip(names, placed)))
+    sign = float(np.sign(np.sum(meshfit.orientation(rest, triangles))))
+    iod = float(np.linalg.norm(placed["3.5"] - placed["3.6"]))
+    relaxed = meshfit.relax(np.array([placed[n] for n in names]), triangles,
+                            _movable_groups(names, set(have)), sign, RELAX_REACH * iod)
+    return relaxed.vertices, relaxed.moved
+
+
+def pose(known: dict[str, np.ndarray]) -> tuple[float, float]:
+    """(yaw, tilt) in degrees, estimated from the feature points: tilt from the eye line,
+    yaw from how unequal the jaw's halves are either side of the nose tip (a head turned
+    by θ whose nose tip stands about a half face width before the jaw's widest points shows
+    halves in the ratio r with tan θ ≈ (1 - r) / (1 + r))."""
+    axis = known["3.5"] - known["3.6"]
+    tilt = float(np.degrees(np.arctan2(axis[1], axis[0])))
+    u = axis / np.linalg.norm(axis)
+    right = abs(u @ (known["9.3"] - known["jaw.00"]))
+    left = abs(u @ (known["jaw.16"] - known["9.3"]))
+    r = min(left, right) / max(left, right, 1e-9)
+    return float(np.degrees(np.arctan((1 - r) / (1 + r)))), tilt
+
+
+def outside_fraction(outline: np.ndarray, size: tuple[int, int], samples: int = 64) -> float:
+    """The part of the polygon `outline` that lies outside a photo of `size` (sampled on
+    a grid over the polygon's bounding box)."""
+    lo, hi = outline.min(0), outline.max(0)
+    g = np.stack(np.meshgrid(*(np.linspace(a, b, samples) for a, b in zip(lo, hi))), -1)
+    g = g.reshape(-1, 2)
+    inside = np.zeros(len(g), bool)
+    for (x0, y0), (x1, y1) in zip(outline, np.roll(outline, -1, 0)):  # crossing number
+        cross = (y0 > g[:, 1]) != (y1 > g[:, 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = x0 + (g[:, 1] - y0) * (x1 - x0) / (y1 - y0)
+        inside ^= cross & (g[:, 0] < x)
+    pts = g[inside]
+    if not len(pts):
+        return 0.0
+    off = (pts < 0).any(1) | (pts[:, 0] > size[0]) | (pts[:, 1] > size[1])
+    return float(off.mean())
 
 
 def outer_ring(landmarks: np.ndarray) -> np.ndarray:
@@ -172,15 +252,54 @@ def generic_model() -> tuple[list[str], dict[str, np.ndarray], np.ndarray]:
     return data["names"], pos, np.array(data["triangles"], np.int32)
 
 
-def keep_inside(vertices: dict[str, np.ndarray], size: tuple[int, int]) -> None:
-    """Pull ring vertices that fall outside the photo back onto its border."""
-    w, h = size
-    for n in ring_names():
-        vertices[n] = np.clip(vertices[n], [0.0, 0.0], [float(w), float(h)])
+@dataclass(frozen=True)
+class Fitted:
+    face: "Face"
+    quality: Quality
+
+
+#: The outline of the face's landmarks: the jaw, then the brows from the face's left.
+OUTLINE = ("jaw.00", "jaw.02", "jaw.04", "jaw.06", "jaw.07", "2.1", "jaw.09", "jaw.10",
+           "jaw.12", "jaw.14", "jaw.16", "4.5", "brow.l.4", "4.3", "brow.l.2", "4.1", "4.2",
+           "brow.r.4", "4.4", "brow.r.2", "4.6")
+
+
+def fit_known(known: dict[str, np.ndarray], size: tuple[int, int], warn=None
+              ) -> tuple[list[str], np.ndarray, np.ndarray, Quality]:
+    """(names, vertices, triangles, quality) of a face from its known feature points in a
+    photo of `size`; SnhcError if they cannot make a valid model."""
+    from .errors import SnhcError
+    names, generic, triangles = generic_model()
+    if all(n in known for n in OUTLINE):
+        off = outside_fraction(np.array([known[n] for n in OUTLINE]), size)
+        if off > MAX_OUTSIDE:
+            raise SnhcError(f"{100 * off:.0f}% of the face is outside the photo (at most "
+                            f"{100 * MAX_OUTSIDE:.0f}% may be); give a photo with the whole "
+                            "face in it")
+    try:
+        vertices, moved = fit_vertices(known, generic, names, triangles)
+    except meshfit.Inconsistent as exc:
+        which = ", ".join(names[i] for i in exc.vertices) or "the feature points"
+        raise SnhcError(f"cannot fit the face: {exc} ({which}); check the photo is "
+                        "frontal, or correct those points with --points") from None
+    except ValueError as exc:
+        raise SnhcError(f"cannot fit the face: {exc}") from None
+    angles = meshfit.min_angles(vertices, triangles)
+    iod = float(np.linalg.norm(vertices[names.index("3.5")] - vertices[names.index("3.6")]))
+    yaw, tilt = pose(known) if {"3.5", "3.6", "9.3", "jaw.00", "jaw.16"} <= set(known) \
+        else (0.0, 0.0)
+    if warn is not None and (yaw > MAX_YAW or abs(tilt) > MAX_TILT):
+        warn(f"the face is turned about {yaw:.0f} deg and tilted {tilt:.0f} deg; a photo "
+             f"within {MAX_YAW:.0f} deg of frontal and {MAX_TILT:.0f} deg of level animates "
+             "best")
+    quality = Quality(float(angles.min()), float(moved.max()) / iod,
+                      tuple(n for n, d in zip(names, moved) if d > 1e-6),
+                      tuple(int(t) for t in np.argsort(angles)[:3]), yaw, tilt)
+    return names, vertices, triangles, quality
 
 
 def fit_photo(photo, known: dict[str, np.ndarray] | None = None, face_index: int = 0,
-              warn=None):
+              warn=None) -> Fitted:
     """The face model of a photo: landmarks found with dlib (or `known` feature points
     given by hand), the rest of the 85 vertices placed by the generic model."""
     from .errors import SnhcError
@@ -206,12 +325,8 @@ def fit_photo(photo, known: dict[str, np.ndarray] | None = None, face_index: int
         if unknown:
             raise SnhcError(f"--points names {', '.join(unknown[:5])}, which the model does "
                             "not have; use MPEG-4 feature point names such as 2.1 or 3.5")
-    names, generic, triangles = generic_model()
-    try:
-        vertices = fit_vertices(known, generic, names)
-    except ValueError as exc:
-        raise SnhcError(f"cannot fit the face: {exc}") from None
-    keep_inside(vertices, image.size)
-    return Face.from_parts(Path(photo), names, np.array([vertices[n] for n in names]),
-                           triangles, about=f"Fitted by snhc-gl from {Path(photo).name}",
+    names, vertices, triangles, quality = fit_known(known, image.size, warn)
+    face = Face.from_parts(Path(photo), names, vertices, triangles,
+                           about=f"Fitted by snhc-gl from {Path(photo).name}",
                            landmarks=landmarks)
+    return Fitted(face, quality)

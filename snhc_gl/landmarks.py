@@ -3,10 +3,14 @@ face-recognition-models, whose model's training data, iBUG 300-W, forbids commer
 
 Large photos are searched at a reduced size and the landmarks mapped back; a face tilted
 too far for the frontal detector is looked for again in copies turned by +-20 degrees.
-The shape predictor's answer depends a few pixels on where the detector's box falls (the
-jaw line most), so each face is predicted six times, from the box at three sizes on the
-photo and on its mirror image, and the six are averaged: fits of a mirrored, scaled or
-turned photo then agree with the original's to a few percent of the eye distance.
+The shape predictor's answer depends on where the detector's box falls (the jaw line and
+the brows most), and the detector's box is not consistent between scales (on the default
+face 2.5 eye-to-mouth distances wide at half size, 2.1 at full size), so the box is used
+once and then replaced, twice, by one derived from the landmarks it gave (`box_of`). Each
+prediction is the mean of ten, from the box at five sizes on the photo and on its mirror
+image. Fits of a mirrored, 0.5x, 2x or 10-degree turned photo then agree with the
+original's within 2.5% of the eye distance, brows included (the default face and the
+astronaut photo; before: brows 8% off at 0.5x).
 """
 
 from __future__ import annotations
@@ -20,7 +24,12 @@ from .errors import SnhcError
 
 SEARCH_SIDE = 1200  # photos are searched at most this large
 TURNS = (0.0, 20.0, -20.0)  # degrees, tried in this order until a face is found
-PREDICT_WIDTH = 180  # faces with a smaller detector box are enlarged to this for prediction
+PREDICT_WIDTH = 300  # px: smaller faces are enlarged to this for prediction (dlib gives whole
+#                     pixels: on a 190 px face, 1.2% of the eye distance; measured: 0.5x, 2x,
+#                     mirrored, turned and re-encoded copies agree within 2.2% at 300, 4% at 180)
+BOX_SIDE = 2.15  # eye-to-mouth distances: the side of a face's box derived from its landmarks
+REFINE = 2  # predictions again from the box of the last prediction's landmarks
+BOX_SCALES = (0.9, 0.95, 1.0, 1.05, 1.1)  # each prediction is the mean over these box sizes
 
 
 @functools.cache
@@ -80,8 +89,21 @@ def _predict(predictor, pixels: np.ndarray, box: np.ndarray, k: float,
     return pts
 
 
+def box_of(landmarks: np.ndarray) -> np.ndarray:
+    """The detector box (x0, y0, x1, y1) that a face with these landmarks gets on average:
+    a square BOX_SIDE eye-to-mouth distances wide, centred halfway from the eyes to the
+    mouth (measured on dlib's boxes of the default face and the astronaut photo at 0.5x,
+    1x and 2x: 2.10-2.52, centre at 0.44-0.59). Unlike the detector's own box, it scales,
+    mirrors and turns with the face."""
+    eyes, mouth = landmarks[36:48].mean(0), landmarks[48:68].mean(0)
+    centre = (eyes + mouth) / 2
+    half = BOX_SIDE * np.linalg.norm(mouth - eyes) / 2
+    return np.concatenate([centre - half, centre + half])
+
+
 def find_faces(image: Image.Image) -> list[np.ndarray]:
-    """(68, 2) landmark arrays in image pixels, the largest face first; [] if none."""
+    """(68, 2) landmark arrays in image pixels (x right, y down; pixel (0, 0) spans [0, 1)
+    in each), the largest face first; [] if none."""
     import dlib
     detector, predictor = _models()
     rgb = image.convert("RGB")
@@ -104,9 +126,12 @@ def find_faces(image: Image.Image) -> list[np.ndarray]:
         width = pixels.shape[1]
         for r in sorted(rects, key=lambda r: -r.area()):
             box = np.array([r.left(), r.top(), r.right(), r.bottom()], float) / scale
-            pts = np.mean([_predict(predictor, img, box, k, width if flip else None)
-                           for img, flip in ((pixels, False), (mirrored, True))
-                           for k in (0.95, 1.0, 1.05)], axis=0)
+            for _ in range(1 + REFINE):  # the detector's box, then boxes from the landmarks
+                pts = np.mean([_predict(predictor, img, box, k, width if flip else None)
+                               for img, flip in ((pixels, False), (mirrored, True))
+                               for k in BOX_SCALES], axis=0)
+                box = box_of(pts)
+            pts = pts + 0.5  # dlib counts pixel centres; pixel i spans [i, i + 1) here
             if turn:
                 pts = _rotate(pts, -turn, np.array(turned.size) / 2)
             faces.append(pts)

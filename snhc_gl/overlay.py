@@ -1,30 +1,56 @@
 """A picture of a fitted face model: the mesh and labelled feature points over the photo, so a
-user can check a fit (`snhc-gl fit --preview-png`)."""
+user can check a fit (`snhc-gl fit --preview-png`). With the fit's quality, the vertices the
+relaxation moved are ringed in orange and the thinnest triangles filled in red."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from PIL import ImageDraw, ImageFont
+import numpy as np
+from PIL import Image, ImageDraw, ImageFont
 
 from .face import Face, load_photo
 from .video import replacing
 
+if TYPE_CHECKING:
+    from .fit import Quality
 
-def draw_fit(face: Face, out: Path, scale: float | None = None) -> None:
-    image = load_photo(face.photo)
-    s = scale or max(1.0, 900 / max(image.size))
-    image = image.resize((round(image.width * s), round(image.height * s)))
-    draw = ImageDraw.Draw(image)
-    font = ImageFont.load_default(size=max(10, round(10 * s / 1.5)))
+
+def draw_fit(face: Face, out: Path, quality: "Quality | None" = None,
+             scale: float | None = None, labels: bool = True, crop: bool = False) -> None:
+    """The picture, `scale` x the photo (default: about 900 px); `crop` keeps only the
+    mesh and a margin."""
+    photo = load_photo(face.photo)
+    s = scale or max(1.0, 900 / max(photo.size))
     v = face.neutral * s
+    # The canvas holds the whole mesh: a face cut by the photo's edge has vertices off it.
+    lo = np.floor(np.minimum(v.min(0), 0)).astype(int)
+    hi = np.ceil(np.maximum(v.max(0), np.array(photo.size) * s)).astype(int)
+    image = Image.new("RGB", tuple(hi - lo + 8), (40, 40, 40))
+    image.paste(photo.resize((round(photo.width * s), round(photo.height * s))),
+                tuple(4 - lo))
+    v = v - lo + 4
+    draw = ImageDraw.Draw(image, "RGBA")
+    font = ImageFont.load_default(size=max(10, round(10 * s / 1.5)))
+    if quality is not None:
+        for t in quality.thinnest:
+            draw.polygon([tuple(v[i]) for i in face.triangles[t]], fill=(255, 0, 0, 150))
     for tri in face.triangles:
         draw.polygon([tuple(v[i]) for i in tri], outline=(60, 255, 60))
     for name, (x, y) in zip(face.names, v):
         mpeg = name[0].isdigit()
         r = 3 if mpeg else 2
         draw.ellipse([x - r, y - r, x + r, y + r], fill=(255, 40, 40) if mpeg else (255, 230, 0))
-        if mpeg:
+        if mpeg and labels:
             draw.text((x + 4, y - 12), name, fill=(255, 90, 90), font=font)
+    if quality is not None:
+        for name in quality.moved:
+            x, y = v[face.index[name]]
+            draw.ellipse([x - 7, y - 7, x + 7, y + 7], outline=(255, 150, 0), width=2)
+    if crop:
+        margin = 0.1 * (v.max(0) - v.min(0))
+        image = image.crop(tuple(np.concatenate([v.min(0) - margin, v.max(0) + margin])
+                                 .round().astype(int)))
     with replacing(out, ".png") as tmp:
         image.save(tmp, "PNG")

@@ -76,8 +76,9 @@ def cache_dir() -> Path:
     return Path(base) / "snhc-gl" / "faces"
 
 
-def fit_face(photo: Path, points: Path | None = None, face_index: int = 0) -> Face:
-    """Fit the model to a photo (landmarks, or feature points from a JSON file)."""
+def fit_face(photo: Path, points: Path | None = None, face_index: int = 0) -> "fit.Fitted":
+    """Fit the model to a photo (landmarks, or feature points from a JSON file): the face
+    and the fit's quality."""
     from . import fit
     photo = Path(photo)
     if not photo.is_file():
@@ -118,7 +119,7 @@ def load_face(path: Path | None, face_index: int = 0) -> Face:
                 return face
         except SnhcError:
             pass  # a stale or broken cache entry: fit again
-    face = fit_face(path, None, face_index)
+    face = fit_face(path, None, face_index).face
     try:
         cached.parent.mkdir(parents=True, exist_ok=True)
         face.save_atomic(cached)

@@ -211,7 +211,9 @@ def test_blink_under_surprise_still_closes():
     faps = E.faps_of(E.Expression(6, 15))
     closed = faps + idle.blink_faps(1.0, faps)
     v = FACE.deform(closed)
-    assert abs(v[FACE.index["3.3"]][1] - v[FACE.index["3.1"]][1]) < 1e-6
+    for upper, lower in (("3.1", "3.3"), ("3.2", "3.4")):  # shut to within 3% of the gap
+        gap = v[FACE.index[lower]][1] - v[FACE.index[upper]][1]
+        assert 0 <= gap < 0.03 * (FACE.point(lower)[1] - FACE.point(upper)[1])
 
 
 # ---- brow raises ------------------------------------------------------------------------

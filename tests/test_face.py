@@ -64,9 +64,9 @@ def test_open_jaw_moves_the_chin_down_by_value_times_mns(face):
 
 
 def test_stretch_left_corner_moves_the_image_right(face):
-    v = face.deform(fap_vector({53: 1024}))
+    v = face.deform(fap_vector({53: 100}))
     d = v[face.index["8.3"]] - face.point("8.3")
-    assert d == pytest.approx([face.fapu.MW0, 0])
+    assert d == pytest.approx([face.fapu.MW0 * 100 / 1024, 0])
 
 
 def test_no_viseme_folds_the_mesh(face):

@@ -1,6 +1,7 @@
 """Fitting the model to photos, hand-given feature points, and composing into a scene."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -19,7 +20,7 @@ PHOTO = default_face().photo
 
 @pytest.fixture(scope="module")
 def base():
-    face = fit.fit_photo(PHOTO)
+    face = fit.fit_photo(PHOTO).face
     iod = np.linalg.norm(face.point("3.5") - face.point("3.6"))
     return face, iod
 
@@ -44,7 +45,7 @@ def test_the_bundled_model_is_what_fit_makes(base):
 def transformed_fit(tmp_path, image, name):
     path = tmp_path / name
     image.save(path)
-    return fit.fit_photo(path)
+    return fit.fit_photo(path).face
 
 
 def test_mirrored_photo_gives_the_mirrored_model(base, tmp_path):
@@ -62,12 +63,8 @@ def test_scaled_photo_gives_the_scaled_model(base, tmp_path, k):
     im = Image.open(PHOTO)
     s = transformed_fit(tmp_path, im.resize((round(im.width * k), round(im.height * k)),
                                             Image.LANCZOS), "s.png")
-    for n in mpeg(face):
-        # KNOWN SHORTFALL (issue 7 is blocked on it): at half size (256 px wide) the
-        # landmark model puts this face's eyebrows up to 8% of the eye distance off,
-        # confused by the glasses' top rim just below them; every other point meets 3%.
-        bound = 0.09 if (k < 1 and n.startswith("4.")) else 0.03
-        assert np.linalg.norm(s.point(n) - face.point(n) * k) <= bound * iod * k, n
+    for n in mpeg(face):  # brows included: the landmark-derived box steadies them
+        assert np.linalg.norm(s.point(n) - face.point(n) * k) <= 0.03 * iod * k, n
 
 
 def test_rotated_photo_gives_the_rotated_model(base, tmp_path):
@@ -95,7 +92,7 @@ def test_greyscale_rgba_exif_small_and_large_photos(base, tmp_path):
     exif = Image.Exif()
     exif[0x0112] = 6
     turned.save(tmp_path / "e.jpg", exif=exif, quality=95)
-    f = fit.fit_photo(tmp_path / "e.jpg")
+    f = fit.fit_photo(tmp_path / "e.jpg").face
     assert f.size == face.size
     assert gap(f) <= 0.03 * iod
     small = transformed_fit(tmp_path, im.resize((200, 234)), "small.png")
@@ -235,3 +232,59 @@ def test_a_small_face_in_a_large_scene_is_found(base, tmp_path):
     for n in ("9.3", "3.5", "3.6", "2.2"):
         want = face.point(n) * k + [1800, 1300]
         assert np.linalg.norm(f.point(n) - want) <= 0.05 * iod * k + 1, n
+
+
+ASTRONAUT = Path(__file__).parent / "fixtures" / "astronaut.jpg"
+
+
+def test_a_second_face_fits_invariantly_under_mirror_scale_and_turn(tmp_path):
+    """The NASA astronaut portrait (public domain): mirrored, 0.5x, 2x and 10-degree turned
+    copies give the correspondingly transformed model within 3% of the eye distance."""
+    im = Image.open(ASTRONAUT)
+    face = fit.fit_photo(ASTRONAUT).face
+    iod = np.linalg.norm(face.point("3.5") - face.point("3.6"))
+    w = im.width
+    m = transformed_fit(tmp_path, ImageOps.mirror(im), "m.png")
+    a = np.radians(10)
+    centre = np.array(im.size) / 2
+    rot = np.array([[np.cos(a), np.sin(a)], [-np.sin(a), np.cos(a)]])
+    r = transformed_fit(tmp_path, im.rotate(10, resample=Image.BICUBIC), "r.png")
+    scaled = {k: transformed_fit(tmp_path, im.resize((round(w * k), round(im.height * k)),
+                                                     Image.LANCZOS), f"s{k}.png")
+              for k in (0.5, 2.0)}
+    for n in mpeg(face):
+        x, y = face.point(n)
+        assert np.linalg.norm(m.point(fit.mirror_name(n)) - [w - x, y]) <= 0.03 * iod, n
+        assert np.linalg.norm(r.point(n) - ((face.point(n) - centre) @ rot.T + centre)) \
+            <= 0.03 * iod, n
+        for k, s in scaled.items():
+            assert np.linalg.norm(s.point(n) - face.point(n) * k) <= 0.03 * iod * k, (k, n)
+
+
+def test_a_face_cut_by_the_frame_fits(base, tmp_path):
+    face, iod = base
+    im = Image.open(PHOTO)
+    cut = transformed_fit(tmp_path, im.crop((175, 0, im.width, im.height)), "cut.png")
+    assert cut.neutral[:, 0].min() < 0  # its left side reaches off the photo
+    for n in ("3.5", "3.6", "2.2", "9.3", "8.3"):
+        assert np.linalg.norm(cut.point(n) - face.point(n) + [175, 0]) <= 0.03 * iod, n
+
+
+def test_fit_prints_its_quality_and_marks_what_the_relaxation_moved(tmp_path, capsys):
+    face = default_face()
+    lm = face.landmarks.copy()
+    c = (lm[48] + lm[54]) / 2
+    lm[48:68, 0] = c[0] + 1.5 * (lm[48:68, 0] - c[0])  # a far wider smile than the photo's
+    points = {n: p.tolist() for n, p in fit.known_from_landmarks(lm).items()}
+    (tmp_path / "p.json").write_text(json.dumps(points))
+    assert main(["fit", str(PHOTO), "--points", str(tmp_path / "p.json"), "-o",
+                 str(tmp_path / "f.json"), "--preview-png", str(tmp_path / "fit.png")]) == 0
+    line = next(x for x in capsys.readouterr().err.splitlines() if x.startswith("fit:"))
+    assert "minimum angle" in line and "largest correction" in line
+    moved = int(line.split("(")[1].split()[0])
+    assert moved >= 1
+    img = np.asarray(Image.open(tmp_path / "fit.png").convert("RGB")).astype(int)
+    orange = (img[..., 0] > 230) & (np.abs(img[..., 1] - 150) < 20) & (img[..., 2] < 40)
+    assert orange.sum() > 20 * moved  # a ring round each moved vertex
+    red = (img[..., 0] > 150) & (img[..., 1] < 90) & (img[..., 2] < 90)
+    assert red.sum() > 10  # the thinnest triangles filled

@@ -83,7 +83,9 @@ def test_xface_style_file_is_imported(tmp_path, caplog):
     assert f1["points"]["2.1"][1] - f0["points"]["2.1"][1] == pytest.approx(
         315.5 / 1024 * FACE.fapu.MNS0, abs=0.05)  # open_jaw in MNS
     gap = f2["points"]["3.3"][1] - f2["points"]["3.1"][1]
-    assert abs(gap) < 0.1  # FAP 19/20 at 1024 IRISD close the eyes
+    # FAP 19/20 at 1024 IRISD close the eyes; the lids stop a hair short (< 3% of the gap)
+    # where the eye's triangles would otherwise flatten to nothing (Face._unfold)
+    assert 0 <= gap < 0.03 * FACE.fapu.IRISD0
     assert "65 raise_l_ear" in caplog.text  # what a 2-D head cannot show is named once
 
 
