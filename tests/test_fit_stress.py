@@ -13,7 +13,7 @@ from snhc_gl.errors import SnhcError
 from snhc_gl.face import Face, constrain, default_face, model_limits, signed_areas
 from snhc_gl.fap import N_FAPS, viseme_faps
 
-#: The smallest angle any stressed fit may have (measured over the 262 cases: 2.5 degrees,
+#: The smallest angle any stressed fit may have (measured over the 270 cases: 2.5 degrees,
 #: a lid middle between noisy lid and brow landmarks; 1% of the cases under 3.8, 5% under
 #: 5.7, the median 8.0; the default face's own fit has 10.1).
 ANGLE_FLOOR = 2.0
@@ -68,6 +68,11 @@ def stress_cases(lm, size, seed=1, mixes=100):
         yield f"cut left {d}", lm - [lm[:, 0].min() + d, 0], size
         yield f"cut right {d}", lm + [size[0] - lm[:, 0].max() + d, 0], size
         yield f"cut bottom {d}", lm + [0, size[1] - lm[:, 1].max() + d], size
+    for degrees in (-20, -10, 10, 20):  # a tilted head
+        a = np.radians(degrees)
+        rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+        c = lm.mean(0)
+        yield f"tilt {degrees}", (lm - c) @ rot.T + c, size
     rng = np.random.default_rng(seed)
     for i in range(mixes):
         k, s = rng.uniform(1.0, 1.35), rng.uniform(0.35, 1.0)
@@ -125,7 +130,7 @@ def test_a_face_mostly_outside_the_photo_is_bad_input():
         fitted(lm, face.size)
 
 
-def test_a_turned_head_warns_once_beyond_25_degrees():
+def test_a_turned_or_tilted_head_warns_once_beyond_25_or_20_degrees():
     face = default_face()
     said = []
     fit.fit_known(fit.known_from_landmarks(squeeze(face.landmarks, 0.45, 1)), face.size,
@@ -134,6 +139,12 @@ def test_a_turned_head_warns_once_beyond_25_degrees():
     fit.fit_known(fit.known_from_landmarks(squeeze(face.landmarks, 0.25, 1)), face.size,
                   said.append)
     assert len(said) == 1 and "frontal" in said[0]
+    a = np.radians(25)
+    rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+    c = face.landmarks.mean(0)
+    fit.fit_known(fit.known_from_landmarks((face.landmarks - c) @ rot.T + c), face.size,
+                  said.append)
+    assert len(said) == 2 and "tilted 22" in said[1]  # the photo's own -3 plus 25
 
 
 def test_landmarks_that_cross_each_other_are_named():
