@@ -130,6 +130,9 @@ class Quality:
                 f"vertices moved), yaw ~{self.yaw:.0f} deg, tilt {self.tilt:.0f} deg")
 
 
+#: Changes whenever the fitting code would fit a photo differently: cached fits of other
+#: versions are not reused (pipeline.load_face).
+FIT_VERSION = 2
 #: Estimated yaw and tilt beyond which a photo is not frontal enough to animate well.
 MAX_YAW, MAX_TILT = 25.0, 20.0
 #: How far (in eye distances) the relaxation moves a vertex to keep its angles at

@@ -111,7 +111,8 @@ def load_face(path: Path | None, face_index: int = 0) -> Face:
         return Face.load(beside)
     import hashlib
     digest = hashlib.sha256(path.read_bytes()).hexdigest()[:20]
-    cached = cache_dir() / f"{digest}-{face_index}.face.json"
+    from .fit import FIT_VERSION  # a fit by older fitting code is not reused
+    cached = cache_dir() / f"{digest}-{face_index}-v{FIT_VERSION}.face.json"
     if cached.is_file():
         try:
             face = Face.load(cached)

@@ -177,6 +177,7 @@ def test_say_with_a_photo_fits_it_once_and_caches_it(tmp_path, monkeypatch):
     pipeline.say("Hi.", pipeline.SayOptions(trace=tmp_path / "t.json", face=photo))
     cached = list((tmp_path / "cache" / "snhc-gl" / "faces").glob("*.face.json"))
     assert len(cached) == 1
+    assert cached[0].name.endswith(f"-v{fit.FIT_VERSION}.face.json")  # refit when fit changes
     assert json.loads((tmp_path / "t.json").read_text())["size"] == [384, 450]
     stamp = cached[0].stat().st_mtime
     pipeline.say("Hi.", pipeline.SayOptions(trace=tmp_path / "t.json", face=photo))
