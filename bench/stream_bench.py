@@ -60,13 +60,14 @@ def measure(lines: list[str], video: bool) -> dict:
     writer = StreamWriter(pipeline.stream_header(face, opts))
     data, seconds, utterances = b"", 0.0, []
     for i, line in enumerate(lines):
-        _, spoken, u = pipeline.compose(line, replace(opts, seed=i))
+        u = pipeline.perform(line, replace(opts, seed=i))
         utterances.append(u)
         data += writer.utterance(u)
-        seconds += spoken.duration
+        seconds += u.duration
     data += writer.end()
     got, _ = read_all(data)  # lossless: every utterance decodes to what was sent
-    assert [(u.timeline, u.life) for _, u in got] == [(u.timeline, u.life) for u in utterances]
+    assert [(u.timeline, u.gestures) for _, u in got] == \
+        [(u.timeline, u.gestures) for u in utterances]
     coded = sum(writer.cost.values())
     payload_bytes = sum(len(p) for p in _payloads(data))
     parts = {k: 8 * payload_bytes * v / coded / seconds for k, v in writer.cost.items()}

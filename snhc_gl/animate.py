@@ -28,7 +28,7 @@ from . import idle
 from .face import constrain
 from .fap import fap_vector, viseme_faps
 from .phonetics import SILENCE, split_diphthong, viseme_of
-from .speech import Timed
+from .performance import Gestures, Timed
 
 BLEND_MAX = 63
 BILABIAL = 1  # viseme of /p b m/: its closure must be seen
@@ -156,23 +156,13 @@ def tween(keys: list[Key], fps: float, n_frames: int) -> list[VisemeFrame]:
     return frames
 
 
-@dataclass(frozen=True)
-class Life:
-    """The non-speech layers of an utterance."""
-
-    start: expr.Expression = expr.NEUTRAL
-    changes: tuple[expr.Change, ...] = ()
-    blinks: tuple[idle.Blink, ...] = ()
-    brows: tuple[idle.BrowRaise, ...] = ()
-
-
-def compose(visemes: list[VisemeFrame], life: Life, fps: float) -> list[Frame]:
+def compose(visemes: list[VisemeFrame], life: Gestures, fps: float) -> list[Frame]:
     expressions = expr.track(life.start, list(life.changes), fps, len(visemes))
     brow_faps = fap_vector(idle.BROW_FAPS)
     frames = []
     for f, (vis, ex) in enumerate(zip(visemes, expressions)):
         t = f / fps
-        brow = max((b.level(t) for b in life.brows), default=0.0)
+        brow = max((idle.brow_level(b, t) for b in life.brows), default=0.0)
         blink = idle.closure_at(life.blinks, t, fps)
         face_faps = expr.faps_of(ex)
         face_faps[list(LIP_OPENING_FAPS)] *= 1.0 - vis.contact
@@ -183,6 +173,6 @@ def compose(visemes: list[VisemeFrame], life: Life, fps: float) -> list[Frame]:
 
 
 def animate(timeline: tuple[Timed, ...], duration: float, fps: float,
-            life: Life = Life()) -> list[Frame]:
+            life: Gestures = Gestures()) -> list[Frame]:
     visemes = tween(keyframes(timeline, fps), fps, frame_count(duration, fps))
     return compose(visemes, life, fps)

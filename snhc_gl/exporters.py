@@ -1,4 +1,4 @@
-"""Lip-sync cue exports for other tools, behind one small interface: `export(cues, path)`.
+"""Lip-sync cue exports for other tools, behind one small interface: `render(cues, ending)`.
 
 * Rhubarb Lip Sync's formats, by the file's ending: `.tsv` (seconds, shape per change),
   `.json` ({"metadata", "mouthCues": [{start, end, value}]}), `.dat` (Moho switch data:
@@ -16,12 +16,9 @@ import io
 import json
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
-from .errors import SnhcError
 from .phonetics import (MPEG4_VISEMES, PAPER_TO_MPEG4, PAPER_TO_RHUBARB, PHONEME_TO_POLLY,
                         SILENCE, split_diphthong, viseme_of)
-from .video import write_text
 
 
 @dataclass(frozen=True)
@@ -120,13 +117,14 @@ def oculus_csv(cues: Cues) -> str:
     return buf.getvalue()
 
 
+#: The one registry of exports: file ending -> writer.
 EXPORTERS = {".tsv": rhubarb_tsv, ".json": rhubarb_json, ".dat": moho_dat,
              ".jsonl": polly_speech_marks, ".csv": oculus_csv}
+#: Each export option (sinks.Targets) and the endings it writes.
+OPTIONS = {"cues": (".tsv", ".json", ".dat"), "speech_marks": (".jsonl",),
+           "visemes": (".csv",)}
 
 
-def export(cues: Cues, path: Path, kinds: tuple[str, ...]) -> None:
-    """Write `cues` to `path` in the format its ending names (among `kinds`)."""
-    ending = path.suffix.lower()
-    if ending not in kinds:
-        raise SnhcError(f"{path}: this export writes {', '.join(kinds)} files")
-    write_text(path, EXPORTERS[ending](cues))
+def render(cues: Cues, ending: str) -> str:
+    """`cues` in the format that `ending` (".tsv", ...) names."""
+    return EXPORTERS[ending](cues)

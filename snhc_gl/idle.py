@@ -10,12 +10,11 @@ the brows a little around their stressed vowel.
 from __future__ import annotations
 
 import bisect
-from dataclasses import dataclass
 
 import numpy as np
 
 from .face import EYE_CLOSED, EYELID_FAPS
-from .speech import Timed
+from .performance import Blink, BrowRaise, Timed
 
 BLINK_GAP = (2.0, 6.0)  # seconds between blink starts
 BLINK_LENGTH = (0.10, 0.30)  # seconds
@@ -28,25 +27,20 @@ BROW_FAPS = {31: 55, 32: 55, 33: 70, 34: 70, 35: 50, 36: 50}  # ENS, a gentle li
 BROW_RISE, BROW_FALL = 0.12, 0.3  # seconds before the vowel / after it
 
 
-@dataclass(frozen=True)
-class Blink:
-    start: float
-    length: float
-
-    def closure(self, t: float, fps: float) -> float:
-        """0 open .. 1 shut at time t. The shut plateau lasts at least one frame period, so
-        a frame always shows the eye closed."""
-        shut = max(self.length * (1 - CLOSING - OPENING), 1.0 / fps + 1e-3)
-        close = self.length * CLOSING
-        open_ = self.length * OPENING
-        u = t - self.start
-        if u < 0 or u > close + shut + open_:
-            return 0.0
-        if u < close:
-            return _ease(u / close)
-        if u <= close + shut:
-            return 1.0
-        return _ease(1 - (u - close - shut) / open_)
+def closure(blink: Blink, t: float, fps: float) -> float:
+    """0 open .. 1 shut at time t. The shut plateau lasts at least one frame period, so a
+    frame always shows the eye closed."""
+    shut = max(blink.length * (1 - CLOSING - OPENING), 1.0 / fps + 1e-3)
+    close = blink.length * CLOSING
+    open_ = blink.length * OPENING
+    u = t - blink.start
+    if u < 0 or u > close + shut + open_:
+        return 0.0
+    if u < close:
+        return _ease(u / close)
+    if u <= close + shut:
+        return 1.0
+    return _ease(1 - (u - close - shut) / open_)
 
 
 def _ease(x: float) -> float:
@@ -67,7 +61,7 @@ def closure_at(blinks: list[Blink] | tuple[Blink, ...], t: float, fps: float) ->
     """How shut the eyes are at time t under a schedule from `blinks()` (sorted, never
     overlapping): only the last blink begun by t can be under way."""
     i = bisect.bisect_right([b.start for b in blinks], t) - 1 if blinks else -1
-    return blinks[i].closure(t, fps) if i >= 0 else 0.0
+    return closure(blinks[i], t, fps) if i >= 0 else 0.0
 
 
 def blink_faps(closure: float, faps: np.ndarray) -> np.ndarray:
@@ -80,19 +74,15 @@ def blink_faps(closure: float, faps: np.ndarray) -> np.ndarray:
     return add
 
 
-@dataclass(frozen=True)
-class BrowRaise:
-    start: float  # the stressed vowel's onset
-    end: float
-
-    def level(self, t: float) -> float:
-        if t < self.start - BROW_RISE or t > self.end + BROW_FALL:
-            return 0.0
-        if t < self.start:
-            return _ease((t - self.start + BROW_RISE) / BROW_RISE)
-        if t <= self.end:
-            return 1.0
-        return _ease(1 - (t - self.end) / BROW_FALL)
+def brow_level(raise_: BrowRaise, t: float) -> float:
+    """0 .. 1: how far a brow raise lifts the brows at time t."""
+    if t < raise_.start - BROW_RISE or t > raise_.end + BROW_FALL:
+        return 0.0
+    if t < raise_.start:
+        return _ease((t - raise_.start + BROW_RISE) / BROW_RISE)
+    if t <= raise_.end:
+        return 1.0
+    return _ease(1 - (t - raise_.end) / BROW_FALL)
 
 
 def brow_raises(seed: int, timeline: tuple[Timed, ...], content_words: set[int]

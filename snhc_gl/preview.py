@@ -25,10 +25,12 @@ from pathlib import Path
 
 import numpy as np
 
-from . import animate, expression, idle, pipeline, speech, ttp
+from . import animate, expression, idle, pipeline
 from .errors import SnhcError
 from .face import Face, constrain
 from .paths import shader_source
+from .performance import Performance
+from .prepare import GestureOptions, prepare
 from .render import FrameGeometry, Placement
 
 STATUS_HEIGHT = 28  # the on-screen line below the face
@@ -40,7 +42,7 @@ FPS = 30.0
 class Utterance:
     text: str
     start: expression.Expression
-    spoken: speech.Speech
+    performance: Performance
     frames: list[animate.Frame]
     fps: float = FPS
 
@@ -129,12 +131,9 @@ class Preview:
 
     # ---- speaking ----------------------------------------------------------------------
     def prepare(self, text: str) -> Utterance:
-        tokens = ttp.transcribe(text)
-        spoken = speech.synthesize(tokens)
-        opts = pipeline.SayOptions(expression=self.expression, seed=self.seed)
-        frames = animate.animate(spoken.phonemes, spoken.duration, FPS,
-                                 pipeline.life_of(tokens, spoken, opts))
-        return Utterance(text, self.expression, spoken, frames)
+        perf = prepare(text, self.seed, gestures=GestureOptions(self.expression))
+        frames = animate.animate(perf.timeline, perf.duration, FPS, perf.gestures)
+        return Utterance(text, self.expression, perf, frames)
 
     def speak(self, text: str) -> None:
         try:
@@ -147,18 +146,18 @@ class Preview:
     def replay(self) -> None:
         if self.utterance is None:
             return
-        self.player = self._play(self.utterance.spoken) if self.audio else None
+        self.player = self._play(self.utterance.performance) if self.audio else None
         self.speaking_since = time.perf_counter()
         self.last_frame_index = -1
 
-    def _play(self, spoken: speech.Speech):
+    def _play(self, perf: Performance):
         import pyglet
         buf = io.BytesIO()
         with wave.open(buf, "wb") as w:
             w.setnchannels(1)
             w.setsampwidth(2)
-            w.setframerate(spoken.sample_rate)
-            w.writeframes(spoken.samples.astype("<i2").tobytes())
+            w.setframerate(perf.sample_rate)
+            w.writeframes(perf.audio.astype("<i2").tobytes())
         buf.seek(0)
         source = pyglet.media.load("speech.wav", file=buf, streaming=False)
         player = pyglet.media.Player()
@@ -345,9 +344,9 @@ class Preview:
 
 def _prepared(header, u, opts: pipeline.SayOptions) -> Utterance:
     """A received utterance made ready to play: frames and resynthesised speech."""
-    _, frames, samples = pipeline.realise(header, u, opts)
-    spoken = speech.Speech(samples, header.sample_rate, u.timeline)
-    return Utterance(u.text, u.life.start, spoken, frames, header.fps)
+    perf = prepare((header, u))
+    frames = animate.animate(perf.timeline, perf.duration, header.fps, perf.gestures)
+    return Utterance(u.text, u.gestures.start, perf, frames, header.fps)
 
 
 def play_stream(data: bytes, opts: pipeline.SayOptions) -> None:

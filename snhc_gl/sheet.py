@@ -12,7 +12,8 @@ from PIL import Image, ImageDraw, ImageFont
 from . import expression as expr
 from .face import Face, constrain
 from .fap import N_FAPS, viseme_faps
-from .idle import Blink, blink_faps
+from .idle import blink_faps, closure
+from .performance import Blink
 from .phonetics import VISEMES
 from .render import FrameGeometry
 from .render.gl import GlRenderer
@@ -72,7 +73,7 @@ def blink_cells(renderer, face, length: float = 0.25):
     zero = np.zeros(N_FAPS + 1)
     cells = []
     for f in range(n):
-        c = blink.closure(f / FPS, FPS)
+        c = closure(blink, f / FPS, FPS)
         cells.append((f"{1000 * f / FPS:.0f} ms  shut {c:.2f}",
                       _render(renderer, face, blink_faps(c, zero))))
     return cells

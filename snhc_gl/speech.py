@@ -14,6 +14,7 @@ import numpy as np
 
 from . import _espeak
 from .errors import SnhcError
+from .performance import Timed  # noqa: F401  (the timeline's type; speech makes it)
 from .phonetics import SILENCE
 from .ttp import Pause, Token, Word
 
@@ -34,18 +35,6 @@ ESPEAK_MNEMONIC = {
 }
 _UNSTRESSED = {"ER": "3", "IY": "i"}  # rhotic schwa; happY-tensing
 _STRESS_MARK = {1: "'", 2: ","}
-
-
-@dataclass(frozen=True)
-class Timed:
-    """A phoneme (or silence, `_`) of the spoken utterance, times in seconds."""
-
-    symbol: str
-    start: float
-    end: float
-    word: str = ""  # the word it belongs to; "" for silence
-    stress: int | None = None
-    word_index: int = -1  # which word of the utterance (0-based); -1 for silence
 
 
 @dataclass(frozen=True)

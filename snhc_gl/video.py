@@ -1,8 +1,8 @@
-"""Frame sinks: MP4 (H.264 yuv420p + AAC, through the ffmpeg that imageio-ffmpeg ships),
-PNG sequences and WAV files.
+"""Writing files: MP4 (H.264 yuv420p + AAC, through the ffmpeg that imageio-ffmpeg ships),
+PNG frames and WAV audio, and the publisher every output goes through (`Outputs`).
 
-Every sink writes to a temporary name beside its target and renames it when finished, so a
-failed run leaves nothing half-written and never destroys a file the user had.
+Every output is written to a temporary name beside its target and renamed when finished,
+so a failed run leaves nothing half-written and never destroys a file the user had.
 """
 
 from __future__ import annotations
@@ -77,7 +77,13 @@ def write_bytes(path: Path, data: bytes) -> None:
 
 
 def write_wav(path: Path, samples: np.ndarray, rate: int) -> None:
-    with replacing(path, ".wav") as tmp, wave.open(str(tmp), "wb") as w:
+    with replacing(path, ".wav") as tmp:
+        write_wav_to(tmp, samples, rate)
+
+
+def write_wav_to(path: Path, samples: np.ndarray, rate: int) -> None:
+    """A 16-bit mono WAV file written in place (under a name the caller publishes)."""
+    with wave.open(str(path), "wb") as w:
         w.setnchannels(1)
         w.setsampwidth(2)
         w.setframerate(rate)
@@ -99,12 +105,56 @@ def read_wav(path: Path) -> tuple[np.ndarray, int]:
     return data, rate
 
 
-class Mp4Sink:
-    """Streams RGBA frames into ffmpeg: memory stays flat however long the video is."""
+class Outputs:
+    """Every output of one run, published together: each is written under a temporary name
+    beside its target (`file`, `folder`), and `commit` renames them all into place once
+    every one is complete; `abort` (or leaving the `with` block by an exception) removes
+    them. A failed run leaves nothing half-written and replaces no file the user had."""
+
+    def __init__(self) -> None:
+        self._pending: list[tuple[Path, Path, int]] = []  # (temporary, target, mode)
+
+    def file(self, target: Path, suffix: str = "") -> Path:
+        tmp = _temp_beside(Path(target), suffix or Path(target).suffix)
+        self._pending.append((tmp, Path(target), 0o666))
+        return tmp
+
+    def folder(self, target: Path) -> Path:
+        target = Path(target)
+        if target.exists() and (not target.is_dir() or any(target.iterdir())):
+            raise SnhcError(f"--frames {target} already exists and is not an empty folder; "
+                            "remove it or name a new one")
+        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+        self._pending.append((tmp, target, 0o777))
+        return tmp
+
+    def commit(self) -> None:
+        for tmp, target, mode in self._pending:
+            if tmp.is_dir() and target.is_dir():
+                target.rmdir()  # empty, checked in folder()
+            publish(tmp, target, mode)
+        self._pending.clear()
+
+    def abort(self) -> None:
+        for tmp, _, _ in self._pending:
+            if tmp.is_dir():
+                shutil.rmtree(tmp, ignore_errors=True)
+            else:
+                tmp.unlink(missing_ok=True)
+        self._pending.clear()
+
+    def __enter__(self) -> Outputs:
+        return self
+
+    def __exit__(self, kind, *_) -> None:
+        self.abort()  # after commit() there is nothing left to remove
+
+
+class Mp4Writer:
+    """Streams RGBA frames into ffmpeg, which writes `path` (H.264 yuv420p, the WAV's audio
+    as AAC): memory stays flat however long the video is."""
 
     def __init__(self, path: Path, size: tuple[int, int], fps: float, wav: Path | None):
-        self.path = path
-        self._tmp = _temp_beside(path, ".mp4")
         w, h = size
         audio_in = ["-i", str(wav)] if wav is not None else []
         audio_out = ["-map", "1:a", "-c:a", "aac", "-b:a", "96k"] if wav is not None else []
@@ -112,7 +162,7 @@ class Mp4Sink:
                "-f", "rawvideo", "-pix_fmt", "rgba", "-s", f"{w}x{h}", "-r", f"{fps:g}",
                "-i", "-", *audio_in, "-map", "0:v", *audio_out,
                "-c:v", "libx264", "-preset", "veryfast", "-crf", "18", "-pix_fmt", "yuv420p",
-               "-movflags", "+faststart", "-f", "mp4", str(self._tmp)]
+               "-movflags", "+faststart", "-f", "mp4", str(path)]
         self._proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stderr=subprocess.PIPE)
 
     def write(self, rgba: np.ndarray) -> None:
@@ -127,36 +177,13 @@ class Mp4Sink:
         self._proc.stdin.close()
         err = self._proc.stderr.read().decode(errors="replace")
         if self._proc.wait() != 0:
-            self._tmp.unlink(missing_ok=True)
             raise RuntimeError(f"ffmpeg failed: {err.strip()}")
-        publish(self._tmp, self.path)
 
     def abort(self) -> None:
         if self._proc.poll() is None:
             self._proc.kill()
         self._proc.wait()
-        self._tmp.unlink(missing_ok=True)
 
 
-class PngSink:
-    """frame_00000.png, ... in a folder, which appears only when every frame is written."""
-
-    def __init__(self, folder: Path):
-        if folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
-            raise SnhcError(f"--frames {folder} already exists and is not an empty folder; "
-                            "remove it or name a new one")
-        self.folder = folder
-        self._tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
-        self._n = 0
-
-    def write(self, rgba: np.ndarray) -> None:
-        Image.fromarray(rgba[..., :3]).save(self._tmp / f"frame_{self._n:05d}.png", compress_level=1)
-        self._n += 1
-
-    def close(self) -> None:
-        if self.folder.exists():
-            self.folder.rmdir()  # empty, checked above
-        publish(self._tmp, self.folder, 0o777)
-
-    def abort(self) -> None:
-        shutil.rmtree(self._tmp, ignore_errors=True)
+def write_png(path: Path, rgba: np.ndarray) -> None:
+    Image.fromarray(rgba[..., :3]).save(path, compress_level=1)

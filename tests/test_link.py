@@ -27,7 +27,7 @@ def stream():
                                                          pipeline.SayOptions()))
     chunks = [writer.header_packet()]
     for i, line in enumerate(LINES):
-        chunks.append(writer.utterance(pipeline.compose(line, pipeline.SayOptions(seed=i))[2]))
+        chunks.append(writer.utterance(pipeline.perform(line, pipeline.SayOptions(seed=i))))
     chunks.append(writer.end())
     return chunks
 

@@ -12,10 +12,10 @@ from hypothesis import strategies as st
 
 from snhc_gl import pipeline
 from snhc_gl.cli import main
+from snhc_gl.performance import Performance
 from snhc_gl.stream import session
 from snhc_gl.stream.arith import CodingError, Decoder, Encoder, Model, lengths_model
-from snhc_gl.stream.codec import (FORMAT_VERSION, Header, Utterance, decode_utterance,
-                                  encode_utterance)
+from snhc_gl.stream.codec import FORMAT_VERSION, Header, decode_utterance, encode_utterance
 from snhc_gl.stream.packets import OVERHEAD, SYNC, Packet, PacketReader
 from snhc_gl.ttp import Pause, Word
 
@@ -148,8 +148,8 @@ def spoken_words(u):
 
 def same(a, b):
     """Two utterances that draw and sound the same (the words' sources aside)."""
-    return (a.timeline, a.life, a.samples, a.seed, spoken_words(a)) == \
-        (b.timeline, b.life, b.samples, b.seed, spoken_words(b))
+    return (a.timeline, a.gestures, a.samples, a.seed, spoken_words(a)) == \
+        (b.timeline, b.gestures, b.samples, b.seed, spoken_words(b))
 
 
 def options(kw):
@@ -162,12 +162,12 @@ def options(kw):
 
 @pytest.mark.parametrize("text,kw", TEXTS)
 def test_utterances_decode_to_exactly_what_was_coded(text, kw):
-    tokens, spoken, u = pipeline.compose(text, options(kw))
+    u = pipeline.perform(text, options(kw))
     data, cost = encode_utterance(u, RATE)
     back = decode_utterance(data, RATE)
-    assert same(back, u) and back.samples == len(spoken.samples)
+    assert same(back, u) and back.samples == len(u.audio)
     from snhc_gl.speech import phoneme_text
-    assert phoneme_text(back.tokens) == phoneme_text(tokens)  # what espeak-ng speaks
+    assert phoneme_text(back.tokens) == phoneme_text(u.tokens)  # what espeak-ng speaks
     assert set(cost) <= {"phonemes", "text", "animation"}
     assert abs(8 * len(data) - sum(cost.values())) <= 10
 
@@ -179,12 +179,12 @@ def test_undecodable_payloads_are_a_clean_error(junk):
         u = decode_utterance(junk, RATE)
     except CodingError:
         return
-    assert isinstance(u, Utterance) and u.timeline  # random bytes that happen to decode
+    assert isinstance(u, Performance) and u.timeline  # random bytes that happen to decode
 
 
 @pytest.fixture(scope="module")
 def coded():
-    _, _, u = pipeline.compose(TEXTS[2][0], options(TEXTS[2][1]))
+    u = pipeline.perform(TEXTS[2][0], options(TEXTS[2][1]))
     return u, encode_utterance(u, RATE)[0]
 
 
@@ -228,7 +228,7 @@ def conference():
     writer = session.StreamWriter(pipeline.stream_header(face, opts))
     utterances, chunks = [], []
     for i, line in enumerate(lines):
-        _, _, u = pipeline.compose(line, replace(opts, seed=i))
+        u = pipeline.perform(line, replace(opts, seed=i))
         utterances.append(u)
         chunks.append(writer.utterance(u))
     chunks.append(writer.end())
@@ -313,7 +313,7 @@ def test_decode_joins_several_utterances_on_frame_boundaries(conference, tmp_pat
 
 def test_decode_refuses_a_stream_for_another_face(tmp_path, capsys):
     h = Header(30, b"\0" * 8, 175, 50, "en-us", 22050)
-    _, _, u = pipeline.compose("hello", pipeline.SayOptions())
+    u = pipeline.perform("hello", pipeline.SayOptions())
     w = session.StreamWriter(h)
     (tmp_path / "x.snhc").write_bytes(w.utterance(u) + w.end())
     code = main(["decode", str(tmp_path / "x.snhc"), "-o", str(tmp_path / "x.mp4")])

@@ -5,7 +5,7 @@ An utterance is sent as timed events, not frames: each word (its text, and the p
 before it), each phoneme (Table 1 symbol, stress, duration in ms), each silence, and the
 expression changes, blinks and brow raises at millisecond offsets into the phoneme or
 silence they fall in. Everything the receiver draws follows from these with the same code
-the sender used (animate.py), and its speech from the phonemes with the same espeak-ng
+the sender used, and its speech from the phonemes with the same espeak-ng
 settings, so nothing is lost.
 """
 
@@ -16,13 +16,11 @@ import json
 import struct
 from dataclasses import dataclass
 
-from .. import idle
-from ..animate import Life
 from ..errors import SnhcError
 from ..expression import MAX_INTENSITY, NAMES, Change, Expression
 from ..paths import asset_path
+from ..performance import Blink, BrowRaise, Gestures, Performance, Timed
 from ..phonetics import PHONEMES, SILENCE
-from ..speech import Timed
 from ..ttp import Pause, Sound, Token, Word
 from .arith import CodingError, Decoder, Encoder, Model, lengths_model
 
@@ -74,21 +72,6 @@ class Header:
         if not (1000 <= fps_milli <= 120_000 and 8000 <= sample_rate <= 96000):
             raise CodingError("stream header settings out of range")
         return cls(fps_milli / 1000, face_id, rate, pitch, voice.decode("ascii"), sample_rate)
-
-
-@dataclass(frozen=True)
-class Utterance:
-    """One spoken text as the stream carries it."""
-
-    seed: int
-    tokens: tuple[Token, ...]  # words and pauses (what espeak-ng speaks)
-    timeline: tuple[Timed, ...]  # every phoneme and silence, covering the audio
-    life: Life  # start expression, changes, blinks, brow raises
-    samples: int  # length of the audio
-
-    @property
-    def text(self) -> str:
-        return " ".join(t.text for t in self.tokens if isinstance(t, Word))
 
 
 # ---- the models --------------------------------------------------------------------------
@@ -160,7 +143,7 @@ def _unzigzag(u: int) -> int:
 
 # ---- encoding ----------------------------------------------------------------------------
 
-def _timed_events(life: Life) -> list[tuple[int, int, tuple]]:
+def _timed_events(life: Gestures) -> list[tuple[int, int, tuple]]:
     """(time in ms, order, fields) of the expression changes, blinks and brow raises."""
     events = [(_ms(c.time), 0, (EXPRESSION, c.expression, _ms(c.ramp))) for c in life.changes]
     events += [(_ms(b.start), 1, (BLINK, _ms(b.length))) for b in life.blinks]
@@ -168,14 +151,14 @@ def _timed_events(life: Life) -> list[tuple[int, int, tuple]]:
     return sorted(events, key=lambda e: (e[0], e[1]))
 
 
-def encode_utterance(u: Utterance, sample_rate: int) -> tuple[bytes, dict[str, float]]:
+def encode_utterance(u: Performance, sample_rate: int) -> tuple[bytes, dict[str, float]]:
     """The coded utterance, and the bits of information each part took."""
-    if len(u.timeline) + len(u.life.blinks) + len(u.life.brows) > MAX_EVENTS:
+    if len(u.timeline) + len(u.gestures.blinks) + len(u.gestures.brows) > MAX_EVENTS:
         raise SnhcError(f"the utterance has more than {MAX_EVENTS} events; send it in parts")
     enc, m = Encoder(), _Models()
     enc.uint(m.lengths["seed"], u.seed, PART_ANIMATION)
-    enc.symbol(m.select, u.life.start.select, PART_ANIMATION)
-    enc.symbol(m.intensity, u.life.start.intensity, PART_ANIMATION)
+    enc.symbol(m.select, u.gestures.start.select, PART_ANIMATION)
+    enc.symbol(m.intensity, u.gestures.start.intensity, PART_ANIMATION)
     kind = END
 
     def event(k: int, part: str) -> None:
@@ -185,7 +168,7 @@ def encode_utterance(u: Utterance, sample_rate: int) -> tuple[bytes, dict[str, f
 
     pauses = _pauses_before_words(u.tokens)
     words = [t for t in u.tokens if isinstance(t, Word)]
-    pending = _timed_events(u.life)
+    pending = _timed_events(u.gestures)
     word_index, prev_phone = -1, "^"
     clock = 0
     for i, seg in enumerate(u.timeline):
@@ -253,7 +236,7 @@ def _pauses_before_words(tokens: tuple[Token, ...]) -> list[list[bool]]:
 
 # ---- decoding ----------------------------------------------------------------------------
 
-def decode_utterance(data: bytes, sample_rate: int) -> Utterance:
+def decode_utterance(data: bytes, sample_rate: int) -> Performance:
     """The utterance coded in `data`; CodingError if it is not one."""
     dec, m = Decoder(data), _Models()
     seed = dec.uint(m.lengths["seed"])
@@ -297,10 +280,10 @@ def decode_utterance(data: bytes, sample_rate: int) -> Utterance:
                 changes.append(Change(when / 1000, ex, ramp / 1000))
             elif kind == BLINK:
                 length = _bounded(dec.uint(m.lengths["blink"]))
-                blinks.append(idle.Blink(when / 1000, length / 1000))
+                blinks.append(Blink(when / 1000, length / 1000))
             else:
                 length = _bounded(dec.uint(m.lengths["brow"]))
-                brows.append(idle.BrowRaise(when / 1000, (when + length) / 1000))
+                brows.append(BrowRaise(when / 1000, (when + length) / 1000))
             continue
         if kind == SILENCE_EVENT:
             symbol, stress, word, index = SILENCE, None, "", -1
@@ -326,8 +309,9 @@ def decode_utterance(data: bytes, sample_rate: int) -> Utterance:
         raise CodingError("a word without phonemes")
     tokens = tuple(Word(words[t][0], tuple(words[t][1]), "stream") if isinstance(t, int) else t
                    for t in order)
-    return Utterance(seed, tokens, tuple(timeline),
-                     Life(start, tuple(changes), tuple(blinks), tuple(brows)), samples)
+    return Performance(seed, tokens, tuple(timeline),
+                       Gestures(start, tuple(changes), tuple(blinks), tuple(brows)), samples,
+                       sample_rate, timing="synthesis")
 
 
 def _decode_pauses(dec: Decoder, m: _Models) -> list[Pause]:

@@ -18,7 +18,8 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 from ..errors import SnhcError
-from .codec import Header, Utterance
+from ..performance import Performance
+from .codec import Header
 from .packets import END, HEADER, SYNC, Packet, PacketReader
 from .session import StreamReader
 
@@ -93,7 +94,7 @@ class Received:
     reason: str = END_OF_STREAM  # or why the link ended early
 
 
-def receive(sock: socket.socket, on_utterance: Callable[[Header, Utterance], None],
+def receive(sock: socket.socket, on_utterance: Callable[[Header, Performance], None],
             idle_timeout: float = IDLE_TIMEOUT) -> Received:
     """Read a stream from a connected socket, calling `on_utterance` for each utterance as
     soon as its packet is in, until the end packet or the peer closes."""

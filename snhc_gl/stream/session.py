@@ -6,8 +6,9 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass, field
 
+from ..performance import Performance
 from .arith import CodingError
-from .codec import Header, Utterance, decode_utterance, encode_utterance
+from .codec import Header, decode_utterance, encode_utterance
 from .packets import END, HEADER, UTTERANCE, Packet, PacketReader
 
 log = logging.getLogger("snhc_gl")
@@ -31,7 +32,7 @@ class StreamWriter:
         self.since_header = 0.0
         return self._packet(HEADER, self.header.pack())
 
-    def utterance(self, u: Utterance) -> bytes:
+    def utterance(self, u: Performance) -> bytes:
         """The utterance's packet, after a header when one is due."""
         out = b""
         if self.since_header is None or self.since_header >= HEADER_EVERY:
@@ -57,13 +58,13 @@ class StreamReader:
     dropped: int = 0  # packets that checked out but could not be used
     _seq: int | None = None
 
-    def feed(self, data: bytes) -> list[tuple[Header, Utterance]]:
+    def feed(self, data: bytes) -> list[tuple[Header, Performance]]:
         return self._take(self.packets.feed(data))
 
-    def finish(self) -> list[tuple[Header, Utterance]]:
+    def finish(self) -> list[tuple[Header, Performance]]:
         return self._take(self.packets.finish())
 
-    def _take(self, packets: list[Packet]) -> list[tuple[Header, Utterance]]:
+    def _take(self, packets: list[Packet]) -> list[tuple[Header, Performance]]:
         out = []
         for p in packets:
             if self._seq is not None and p.seq != (self._seq + 1) % 256:
@@ -92,7 +93,7 @@ class StreamReader:
         log.warning("stream: dropped %s", why)
 
 
-def read_all(data: bytes) -> tuple[list[tuple[Header, Utterance]], StreamReader]:
+def read_all(data: bytes) -> tuple[list[tuple[Header, Performance]], StreamReader]:
     reader = StreamReader()
     got = reader.feed(data) + reader.finish()
     return got, reader

@@ -1,0 +1,81 @@
+"""What the face does, neutrally: a *performance*. Plain data, made by `prepare.py` from any
+source (text through the speech synthesiser today; a stream's events), and read by every
+consumer: the animation (animate.py), the stream codec (stream/codec.py), the sinks.
+
+A performance is its words (tokens), its timed phonemes (timeline) and where their timing
+came from, its gestures (the starting expression and its changes, blinks, brow raises), the
+length of its audio and, where it has been made, the audio itself. Times are seconds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .expression import NEUTRAL, Change, Expression
+from .ttp.types import Token, Word
+
+
+@dataclass(frozen=True)
+class Timed:
+    """A phoneme (or silence, `_`) of the spoken utterance, times in seconds."""
+
+    symbol: str
+    start: float
+    end: float
+    word: str = ""  # the word it belongs to; "" for silence
+    stress: int | None = None
+    word_index: int = -1  # which word of the utterance (0-based); -1 for silence
+
+
+@dataclass(frozen=True)
+class Blink:
+    """Both eyes shut and open again: from `start`, for `length` seconds (idle.py)."""
+
+    start: float
+    length: float
+
+
+@dataclass(frozen=True)
+class BrowRaise:
+    """The brows lifted around a stressed vowel: held from `start` to `end` (idle.py)."""
+
+    start: float  # the stressed vowel's onset
+    end: float
+
+
+@dataclass(frozen=True)
+class Gestures:
+    """The non-speech layers of a performance."""
+
+    start: Expression = NEUTRAL
+    changes: tuple[Change, ...] = ()
+    blinks: tuple[Blink, ...] = ()
+    brows: tuple[BrowRaise, ...] = ()
+
+
+#: Where a performance's phoneme times came from.
+TIMINGS = ("synthesis",)
+
+
+@dataclass(frozen=True)
+class Performance:
+    """One utterance: everything a sink or a receiver needs to reproduce it."""
+
+    seed: int
+    tokens: tuple[Token, ...]  # words and pauses (what is spoken), expression marks
+    timeline: tuple[Timed, ...]  # every phoneme and silence, covering the audio
+    gestures: Gestures
+    samples: int  # length of the audio, in samples
+    sample_rate: int
+    timing: str = "synthesis"
+    audio: np.ndarray | None = field(default=None, compare=False, repr=False)  # int16 mono
+
+    @property
+    def duration(self) -> float:
+        return self.samples / self.sample_rate
+
+    @property
+    def text(self) -> str:
+        return " ".join(t.text for t in self.tokens if isinstance(t, Word))

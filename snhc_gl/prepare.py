@@ -1,0 +1,106 @@
+"""One `prepare`: a performance from any source.
+
+* text: the front end (ttp) turns it into words and Table 1 phonemes, espeak-ng speaks them
+  (speech.py), and the gestures are planned on that timeline: the starting expression and
+  the inline tags' changes, seeded blinks, brow raises on stressed content words;
+* a received utterance (a stream's header and performance): its speech is resynthesised
+  from its phonemes with the header's voice settings, so the receiver has the sender's
+  audio; the face follows the sender's timing even where another espeak-ng differs.
+
+`say`, `encode`, `send`, `decode`, `receive` and the preview all prepare through here.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import idle, speech, ttp
+from . import expression as expr
+from .errors import SnhcError
+from .performance import Gestures, Performance, Timed
+from .stream.codec import Header
+
+log = logging.getLogger("snhc_gl")
+
+MAX_SEED = 2 ** 32 - 1
+
+
+@dataclass(frozen=True)
+class Voice:
+    """How the synthetic voice speaks."""
+
+    rate_wpm: int = speech.DEFAULT_RATE_WPM
+    pitch: int = speech.DEFAULT_PITCH
+
+
+@dataclass(frozen=True)
+class GestureOptions:
+    """What the face does besides speaking."""
+
+    expression: expr.Expression = expr.NEUTRAL  # at the start; inline tags change it
+    blinks: bool = True
+    brows: bool = True  # brow raises on stressed words
+
+
+def prepare(source: str | tuple[Header, Performance], seed: int = 0, voice: Voice = Voice(),
+            gestures: GestureOptions = GestureOptions()) -> Performance:
+    """The performance of `source`: a text to speak, or a received (header, performance)
+    whose audio is made again (its own seed, voice and gestures are kept)."""
+    if isinstance(source, str):
+        return _from_text(source, seed, voice, gestures)
+    return _from_stream(*source)
+
+
+def _from_text(text: str, seed: int, voice: Voice, options: GestureOptions) -> Performance:
+    if not 0 <= seed <= MAX_SEED:
+        raise SnhcError(f"--seed {seed} is out of range; give 0-{MAX_SEED}")
+    tokens = ttp.transcribe(text)
+    spoken = speech.synthesize(tokens, voice.rate_wpm, voice.pitch)
+    return Performance(seed, tokens, spoken.phonemes,
+                       plan_gestures(tokens, spoken.phonemes, spoken.duration, seed, options),
+                       len(spoken.samples), spoken.sample_rate, "synthesis", spoken.samples)
+
+
+def _from_stream(header: Header, u: Performance) -> Performance:
+    if header.voice != speech.VOICE or header.sample_rate != speech.SAMPLE_RATE:
+        raise SnhcError(f"the stream's voice {header.voice} at {header.sample_rate} Hz is "
+                        f"not this snhc-gl's ({speech.VOICE} at {speech.SAMPLE_RATE} Hz)")
+    spoken = speech.synthesize(u.tokens, header.rate_wpm, header.pitch)
+    samples = spoken.samples
+    if spoken.phonemes != u.timeline or len(samples) != u.samples:
+        log.warning("the resynthesised speech differs from the sender's (another espeak-ng?);"
+                    " the face follows the sender's timing")
+        samples = fit_length(samples, u.samples)
+    return Performance(u.seed, u.tokens, u.timeline, u.gestures, u.samples,
+                       header.sample_rate, u.timing, samples)
+
+
+def fit_length(samples: np.ndarray, n: int) -> np.ndarray:
+    """`samples` cut or padded with silence to n."""
+    return np.concatenate([samples[:n], np.zeros(max(0, n - len(samples)), samples.dtype)])
+
+
+def plan_gestures(tokens: tuple[ttp.Token, ...], timeline: tuple[Timed, ...],
+                  duration: float, seed: int, options: GestureOptions) -> Gestures:
+    """The expression script (start + inline tags), blinks and brow raises of an utterance."""
+    first_phoneme: dict[int, float] = {}
+    for seg in timeline:
+        first_phoneme.setdefault(seg.word_index, seg.start)
+    speech_end = max((p.end for p in timeline if p.word_index >= 0), default=0.0)
+    changes = []
+    words_seen = 0
+    for tok in tokens:
+        if isinstance(tok, ttp.Mark):  # the expression starts with the next word
+            when = first_phoneme.get(words_seen, speech_end)
+            changes.append(expr.Change(when, tok.expression))
+        elif isinstance(tok, ttp.Word):
+            words_seen += 1
+    content = {i for i, w in enumerate(ttp.words_of(tokens))
+               if w.source != "weak form" and len(w.sounds) >= 3}
+    return Gestures(
+        start=options.expression, changes=tuple(changes),
+        blinks=tuple(idle.blinks(seed, duration)) if options.blinks else (),
+        brows=tuple(idle.brow_raises(seed, timeline, content)) if options.brows else ())

@@ -1,0 +1,229 @@
+"""The sinks a run feeds: the MP4, PNG frames, the WAV, the trace, the .fap file and the cue
+exports, each behind one interface that the frame loop (play.py) drives:
+
+    start(placement)             once, before the first frame
+    frame(frame, image, points)  every frame: what was drawn, the picture, the feature
+                                 points in output pixels
+    finish()                     after the last frame: write what is left
+
+Each writes only temporary files that the run's `Outputs` publishes together. `Take` is what
+the sinks know of the run besides its frames: the audio, the phonemes, where it came from.
+"""
+
+from __future__ import annotations
+
+import json
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import animate, exporters
+from .performance import Timed
+from .phonetics import SILENCE, split_diphthong, viseme_of
+from .render import Placement
+from .video import Mp4Writer, Outputs, write_png, write_wav_to
+
+
+@dataclass(frozen=True)
+class Take:
+    """One run's audio and timeline, as the sinks need them."""
+
+    fps: float
+    duration: float
+    seed: int = 0
+    audio: tuple[np.ndarray, int] | None = None  # (int16 samples, rate)
+    phonemes: list[dict] = field(default_factory=list)  # the trace's phoneme entries
+    cues: exporters.Cues | None = None  # for the cue exports (what `say` spoke)
+
+
+@dataclass(frozen=True)
+class Targets:
+    """Where a run's outputs go (None: not written)."""
+
+    output: Path | None = None  # MP4
+    frames: Path | None = None  # a new folder of PNG frames
+    wav: Path | None = None
+    trace: Path | None = None
+    fap: Path | None = None
+    fap_fps: float | None = None  # the .fap file's frame rate (default: the video's)
+    cues: Path | None = None  # Rhubarb cues: .tsv, .json or .dat
+    speech_marks: Path | None = None  # Amazon Polly speech marks: .jsonl
+    visemes: Path | None = None  # Oculus/OpenXR viseme weights per frame: .csv
+
+    def exports(self) -> list[tuple[Path, tuple[str, ...]]]:
+        """The cue exports asked for, each with the file endings it writes."""
+        return [(Path(getattr(self, name)), endings)
+                for name, endings in exporters.OPTIONS.items()
+                if getattr(self, name) is not None]
+
+
+class Mp4Sink:
+    def __init__(self, outputs: Outputs, target: Path, size, take: Take):
+        self._scratch = tempfile.TemporaryDirectory()  # the speech, ffmpeg's second input
+        wav = None
+        if take.audio is not None:
+            wav = Path(self._scratch.name) / "speech.wav"
+            write_wav_to(wav, *take.audio)
+        self._writer = Mp4Writer(outputs.file(target, ".mp4"), size, take.fps, wav)
+
+    def start(self, placement: Placement) -> None:
+        pass
+
+    def frame(self, fr: animate.Frame, image: np.ndarray, points: np.ndarray) -> None:
+        self._writer.write(image)
+
+    def finish(self) -> None:
+        try:
+            self._writer.close()
+        finally:
+            self._scratch.cleanup()
+
+    def abort(self) -> None:
+        self._writer.abort()
+        self._scratch.cleanup()
+
+
+class FramesSink:
+    def __init__(self, outputs: Outputs, target: Path):
+        self._folder = outputs.folder(target)
+        self._n = 0
+
+    def start(self, placement: Placement) -> None:
+        pass
+
+    def frame(self, fr: animate.Frame, image: np.ndarray, points: np.ndarray) -> None:
+        write_png(self._folder / f"frame_{self._n:05d}.png", image)
+        self._n += 1
+
+    def finish(self) -> None:
+        pass
+
+
+class TraceSink:
+    """The machine-readable truth of what was drawn (README: The trace)."""
+
+    def __init__(self, outputs: Outputs, target: Path, face, take: Take):
+        self._path = outputs.file(target)
+        self._face, self._take = face, take
+        self._frames: list[dict] = []
+
+    def start(self, placement: Placement) -> None:
+        self._placement = placement
+
+    def frame(self, fr: animate.Frame, image: np.ndarray, points: np.ndarray) -> None:
+        face = self._face
+        gap = [float(face.point(lower, points)[1] - face.point(upper, points)[1])
+               for upper, lower in (("3.1", "3.3"), ("3.2", "3.4"))]
+        self._frames.append({
+            "time": round(fr.time, 6),
+            "viseme_select1": fr.viseme.viseme_select1,
+            "viseme_select2": fr.viseme.viseme_select2,
+            "viseme_blend": fr.viseme.viseme_blend,
+            "expression_select": fr.expression.select,
+            "expression_intensity": fr.expression.intensity,
+            "blink": round(fr.blink, 4),
+            "brow_raise": round(fr.brow, 4),
+            "eyelid_gap": [round(g, 3) for g in gap],
+            "points": face.feature_points(points),
+        })
+
+    def finish(self) -> None:
+        p, take = self._placement, self._take
+        data = {
+            "fps": take.fps,
+            "size": list(p.out_size),
+            "seed": take.seed,
+            "audio_seconds": round(take.duration, 6),
+            "frame_count": len(self._frames),
+            "fapu": {k: round(v * p.scale, 3) for k, v in self._face.fapu.as_dict().items()},
+            "phonemes": take.phonemes,
+            "frames": self._frames,
+        }
+        self._path.write_text(json.dumps(data, separators=(",", ":")), encoding="utf-8")
+
+
+class WavSink:
+    def __init__(self, outputs: Outputs, target: Path, take: Take):
+        self._path, self._take = outputs.file(target, ".wav"), take
+
+    def start(self, placement: Placement) -> None:
+        pass
+
+    def frame(self, fr: animate.Frame, image: np.ndarray, points: np.ndarray) -> None:
+        pass
+
+    def finish(self) -> None:
+        write_wav_to(self._path, *self._take.audio)
+
+
+class FramesKept:
+    """A sink that needs every frame at the end (the .fap file, the cue exports)."""
+
+    def start(self, placement: Placement) -> None:
+        self.frames: list[animate.Frame] = []
+
+    def frame(self, fr: animate.Frame, image: np.ndarray, points: np.ndarray) -> None:
+        self.frames.append(fr)
+
+
+class FapSink(FramesKept):
+    def __init__(self, outputs: Outputs, target: Path, take: Take, fps: float):
+        self._path, self._take, self._fps = outputs.file(target), take, fps
+
+    def finish(self) -> None:
+        from . import fapfile, fapframes
+        stream = fapframes.from_frames(self.frames, self._take.fps, self._take.duration,
+                                       self._fps)
+        self._path.write_text(fapfile.write(stream), encoding="utf-8")
+
+
+class CueSink(FramesKept):
+    def __init__(self, outputs: Outputs, target: Path, take: Take):
+        self._target, self._path, self._take = target, outputs.file(target), take
+
+    def finish(self) -> None:
+        cues = self._take.cues
+        frames = [(f.time, f.viseme.viseme_select1, f.viseme.viseme_select2,
+                   f.viseme.viseme_blend) for f in self.frames]
+        text = exporters.render(exporters.Cues(**{**cues.__dict__, "frames": frames}),
+                                self._target.suffix.lower())
+        self._path.write_text(text, encoding="utf-8")
+
+
+def sinks_for(targets: Targets, outputs: Outputs, face, size, take: Take) -> list:
+    """The sinks `targets` asks for, in the order they are fed."""
+    out: list = []
+    if targets.output is not None:
+        out.append(Mp4Sink(outputs, Path(targets.output), size, take))
+    if targets.frames is not None:
+        out.append(FramesSink(outputs, Path(targets.frames)))
+    if targets.trace is not None:
+        out.append(TraceSink(outputs, Path(targets.trace), face, take))
+    if targets.wav is not None and take.audio is not None:
+        out.append(WavSink(outputs, Path(targets.wav), take))
+    if targets.fap is not None:
+        out.append(FapSink(outputs, Path(targets.fap), take, targets.fap_fps or take.fps))
+    if take.cues is not None:
+        out += [CueSink(outputs, target, take) for target, _ in targets.exports()]
+    return out
+
+
+def phoneme_entries(timeline: tuple[Timed, ...]) -> list[dict]:
+    """The trace's phoneme list: diphthongs as their two parts, each with its viseme."""
+    out = []
+    for seg in timeline:
+        if seg.symbol == SILENCE:
+            out.append({"symbol": SILENCE, "viseme": 0, "start": round(seg.start, 6),
+                        "end": round(seg.end, 6), "word": ""})
+            continue
+        parts = split_diphthong(seg.symbol, seg.start, seg.end)
+        for part, start, end in parts:
+            entry = {"symbol": seg.symbol, "viseme": viseme_of(part),
+                     "start": round(start, 6), "end": round(end, 6), "word": seg.word,
+                     "stress": seg.stress}
+            if len(parts) > 1:
+                entry["part"] = part
+            out.append(entry)
+    return out
