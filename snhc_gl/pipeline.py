@@ -14,119 +14,21 @@ import numpy as np
 
 from . import animate, speech, ttp
 from .errors import SnhcError
-from .expression import NEUTRAL, Expression
+from .face import Face
 from .faces import fit_face, load_face  # noqa: F401  (the commands' face sources)
-from .face import Face, load_photo
+from .options import SayOptions, check_fps, check_outputs, stage_of
 from .performance import Performance
 from .play import Played, Stage, play
-from .prepare import GestureOptions, Voice, fit_length, prepare
+from .prepare import fit_length, prepare
 from .progress import terminal_progress  # noqa: F401  (the CLI's progress line)
-from .render import RENDERERS, composer
-from .sinks import Take, Targets, phoneme_entries
+from .render import RENDERERS  # noqa: F401  (the CLI's --renderer choices)
+from .sinks import Take, phoneme_entries
 from .stream.codec import Header
 from .stream.session import StreamWriter, read_all
 from .video import check_writable, read_wav, write_bytes
 
-MIN_SIZE, MAX_SIZE = 64, 4096
 log = logging.getLogger("snhc_gl")
 SayResult = Played
-
-
-@dataclass(frozen=True)
-class SayOptions:
-    """What a command was asked, as the CLI fills it; the stages get the parts they read
-    (`voice`, `gestures`, `targets`)."""
-
-    output: Path | None = None  # MP4
-    face: Path | None = None  # a face model (FACE.json) or a photo with one beside it
-    size: tuple[int, int] | None = None  # default: the photo's size
-    fps: float = 30.0
-    seed: int = 0
-    rate_wpm: int = speech.DEFAULT_RATE_WPM
-    pitch: int = speech.DEFAULT_PITCH
-    trace: Path | None = None
-    frames: Path | None = None  # folder for PNG frames
-    wav: Path | None = None
-    renderer: str = "gl"
-    expression: Expression = NEUTRAL  # at the start; inline tags change it
-    blinks: bool = True
-    brows: bool = True  # brow raises on stressed words
-    face_index: int = 0  # with a photo of several faces
-    background: Path | None = None  # a scene to compose the head into
-    place: tuple[float, float, float] | None = None  # X, Y of the head's centre, SCALE
-    fap: Path | None = None  # MPEG-4 .fap export
-    fap_fps: float | None = None  # its frame rate (default: the video's)
-    cues: Path | None = None  # Rhubarb cues: .tsv, .json or .dat
-    speech_marks: Path | None = None  # Amazon Polly speech marks: .jsonl
-    visemes: Path | None = None  # Oculus/OpenXR viseme weights per frame: .csv
-
-    def voice(self) -> Voice:
-        return Voice(self.rate_wpm, self.pitch)
-
-    def gestures(self) -> GestureOptions:
-        return GestureOptions(self.expression, self.blinks, self.brows)
-
-    def targets(self) -> Targets:
-        return Targets(self.output, self.frames, self.wav, self.trace, self.fap, self.fap_fps,
-                       self.cues, self.speech_marks, self.visemes)
-
-
-def output_size(face: Face, size: tuple[int, int] | None) -> tuple[int, int]:
-    if size is None:  # the photo's own size, trimmed to even numbers for yuv420p
-        w, h = face.size
-        return w - w % 2, h - h % 2
-    w, h = size
-    for v in (w, h):
-        if not MIN_SIZE <= v <= MAX_SIZE:
-            raise SnhcError(f"--size {w}x{h} is out of range; each side must be "
-                            f"{MIN_SIZE}-{MAX_SIZE} pixels")
-    if w % 2 or h % 2:
-        raise SnhcError(f"--size {w}x{h} has an odd side; H.264 (yuv420p) needs even sides")
-    return w, h
-
-
-def _check_fps(fps: float, flag: str = "--fps") -> None:
-    if not 1 <= fps <= 120:
-        raise SnhcError(f"{flag} {fps:g} is out of range; give 1-120")
-
-
-def _check_outputs(opts: SayOptions) -> None:
-    _check_fps(opts.fps)
-    targets = opts.targets()
-    for target in (targets.output, targets.trace, targets.wav, targets.fap, targets.cues,
-                   targets.speech_marks, targets.visemes):
-        if target is not None:
-            check_writable(Path(target))
-    if targets.frames is not None:
-        frames = Path(targets.frames)
-        check_writable(frames / "frame_00000.png" if frames.is_dir() else frames)
-    if targets.fap_fps is not None:
-        _check_fps(targets.fap_fps, "--fap-fps")
-    for target, endings in targets.exports():
-        if target.suffix.lower() not in endings:
-            raise SnhcError(f"{target}: this export writes {', '.join(endings)} files")
-
-
-def _stage(opts: SayOptions) -> Stage:
-    """The face, the output size and the renderer's maker, all checked."""
-    face = load_face(opts.face, opts.face_index)
-    if opts.renderer not in RENDERERS:
-        raise SnhcError(f"unknown renderer {opts.renderer!r}; use one of {', '.join(RENDERERS)}")
-    if opts.background is None:
-        if opts.place is not None:
-            raise SnhcError("--place needs --background SCENE")
-        size = output_size(face, opts.size)
-        return Stage(face, size, lambda: RENDERERS[opts.renderer](face, size))
-    if not Path(opts.background).is_file():
-        raise SnhcError(f"--background {opts.background} does not exist or is not a file")
-    scene = np.asarray(load_photo(opts.background))
-    if opts.size is not None:
-        raise SnhcError("--size and --background do not go together: the video has the "
-                        "scene's size")
-    if opts.renderer != "gl":
-        raise SnhcError("composing into a --background needs --renderer gl")
-    size = (scene.shape[1] - scene.shape[1] % 2, scene.shape[0] - scene.shape[0] % 2)
-    return Stage(face, size, lambda: composer(face, scene[:size[1], :size[0]], opts.place))
 
 
 def perform(text: str, opts: SayOptions) -> Performance:
@@ -158,15 +60,15 @@ def _frames(perf: Performance, fps: float) -> list[animate.Frame]:
 def say(text: str, opts: SayOptions, progress=None) -> Played:
     """Render `text` spoken by the face into the sinks `opts` names. Everything the user
     gave is checked before any work; the outputs are published together at the end."""
-    _check_outputs(opts)
-    stage = _stage(opts)
+    check_outputs(opts)
+    stage = stage_of(opts)
     perf = perform(text, opts)
     return play(_frames(perf, opts.fps), stage, _take(perf, opts, text), opts.targets(),
                 progress)
 
 
 def stream_header(face: Face, opts: SayOptions) -> Header:
-    _check_fps(opts.fps)
+    check_fps(opts.fps)
     return Header(opts.fps, face.identity, opts.rate_wpm, opts.pitch, speech.VOICE,
                   speech.SAMPLE_RATE)
 
@@ -207,7 +109,7 @@ def check_stream_face(header: Header, face: Face, opts: SayOptions) -> None:
 
 
 def stream_stage(header: Header, opts: SayOptions) -> Stage:
-    stage = _stage(replace(opts, fps=header.fps))
+    stage = stage_of(replace(opts, fps=header.fps))
     check_stream_face(header, stage.face, opts)
     return stage
 
@@ -216,7 +118,7 @@ def render_utterance(header: Header, u: Performance, opts: SayOptions, stage=Non
                      progress=None) -> Played:
     """Render one received utterance into the sinks `opts` names, as `say` would have."""
     opts = replace(opts, fps=header.fps)
-    _check_outputs(opts)
+    check_outputs(opts)
     stage = stage or stream_stage(header, opts)
     perf = prepare((header, u))
     return play(_frames(perf, header.fps), stage, _take(perf, opts), opts.targets(), progress)
@@ -234,7 +136,7 @@ def decode(data: bytes, opts: SayOptions, progress=None) -> Played:
                         "separately")
     header = got[0][0]
     opts = replace(opts, fps=header.fps)
-    _check_outputs(opts)
+    check_outputs(opts)
     stage = stream_stage(header, opts)
     if len(got) == 1:
         return render_utterance(header, got[0][1], opts, stage, progress)
@@ -322,9 +224,9 @@ def render_fap(path: Path, opts: SayOptions, audio_path: Path | None = None,
     if not stream.frames:
         raise SnhcError(f"{path} has no frames to render")
     opts = replace(opts, fps=stream.fps)
-    _check_outputs(opts)
+    check_outputs(opts)
     audio = read_wav(Path(audio_path)) if audio_path is not None else None
-    stage = _stage(opts)
+    stage = stage_of(opts)
     frames, ignored = fapframes.to_frames(stream)
     if ignored:
         names = ", ".join(f"{n} {fap_table()[n].name}" for n in ignored)

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from snhc_gl import fapfile, pipeline
 from snhc_gl.cli import main
 from snhc_gl.errors import SnhcError
+from snhc_gl.expression import Expression
 from snhc_gl.face import default_face
 from snhc_gl.phonetics import MPEG4_VISEMES
 
@@ -25,7 +26,7 @@ def spoken(tmp_path_factory):
     d = tmp_path_factory.mktemp("interop")
     opts = pipeline.SayOptions(trace=d / "say.json", fap=d / "say.fap", cues=d / "cues.tsv",
                                speech_marks=d / "marks.jsonl", visemes=d / "vis.csv", seed=3,
-                               expression=pipeline.Expression(1, 9))
+                               expression=Expression(1, 9))
     pipeline.say("[joy 9] " + TEXT, opts)
     for extra in ("cues.json", "cues.dat"):
         pipeline.say("[joy 9] " + TEXT, pipeline.SayOptions(cues=d / extra, seed=3))
