@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from . import meshfit
+from .landmarks import LANDMARK_MIRROR, find_faces
 from .face import LIP_PAIRS, MOUTH_LOOP
 
 #: Vertices taken directly from one landmark (0-based iBUG-68 index).
@@ -57,13 +58,6 @@ CONSTRUCTION: dict[str, dict[int, float]] = {
     "5.3": {46: 0.45, 35: 0.2, 14: 0.35}, "5.4": {41: 0.45, 31: 0.2, 2: 0.35},  # cheekbones
     "fold.l": {35: 0.45, 54: 0.45, 13: 0.10}, "fold.r": {31: 0.45, 48: 0.45, 3: 0.10},
 }
-
-#: iBUG-68 index of each landmark's mirror image (the face seen in a mirror).
-LANDMARK_MIRROR = ([16 - i for i in range(17)] + [26 - (i - 17) for i in range(17, 27)]
-                   + [27, 28, 29, 30, 35, 34, 33, 32, 31]
-                   + [45, 44, 43, 42, 47, 46, 39, 38, 37, 36, 41, 40]
-                   + [54, 53, 52, 51, 50, 49, 48, 59, 58, 57, 56, 55]
-                   + [64, 63, 62, 61, 60, 67, 66, 65])
 
 RING_SIZE = 18
 
@@ -309,7 +303,6 @@ def fit_photo(photo, known: dict[str, np.ndarray] | None = None, face_index: int
     from .face import Face, load_photo
     image = load_photo(photo)
     if known is None:
-        from .landmarks import find_faces
         faces = find_faces(image)
         if not faces:
             raise SnhcError(f"no face found in {photo}; give a frontal photo of one face, or "

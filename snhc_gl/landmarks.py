@@ -30,6 +30,12 @@ PREDICT_WIDTH = 300  # px: smaller faces are enlarged to this for prediction (dl
 BOX_SIDE = 2.15  # eye-to-mouth distances: the side of a face's box derived from its landmarks
 REFINE = 2  # predictions again from the box of the last prediction's landmarks
 BOX_SCALES = (0.9, 0.95, 1.0, 1.05, 1.1)  # each prediction is the mean over these box sizes
+#: iBUG-68 index of each landmark's mirror image (the face seen in a mirror).
+LANDMARK_MIRROR = ([16 - i for i in range(17)] + [26 - (i - 17) for i in range(17, 27)]
+                   + [27, 28, 29, 30, 35, 34, 33, 32, 31]
+                   + [45, 44, 43, 42, 47, 46, 39, 38, 37, 36, 41, 40]
+                   + [54, 53, 52, 51, 50, 49, 48, 59, 58, 57, 56, 55]
+                   + [64, 63, 62, 61, 60, 67, 66, 65])
 
 
 @functools.cache
@@ -56,7 +62,6 @@ def _predict(predictor, pixels: np.ndarray, box: np.ndarray, k: float,
     `mirror_width` is given, mapped back (x -> width - 1 - x, left and right swapped)."""
     import dlib
 
-    from .fit import LANDMARK_MIRROR
     x0, y0, x1, y1 = box
     if mirror_width is not None:
         x0, x1 = mirror_width - 1 - x1, mirror_width - 1 - x0

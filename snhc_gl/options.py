@@ -18,7 +18,7 @@ from .face import Face, load_photo
 from .faces import load_face
 from .play import Stage
 from .prepare import GestureOptions, Voice
-from .render import RENDERERS, composer
+from .render.registry import RENDERERS, composer
 from .sinks import Targets
 from .video import check_writable
 

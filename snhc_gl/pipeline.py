@@ -21,7 +21,6 @@ from .performance import Performance
 from .play import Played, Stage, play
 from .prepare import fit_length, prepare
 from .progress import terminal_progress  # noqa: F401  (the CLI's progress line)
-from .render import RENDERERS  # noqa: F401  (the CLI's --renderer choices)
 from .sinks import Take, phoneme_entries
 from .stream.codec import Header
 from .stream.session import StreamWriter, read_all

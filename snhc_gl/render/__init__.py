@@ -6,7 +6,6 @@ interior quads, in photo pixels) and hands it to whichever renderer it was given
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -55,37 +54,3 @@ class Renderer(Protocol):
 
     def close(self) -> None: ...
 
-
-def _gl(face, size: tuple[int, int]) -> Renderer:
-    from .gl import GlRenderer
-    return GlRenderer(face, size)
-
-
-def _cpu(mapping: str):
-    def make(face, size: tuple[int, int]) -> Renderer:
-        from .cpu import CpuRenderer
-        return CpuRenderer(face, size, mapping)
-    return make
-
-
-#: The one registry of renderers: gl, moderngl (the default); cpu, the paper's forward
-#: mapping + NSAT; cpu-inverse, inverse mapping with bilinear sampling.
-RENDERERS: dict[str, Callable] = {"gl": _gl, "cpu": _cpu("forward"),
-                                  "cpu-inverse": _cpu("inverse")}
-
-
-def composer(face, scene: np.ndarray, place: tuple[float, float, float] | None) -> Renderer:
-    """A GL renderer that draws the head into `scene`: the photo scaled by SCALE with the
-    head's centre (the outer ring's centroid) at X, Y (default: centred, fitting the scene)."""
-    from .gl import GlRenderer
-    h, w = scene.shape[:2]
-    ring = np.array([face.point(n) for n in face.names if n.startswith("ring.")])
-    centre = ring.mean(axis=0)
-    if place is None:
-        extent = ring.max(axis=0) - ring.min(axis=0)
-        scale = 0.8 * min(w / extent[0], h / extent[1])
-        x, y = w / 2, h / 2
-    else:
-        x, y, scale = place
-    placement = Placement((w, h), scale, (x - centre[0] * scale, y - centre[1] * scale))
-    return GlRenderer(face, (w, h), scene=scene, placement=placement)
