@@ -26,18 +26,21 @@ import numpy as np
 from . import expression as expr
 from . import idle
 from .face import constrain
-from .fap import fap_vector, viseme_faps
-from .phonetics import SILENCE, split_diphthong, viseme_of
+from .fap import Fap, fap_vector, viseme_faps
+from .phonetics import SILENCE, Viseme, split_diphthong, viseme_of
 from .performance import Gestures, Timed
 
 BLEND_MAX = 63
-BILABIAL = 1  # viseme of /p b m/: its closure must be seen
+BILABIAL = Viseme.P_B_M  # its closure must be seen
 #: Visemes whose lip contact wins over an expression: /p b m/ and /f v/.
-CONTACT_VISEMES = (1, 2)
+CONTACT_VISEMES = (Viseme.P_B_M, Viseme.F_V)
 #: The FAPs that open the lips (jaw, inner and outer lip heights). An expression's share of
 #: them yields to a contact viseme, as Greta weighs speech against expression on the lips;
 #: its corners (the smile itself) stay.
-LIP_OPENING_FAPS = (3, 4, 5, 8, 9, 10, 11, 51, 52, 55, 56, 57, 58)
+LIP_OPENING_FAPS = (Fap.OPEN_JAW, Fap.LOWER_T_MIDLIP, Fap.RAISE_B_MIDLIP, Fap.LOWER_T_LIP_LM,
+                    Fap.LOWER_T_LIP_RM, Fap.RAISE_B_LIP_LM, Fap.RAISE_B_LIP_RM,
+                    Fap.LOWER_T_MIDLIP_O, Fap.RAISE_B_MIDLIP_O, Fap.LOWER_T_LIP_LM_O,
+                    Fap.LOWER_T_LIP_RM_O, Fap.RAISE_B_LIP_LM_O, Fap.RAISE_B_LIP_RM_O)
 #: A pause longer than this holds the neutral face until shortly before the next phoneme.
 HOLD_PAUSE = 0.25
 REOPEN_LEAD = 0.12

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SnhcError
-from .fap import N_FAPS, fap_table, limits
+from .fap import N_FAPS, Fap, fap_table, limits
 from .paths import asset_path
 
 N_VERTICES = 85
@@ -116,7 +116,8 @@ def model_limits() -> tuple[np.ndarray, np.ndarray]:
 
 
 #: (upper, lower) eyelid FAPs of each eye: together they can close the eye, no further.
-EYELID_FAPS = ((19, 21), (20, 22))
+EYELID_FAPS = ((Fap.CLOSE_T_L_EYELID, Fap.CLOSE_B_L_EYELID),
+               (Fap.CLOSE_T_R_EYELID, Fap.CLOSE_B_R_EYELID))
 EYE_CLOSED = 1024  # IRISD0 is the neutral lid gap, so 1024 IRISD closes it
 
 
@@ -310,7 +311,8 @@ class Face:
         the still outer ring; yaw and pitch shift the face sideways and up or down, the nose
         most, as a small turn seen from the front does."""
         inner, pivot, depth = self._head
-        pitch, yaw, roll = (faps[48] * 1e-5, faps[49] * 1e-5, faps[50] * 1e-5)
+        pitch, yaw, roll = (faps[Fap.HEAD_PITCH] * 1e-5, faps[Fap.HEAD_YAW] * 1e-5,
+                            faps[Fap.HEAD_ROLL] * 1e-5)
         v = v.copy()
         if roll:
             c, s = np.cos(-roll), np.sin(-roll)  # + toward the face's right shoulder
@@ -327,7 +329,7 @@ class Face:
         Lips cannot pass through each other: where an inner lower-lip point would rise above
         its upper partner (a pressed closure under a smile, say) the two meet halfway."""
         v = self.neutral + np.tensordot(faps, self.displacement_basis, axes=1)
-        if faps[48] or faps[49] or faps[50]:
+        if faps[Fap.HEAD_PITCH] or faps[Fap.HEAD_YAW] or faps[Fap.HEAD_ROLL]:
             v = self._turn_head(v, faps)
         upper, lower = self._lip_pairs
         crossed = v[lower, 1] < v[upper, 1]

@@ -10,12 +10,88 @@ from __future__ import annotations
 import functools
 import json
 from dataclasses import dataclass
+from enum import IntEnum
 
 import numpy as np
 
 from .paths import asset_path
 
 N_FAPS = 68  # FAP numbers 1..68; arrays have N_FAPS + 1 entries, index 0 unused
+
+
+class Fap(IntEnum):
+    """The low-level FAPs by their MPEG-4 names (ISO/IEC 14496-2 Annex C; unit, positive
+    direction and the feature point moved, from assets/fap_table.json)."""
+
+    VISEME = 1  # high-level: viseme_select1, viseme_select2, viseme_blend
+    EXPRESSION = 2  # high-level: two expressions and their intensities
+    OPEN_JAW = 3  # MNS, down, 2.1
+    LOWER_T_MIDLIP = 4  # MNS, down, 2.2
+    RAISE_B_MIDLIP = 5  # MNS, up, 2.3
+    STRETCH_L_CORNERLIP = 6  # MW, left, 2.4
+    STRETCH_R_CORNERLIP = 7  # MW, right, 2.5
+    LOWER_T_LIP_LM = 8  # MNS, down, 2.6
+    LOWER_T_LIP_RM = 9  # MNS, down, 2.7
+    RAISE_B_LIP_LM = 10  # MNS, up, 2.8
+    RAISE_B_LIP_RM = 11  # MNS, up, 2.9
+    RAISE_L_CORNERLIP = 12  # MNS, up, 2.4
+    RAISE_R_CORNERLIP = 13  # MNS, up, 2.5
+    THRUST_JAW = 14  # MNS, forward, 2.1
+    SHIFT_JAW = 15  # MW, right, 2.1
+    PUSH_B_LIP = 16  # MNS, forward, 2.3
+    PUSH_T_LIP = 17  # MNS, forward, 2.2
+    DEPRESS_CHIN = 18  # MNS, up, 2.10
+    CLOSE_T_L_EYELID = 19  # IRISD, down, 3.1
+    CLOSE_T_R_EYELID = 20  # IRISD, down, 3.2
+    CLOSE_B_L_EYELID = 21  # IRISD, up, 3.3
+    CLOSE_B_R_EYELID = 22  # IRISD, up, 3.4
+    YAW_L_EYEBALL = 23  # AU, left, 3.5
+    YAW_R_EYEBALL = 24  # AU, left, 3.6
+    PITCH_L_EYEBALL = 25  # AU, down, 3.5
+    PITCH_R_EYEBALL = 26  # AU, down, 3.6
+    THRUST_L_EYEBALL = 27  # ES, forward, 3.5
+    THRUST_R_EYEBALL = 28  # ES, forward, 3.6
+    DILATE_L_PUPIL = 29  # IRISD, growing, 3.5
+    DILATE_R_PUPIL = 30  # IRISD, growing, 3.6
+    RAISE_L_I_EYEBROW = 31  # ENS, up, 4.1
+    RAISE_R_I_EYEBROW = 32  # ENS, up, 4.2
+    RAISE_L_M_EYEBROW = 33  # ENS, up, 4.3
+    RAISE_R_M_EYEBROW = 34  # ENS, up, 4.4
+    RAISE_L_O_EYEBROW = 35  # ENS, up, 4.5
+    RAISE_R_O_EYEBROW = 36  # ENS, up, 4.6
+    SQUEEZE_L_EYEBROW = 37  # ES, right, 4.1
+    SQUEEZE_R_EYEBROW = 38  # ES, left, 4.2
+    PUFF_L_CHEEK = 39  # ES, left, 5.1
+    PUFF_R_CHEEK = 40  # ES, right, 5.2
+    LIFT_L_CHEEK = 41  # ENS, up, 5.3
+    LIFT_R_CHEEK = 42  # ENS, up, 5.4
+    SHIFT_TONGUE_TIP = 43  # MW, right, 6.1
+    RAISE_TONGUE_TIP = 44  # MNS, up, 6.1
+    THRUST_TONGUE_TIP = 45  # MW, forward, 6.1
+    RAISE_TONGUE = 46  # MNS, up, 6.2
+    TONGUE_ROLL = 47  # AU, concave_up, 6.3
+    HEAD_PITCH = 48  # AU, down, 7.1
+    HEAD_YAW = 49  # AU, left, 7.1
+    HEAD_ROLL = 50  # AU, right, 7.1
+    LOWER_T_MIDLIP_O = 51  # MNS, down, 8.1
+    RAISE_B_MIDLIP_O = 52  # MNS, up, 8.2
+    STRETCH_L_CORNERLIP_O = 53  # MW, left, 8.3
+    STRETCH_R_CORNERLIP_O = 54  # MW, right, 8.4
+    LOWER_T_LIP_LM_O = 55  # MNS, down, 8.5
+    LOWER_T_LIP_RM_O = 56  # MNS, down, 8.6
+    RAISE_B_LIP_LM_O = 57  # MNS, up, 8.7
+    RAISE_B_LIP_RM_O = 58  # MNS, up, 8.8
+    RAISE_L_CORNERLIP_O = 59  # MNS, up, 8.3
+    RAISE_R_CORNERLIP_O = 60  # MNS, up, 8.4
+    STRETCH_L_NOSE = 61  # ENS, left, 9.1
+    STRETCH_R_NOSE = 62  # ENS, right, 9.2
+    RAISE_NOSE = 63  # ENS, up, 9.3
+    BEND_NOSE = 64  # ENS, right, 9.3
+    RAISE_L_EAR = 65  # ENS, up, 10.1
+    RAISE_R_EAR = 66  # ENS, up, 10.2
+    PULL_L_EAR = 67  # ENS, left, 10.3
+    PULL_R_EAR = 68  # ENS, right, 10.4
+
 
 #: The positive direction of a FAP in image coordinates (x right, y down). "Left" is the
 #: face's own left, which is the image's right for an unmirrored frontal photo.

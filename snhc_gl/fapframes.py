@@ -8,7 +8,7 @@ import numpy as np
 from . import animate
 from . import expression as expr
 from .face import constrain, influence_table
-from .fap import N_FAPS, viseme_faps
+from .fap import N_FAPS, Fap, viseme_faps
 from .fapfile import FapFrame, FapStream
 from .phonetics import MPEG4_TO_PAPER, PAPER_TO_MPEG4
 
@@ -64,7 +64,8 @@ def to_frames(stream: FapStream) -> tuple[list[animate.Frame], list[int]]:
     A frame's low-level FAPs are taken as they are; FAP 1 (the viseme blend) and FAP 2 (the
     expressions) fill in the FAPs the frame does not give itself, through the same viseme
     and expression definitions as speech."""
-    drawable = set(influence_table()) | {44, 48, 49, 50}
+    drawable = set(influence_table()) | {Fap.RAISE_TONGUE_TIP, Fap.HEAD_PITCH, Fap.HEAD_YAW,
+                                          Fap.HEAD_ROLL}
     ignored: set[int] = set()
     out = []
     for k, fr in enumerate(stream.frames):

@@ -14,6 +14,7 @@ import bisect
 import numpy as np
 
 from .face import EYE_CLOSED, EYELID_FAPS
+from .fap import Fap
 from .performance import Blink, BrowRaise, Timed
 
 BLINK_GAP = (2.0, 6.0)  # seconds between blink starts
@@ -23,7 +24,9 @@ CLOSING, OPENING = 0.35, 0.5  # shares of a blink spent closing and opening; the
 
 BROW_CHANCE = 0.4  # of a primary-stressed content word
 BROW_GAP = 1.2  # seconds at least between brow raises
-BROW_FAPS = {31: 55, 32: 55, 33: 70, 34: 70, 35: 50, 36: 50}  # ENS, a gentle lift
+BROW_FAPS = {Fap.RAISE_L_I_EYEBROW: 55, Fap.RAISE_R_I_EYEBROW: 55,  # ENS, a gentle lift
+             Fap.RAISE_L_M_EYEBROW: 70, Fap.RAISE_R_M_EYEBROW: 70,
+             Fap.RAISE_L_O_EYEBROW: 50, Fap.RAISE_R_O_EYEBROW: 50}
 BROW_RISE, BROW_FALL = 0.12, 0.3  # seconds before the vowel / after it
 
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .face import MOUTH_LOOP, Face
+from .fap import Fap
 
 TEXTURE = "mouth_interior.png"
 TEXTURE_HEIGHT = 256
@@ -53,8 +54,9 @@ def mouth_quads(face: Face, vertices: np.ndarray, faps: np.ndarray) -> MouthQuad
     right, left = face.point("2.5"), face.point("2.4")  # neutral inner corners
     cx, lip_y = (right[0] + left[0]) / 2, face.point("2.2")[1]
     half_w = (left[0] - right[0]) / 2
-    jaw = face.displacement_basis[3, face.index["2.1"]] * faps[3] \
-        + face.displacement_basis[15, face.index["2.1"]] * faps[15]
+    chin = face.index["2.1"]
+    jaw = face.displacement_basis[Fap.OPEN_JAW, chin] * faps[Fap.OPEN_JAW] \
+        + face.displacement_basis[Fap.SHIFT_JAW, chin] * faps[Fap.SHIFT_JAW]
     loop = vertices[[face.index[n] for n in MOUTH_LOOP]]
     pad = 0.2 * mns
     (x0, y0), (x1, y1) = loop.min(axis=0) - pad, loop.max(axis=0) + pad
@@ -62,7 +64,7 @@ def mouth_quads(face: Face, vertices: np.ndarray, faps: np.ndarray) -> MouthQuad
     upper = _rect(cx - 0.9 * half_w, lip_y - 0.5 * mns, cx + 0.9 * half_w, lip_y + 0.07 * mns)
     lw = 0.85 * half_w
     lower = np.array(_rect(cx - lw, lip_y + 0.01 * mns, cx + lw, lip_y + 0.5 * mns)) + jaw
-    raise_tongue = faps[44] * unit
+    raise_tongue = faps[Fap.RAISE_TONGUE_TIP] * unit
     tw = 0.55 * half_w
     tongue = np.array(_rect(cx - tw, lip_y + 0.45 * mns, cx + tw, lip_y + 1.05 * mns)) \
         + jaw - [0, raise_tongue]

@@ -118,6 +118,30 @@ VISEMES: dict[int, tuple[str, ...]] = {
     18: ("AO",),
 }
 
+class Viseme(enum.IntEnum):
+    """Table 2's visemes by the phonemes they show (0: silence, the neutral face)."""
+
+    SILENCE = 0  # the neutral face
+    P_B_M = 1  # lips pressed together
+    F_V = 2  # lower lip against the upper teeth
+    TH_DH = 3  # tongue between the teeth
+    T_D_Y = 4
+    K_G = 5
+    CH_JH_SH_ZH = 6  # lips pushed forward
+    S_Z = 7
+    N_L_NX = 8
+    R_W = 9  # lips rounded
+    AA_AH = 10  # the widest open
+    EH_AE_EY_HH = 11
+    IH_IY = 12  # lips spread
+    OW = 13  # rounded, open
+    UH = 14
+    UW = 15  # rounded, narrow
+    AX = 16
+    ER = 17
+    AO = 18
+
+
 _VISEME_OF = {sym: v for v, syms in VISEMES.items() for sym in syms}
 
 #: Share of a diphthong's duration given to its first part. The paper: "shorter duration at

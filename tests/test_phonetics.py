@@ -89,3 +89,17 @@ def test_diphthongs_split_with_the_shorter_part_first(sym, first, second):
 
 def test_monophthongs_are_not_split():
     assert split_diphthong("IY", 0.2, 0.4) == [("IY", 0.2, 0.4)]
+
+
+def test_the_viseme_enum_names_table_2s_phonemes():
+    from snhc_gl.phonetics import Viseme
+    assert [v.value for v in Viseme] == list(VISEMES)
+    for v, symbols in VISEMES.items():
+        assert Viseme(v).name == ("_".join(symbols).upper() or "SILENCE")
+
+
+def test_the_fap_enum_is_the_fap_table():
+    from snhc_gl.fap import Fap, fap_table
+    assert {f.value: f.name.lower() for f in Fap if f.value >= 3} == \
+        {n: spec.name for n, spec in fap_table().items()}
+    assert Fap.VISEME == 1 and Fap.EXPRESSION == 2
