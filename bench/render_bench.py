@@ -31,7 +31,8 @@ from PIL import Image
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from snhc_gl import expression as E  # noqa: E402
-from snhc_gl.face import constrain, default_face  # noqa: E402
+from snhc_gl.face import default_face  # noqa: E402
+from snhc_gl.fap import constrain  # noqa: E402
 from snhc_gl.fap import viseme_faps  # noqa: E402
 from snhc_gl.render import FrameGeometry  # noqa: E402
 from snhc_gl.render.cpu import CpuRenderer  # noqa: E402

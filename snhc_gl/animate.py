@@ -25,8 +25,7 @@ import numpy as np
 
 from . import expression as expr
 from . import idle
-from .face import constrain
-from .fap import Fap, fap_vector, viseme_faps
+from .fap import Fap, constrain, fap_vector, viseme_faps
 from .phonetics import SILENCE, Viseme, split_diphthong, viseme_of
 from .performance import Gestures, Timed
 

@@ -11,7 +11,9 @@ from pathlib import Path
 from . import expression, pipeline, ttp
 from .arguments import build_parser, options_of, read_text
 from .errors import SnhcError
+from .faces import fit_face
 from .phonetics import split_diphthong, viseme_of
+from .progress import terminal_progress
 
 
 def cmd_say(args: argparse.Namespace) -> int:
@@ -21,7 +23,7 @@ def cmd_say(args: argparse.Namespace) -> int:
     if all(o is None for o in outputs):
         raise SnhcError("say needs an output: -o OUT.mp4, --frames DIR, --wav, --trace, "
                         "--fap, --cues, --speech-marks or --visemes")
-    result = pipeline.say(text, options_of(args), progress=pipeline.terminal_progress())
+    result = pipeline.say(text, options_of(args), progress=terminal_progress())
     print(f"{result.frame_count} frames, {result.audio_seconds:.2f} s of speech, "
           f"{result.size[0]}x{result.size[1]}, rendered at {result.real_time_factor:.1f}x "
           f"real time", file=sys.stderr)
@@ -58,7 +60,7 @@ def cmd_decode(args: argparse.Namespace) -> int:
         play_stream(data, opts)
         if not (args.output or args.frames or args.wav or args.trace):
             return 0
-    result = pipeline.decode(data, opts, progress=pipeline.terminal_progress())
+    result = pipeline.decode(data, opts, progress=terminal_progress())
     print(f"{result.frame_count} frames, {result.audio_seconds:.2f} s of speech, "
           f"{result.size[0]}x{result.size[1]}, rendered at {result.real_time_factor:.1f}x "
           f"real time", file=sys.stderr)
@@ -137,7 +139,7 @@ def cmd_render(args: argparse.Namespace) -> int:
                                trace=args.trace, frames=args.frames, renderer=args.renderer,
                                blinks=False, brows=False)
     result = pipeline.render_fap(args.fapfile, opts, args.audio,
-                                 progress=pipeline.terminal_progress())
+                                 progress=terminal_progress())
     print(f"{result.frame_count} frames, {result.size[0]}x{result.size[1]}, rendered at "
           f"{result.real_time_factor:.1f}x real time", file=sys.stderr)
     return 0
@@ -150,7 +152,7 @@ def cmd_fit(args: argparse.Namespace) -> int:
         if target is not None:
             from .video import check_writable
             check_writable(target)
-    fitted = pipeline.fit_face(args.photo, args.points, args.face_index)
+    fitted = fit_face(args.photo, args.points, args.face_index)
     print(fitted.quality.summary(), file=sys.stderr)
     if args.output is not None:
         fitted.face.save_atomic(args.output)

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SnhcError
-from .fap import N_FAPS, Fap, fap_table, limits
+from .fap import EYELID_FAPS, N_FAPS, Fap, fap_table
 from .paths import asset_path
 
 N_VERTICES = 85
@@ -103,32 +103,6 @@ def _influence_data() -> dict:
 def influence_table() -> dict[int, dict[str, float]]:
     """FAP number -> {vertex name: weight} (assets/fap_influence.json)."""
     return {int(k): v for k, v in _influence_data()["influence"].items()}
-
-
-@functools.cache
-def model_limits() -> tuple[np.ndarray, np.ndarray]:
-    """Per-FAP (min, max) vectors: the model's limits where it sets them, MPEG-4's elsewhere."""
-    hi = limits()
-    lo = -hi
-    for k, (a, b) in _influence_data()["limits"].items():
-        lo[int(k)], hi[int(k)] = a, b
-    return lo, hi
-
-
-#: (upper, lower) eyelid FAPs of each eye: together they can close the eye, no further.
-EYELID_FAPS = ((Fap.CLOSE_T_L_EYELID, Fap.CLOSE_B_L_EYELID),
-               (Fap.CLOSE_T_R_EYELID, Fap.CLOSE_B_R_EYELID))
-EYE_CLOSED = 1024  # IRISD0 is the neutral lid gap, so 1024 IRISD closes it
-
-
-def constrain(faps: np.ndarray) -> np.ndarray:
-    """Summed FAPs clamped to the model's limits; an upper lid stops at the lower lid."""
-    lo, hi = model_limits()
-    f = np.clip(faps, lo, hi)
-    for upper, lower in EYELID_FAPS:
-        if f[upper] + f[lower] > EYE_CLOSED:
-            f[upper] = EYE_CLOSED - f[lower]
-    return f
 
 
 #: The least part of its neutral area that animation leaves any triangle (Face._unfold).

@@ -157,3 +157,33 @@ def viseme_faps() -> dict[int, np.ndarray]:
     data = json.loads(asset_path("visemes.json").read_text(encoding="utf-8"))["visemes"]
     return {int(v): fap_vector({int(k): x for k, x in d["faps"].items()})
             for v, d in data.items()}
+
+
+# ---- the rules every frame's FAPs obey ---------------------------------------------------
+
+@functools.cache
+def model_limits() -> tuple[np.ndarray, np.ndarray]:
+    """Per-FAP (min, max) vectors: the face model's limits where it sets them
+    (assets/fap_influence.json), MPEG-4's elsewhere."""
+    hi = limits()
+    lo = -hi
+    model = json.loads(asset_path("fap_influence.json").read_text(encoding="utf-8"))["limits"]
+    for k, (a, b) in model.items():
+        lo[int(k)], hi[int(k)] = a, b
+    return lo, hi
+
+
+#: (upper, lower) eyelid FAPs of each eye: together they can close the eye, no further.
+EYELID_FAPS = ((Fap.CLOSE_T_L_EYELID, Fap.CLOSE_B_L_EYELID),
+               (Fap.CLOSE_T_R_EYELID, Fap.CLOSE_B_R_EYELID))
+EYE_CLOSED = 1024  # IRISD0 is the neutral lid gap, so 1024 IRISD closes it
+
+
+def constrain(faps: np.ndarray) -> np.ndarray:
+    """Summed FAPs clamped to the model's limits; an upper lid stops at the lower lid."""
+    lo, hi = model_limits()
+    f = np.clip(faps, lo, hi)
+    for upper, lower in EYELID_FAPS:
+        if f[upper] + f[lower] > EYE_CLOSED:
+            f[upper] = EYE_CLOSED - f[lower]
+    return f

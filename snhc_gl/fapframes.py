@@ -7,8 +7,8 @@ import numpy as np
 
 from . import animate
 from . import expression as expr
-from .face import constrain, influence_table
-from .fap import N_FAPS, Fap, viseme_faps
+from .face import influence_table
+from .fap import N_FAPS, Fap, constrain, viseme_faps
 from .fapfile import FapFrame, FapStream
 from .phonetics import MPEG4_TO_PAPER, PAPER_TO_MPEG4
 

@@ -13,8 +13,7 @@ import bisect
 
 import numpy as np
 
-from .face import EYE_CLOSED, EYELID_FAPS
-from .fap import Fap
+from .fap import EYE_CLOSED, EYELID_FAPS, Fap
 from .performance import Blink, BrowRaise, Timed
 
 BLINK_GAP = (2.0, 6.0)  # seconds between blink starts

@@ -15,12 +15,11 @@ import numpy as np
 from . import animate, speech, ttp
 from .errors import SnhcError
 from .face import Face
-from .faces import fit_face, load_face  # noqa: F401  (the commands' face sources)
+from .faces import load_face
 from .options import SayOptions, check_fps, check_outputs, stage_of
 from .performance import Performance
 from .play import Played, Stage, play
 from .prepare import fit_length, prepare
-from .progress import terminal_progress  # noqa: F401  (the CLI's progress line)
 from .sinks import Take, phoneme_entries
 from .stream.codec import Header
 from .stream.session import StreamWriter, read_all

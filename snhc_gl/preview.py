@@ -27,7 +27,8 @@ import numpy as np
 
 from . import animate, expression, idle, pipeline
 from .errors import SnhcError
-from .face import Face, constrain
+from .face import Face
+from .fap import constrain
 from .paths import shader_source
 from .performance import Performance
 from .prepare import GestureOptions, prepare

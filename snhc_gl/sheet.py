@@ -10,7 +10,8 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from . import expression as expr
-from .face import Face, constrain
+from .face import Face
+from .fap import constrain
 from .fap import N_FAPS, viseme_faps
 from .idle import blink_faps, closure
 from .performance import Blink

@@ -6,7 +6,8 @@ from PIL import Image
 
 from snhc_gl import expression as E
 from snhc_gl import pipeline
-from snhc_gl.face import constrain, default_face
+from snhc_gl.face import default_face
+from snhc_gl.fap import constrain
 from snhc_gl.fap import viseme_faps
 from snhc_gl.render import FrameGeometry
 from snhc_gl.render.cpu import CpuRenderer, nsat

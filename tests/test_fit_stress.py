@@ -10,8 +10,8 @@ import pytest
 from snhc_gl import expression as E
 from snhc_gl import fit, idle, meshfit
 from snhc_gl.errors import SnhcError
-from snhc_gl.face import Face, constrain, default_face, model_limits, signed_areas
-from snhc_gl.fap import N_FAPS, viseme_faps
+from snhc_gl.face import Face, default_face, signed_areas
+from snhc_gl.fap import N_FAPS, constrain, model_limits, viseme_faps
 
 #: The smallest angle any stressed fit may have (measured over the 270 cases: 2.5 degrees,
 #: a lid middle between noisy lid and brow landmarks; 1% of the cases under 3.8, 5% under
