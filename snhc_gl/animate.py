@@ -160,18 +160,26 @@ def tween(keys: list[Key], fps: float, n_frames: int) -> list[VisemeFrame]:
 
 def compose(visemes: list[VisemeFrame], life: Gestures, fps: float) -> list[Frame]:
     expressions = expr.track(life.start, list(life.changes), fps, len(visemes))
-    brow_faps = fap_vector(idle.BROW_FAPS)
     frames = []
     for f, (vis, ex) in enumerate(zip(visemes, expressions)):
         t = f / fps
         brow = max((idle.brow_level(b, t) for b in life.brows), default=0.0)
         blink = idle.closure_at(life.blinks, t, fps)
-        face_faps = expr.faps_of(ex)
-        face_faps[list(LIP_OPENING_FAPS)] *= 1.0 - vis.contact
-        faps = constrain(vis.faps + face_faps + brow * brow_faps)
-        faps = constrain(np.rint(faps + idle.blink_faps(blink, faps)))
-        frames.append(Frame(f, t, vis, ex, blink, brow, faps))
+        frames.append(Frame(f, t, vis, ex, blink, brow, layered(vis, ex, brow, blink)))
     return frames
+
+
+def layered(vis: VisemeFrame, ex: expr.Expression, brow: float, blink: float) -> np.ndarray:
+    """A frame's FAPs from its layers: viseme + expression (its lip opening yielding to a
+    lip contact) + brow raise, clamped; then the blink from wherever that put the lids."""
+    face_faps = expr.faps_of(ex)
+    face_faps[list(LIP_OPENING_FAPS)] *= 1.0 - vis.contact
+    faps = constrain(vis.faps + face_faps + brow * fap_vector(idle.BROW_FAPS))
+    return constrain(np.rint(faps + idle.blink_faps(blink, faps)))
+
+
+#: The face at rest: silence's viseme, no lip contact.
+REST = VisemeFrame(Viseme.SILENCE, Viseme.SILENCE, BLEND_MAX, viseme_faps()[Viseme.SILENCE])
 
 
 def animate(timeline: tuple[Timed, ...], duration: float, fps: float,

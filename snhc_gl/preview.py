@@ -18,7 +18,6 @@ import queue
 import sys
 import threading
 import time
-import wave
 from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
@@ -28,10 +27,10 @@ import numpy as np
 from . import animate, expression, idle, pipeline
 from .errors import SnhcError
 from .face import Face
-from .fap import constrain
 from .paths import shader_source
 from .performance import Performance
 from .prepare import GestureOptions, prepare
+from .video import write_wav_to
 from .render import FrameGeometry, Placement
 
 STATUS_HEIGHT = 28  # the on-screen line below the face
@@ -154,11 +153,7 @@ class Preview:
     def _play(self, perf: Performance):
         import pyglet
         buf = io.BytesIO()
-        with wave.open(buf, "wb") as w:
-            w.setnchannels(1)
-            w.setsampwidth(2)
-            w.setframerate(perf.sample_rate)
-            w.writeframes(perf.audio.astype("<i2").tobytes())
+        write_wav_to(buf, perf.audio, perf.sample_rate)
         buf.seek(0)
         source = pyglet.media.load("speech.wav", file=buf, streaming=False)
         player = pyglet.media.Player()
@@ -199,8 +194,7 @@ class Preview:
         self.shown = self.expression
         now = (time.perf_counter() - self._started) % IDLE_SECONDS
         closure = idle.closure_at(self._blinks, now, FPS)
-        faps = constrain(expression.faps_of(self.expression))
-        return constrain(np.rint(faps + idle.blink_faps(closure, faps)))
+        return animate.layered(animate.REST, self.expression, 0.0, closure)
 
     def on_draw(self) -> None:
         faps = self.current_faps()

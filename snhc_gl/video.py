@@ -81,9 +81,10 @@ def write_wav(path: Path, samples: np.ndarray, rate: int) -> None:
         write_wav_to(tmp, samples, rate)
 
 
-def write_wav_to(path: Path, samples: np.ndarray, rate: int) -> None:
-    """A 16-bit mono WAV file written in place (under a name the caller publishes)."""
-    with wave.open(str(path), "wb") as w:
+def write_wav_to(target, samples: np.ndarray, rate: int) -> None:
+    """16-bit mono WAV written in place: to a path (a name the caller publishes) or an open
+    binary file."""
+    with wave.open(str(target) if isinstance(target, Path) else target, "wb") as w:
         w.setnchannels(1)
         w.setsampwidth(2)
         w.setframerate(rate)
