@@ -1,5 +1,7 @@
-"""Keyframes to per-frame FAPs: the paper's tweening (Eq. 1) on the viseme track, then the
-expression, blinks and brow raises added on top (`compose`).
+"""A performance's FAPs at any time (`Animation.faps_at`), and its frames at a frame rate
+(`sample`): the paper's tweening (Eq. 1) on the viseme track, then the expression, blinks and
+brow raises added on top (`layered`). The frame rate enters only through the sampler's
+must-hit rules (a bilabial closure keyed on a frame, a blink shut for a whole frame).
 
 Each phoneme puts a keyframe with its viseme at its onset (a diphthong puts one per part,
 the first part shorter); silence puts the neutral face (viseme 0). A bilabial (/p b m/)
@@ -11,7 +13,7 @@ the FAPs is tweening the vertices. The tween is sent as FAP 1 does: viseme_selec
 viseme_select2 and viseme_blend (0-63, 63 = select1 alone), and the low-level FAPs are
 computed from exactly that blend.
 
-`compose` adds the layers' FAPs (viseme + expression + brow raise, then the blink, which
+`layered` adds the layers' FAPs (viseme + expression + brow raise, then the blink, which
 closes the upper lids from wherever the rest put them) and clamps the sum to the model's
 limits. During /p b m/ and /f v/ the expression's lip-opening FAPs give way, so a smiling
 speaker still closes the lips on /p b m/ (and still opens them on /AA/).
@@ -19,6 +21,7 @@ speaker still closes the lips on /p b m/ (and still opens them on /AA/).
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 
 import numpy as np
@@ -87,7 +90,10 @@ def frame_count(duration: float, fps: float) -> int:
     return max(1, round(duration * fps))
 
 
-def keyframes(timeline: tuple[Timed, ...], fps: float) -> list[Key]:
+def keyframes(timeline: tuple[Timed, ...], fps: float | None = None) -> list[Key]:
+    """The viseme keys of a timeline. With a frame rate, the sampler's must-hit rule: a
+    bilabial closure keyed on a frame and held until half a frame before its release;
+    without one (`faps_at` at any time), keyed at its onset and held to its release."""
     keys: list[Key] = [Key(0.0, 0)]
     for seg in timeline:
         if seg.symbol == SILENCE:
@@ -98,9 +104,9 @@ def keyframes(timeline: tuple[Timed, ...], fps: float) -> list[Key]:
         for sym, start, end in split_diphthong(seg.symbol, seg.start, seg.end):
             v = viseme_of(sym)
             if v == BILABIAL:
-                closed = _closure_frame_time(start, end, fps)
+                closed = _closure_frame_time(start, end, fps) if fps else start
                 keys.append(Key(closed, v, pinned=True))
-                release = end - 0.5 / fps  # lips stay shut until the plosive release
+                release = end - 0.5 / fps if fps else end  # shut until the plosive release
                 if release > closed + 1e-9:
                     keys.append(Key(release, v))
             else:
@@ -132,41 +138,61 @@ def _monotonic(keys: list[Key]) -> list[Key]:
     return kept
 
 
+def viseme_at(keys: list[Key], t: float, times: list[float] | None = None) -> VisemeFrame:
+    """Eq. 1 between the keyframes either side of t, sent as FAP 1 (select1, select2,
+    blend) with the low-level FAPs computed from exactly that blend."""
+    table = viseme_faps()
+    i = bisect.bisect_right(times or [k.time for k in keys], t) - 1
+    i = min(max(i, 0), len(keys) - 1)
+    a = keys[i]
+    b = keys[i + 1] if i + 1 < len(keys) else a
+    span = b.time - a.time
+    alpha = 0.0 if span <= 0 else min(max((t - a.time) / span, 0.0), 1.0)
+    blend = int(round(BLEND_MAX * (1.0 - alpha)))
+    if a.viseme == b.viseme or blend == BLEND_MAX:
+        v1, v2, blend = a.viseme, a.viseme, BLEND_MAX
+    elif blend == 0:
+        v1, v2, blend = b.viseme, b.viseme, BLEND_MAX
+    else:
+        v1, v2 = a.viseme, b.viseme
+    w = blend / BLEND_MAX
+    return VisemeFrame(v1, v2, blend, np.rint(w * table[v1] + (1 - w) * table[v2]))
+
+
 def tween(keys: list[Key], fps: float, n_frames: int) -> list[VisemeFrame]:
     """Eq. 1 between consecutive keyframes, sampled at t = frame / fps."""
-    table = viseme_faps()
-    times = np.array([k.time for k in keys])
-    frames = []
-    for f in range(n_frames):
-        t = f / fps
-        i = int(np.searchsorted(times, t, side="right")) - 1
-        i = min(max(i, 0), len(keys) - 1)
-        a = keys[i]
-        b = keys[i + 1] if i + 1 < len(keys) else a
-        span = b.time - a.time
-        alpha = 0.0 if span <= 0 else min(max((t - a.time) / span, 0.0), 1.0)
-        blend = int(round(BLEND_MAX * (1.0 - alpha)))
-        if a.viseme == b.viseme or blend == BLEND_MAX:
-            v1, v2, blend = a.viseme, a.viseme, BLEND_MAX
-        elif blend == 0:
-            v1, v2, blend = b.viseme, b.viseme, BLEND_MAX
-        else:
-            v1, v2 = a.viseme, b.viseme
-        w = blend / BLEND_MAX
-        faps = np.rint(w * table[v1] + (1 - w) * table[v2])
-        frames.append(VisemeFrame(v1, v2, blend, faps))
-    return frames
+    times = [k.time for k in keys]
+    return [viseme_at(keys, f / fps, times) for f in range(n_frames)]
 
 
-def compose(visemes: list[VisemeFrame], life: Gestures, fps: float) -> list[Frame]:
-    expressions = expr.track(life.start, list(life.changes), fps, len(visemes))
-    frames = []
-    for f, (vis, ex) in enumerate(zip(visemes, expressions)):
-        t = f / fps
-        brow = max((idle.brow_level(b, t) for b in life.brows), default=0.0)
-        blink = idle.closure_at(life.blinks, t, fps)
-        frames.append(Frame(f, t, vis, ex, blink, brow, layered(vis, ex, brow, blink)))
-    return frames
+class Animation:
+    """What the face does at any time t of a performance (seconds): `frame_at(t)` and
+    `faps_at(t)`. `fps` is the rate it will be sampled at, for the must-hit rules (a
+    bilabial closure keyed on a frame, a blink shut for a whole frame); None for a
+    consumer that shows any instant, such as the preview on its audio clock."""
+
+    def __init__(self, timeline: tuple[Timed, ...], gestures: Gestures = Gestures(),
+                 fps: float | None = None):
+        self.keys = keyframes(timeline, fps)
+        self._times = [k.time for k in self.keys]
+        self.gestures, self.fps = gestures, fps
+        self._changes = sorted(gestures.changes, key=lambda c: c.time)
+
+    def frame_at(self, t: float, index: int = 0) -> Frame:
+        g = self.gestures
+        vis = viseme_at(self.keys, t, self._times)
+        ex = expr.at(t, g.start, self._changes)
+        brow = max((idle.brow_level(b, t) for b in g.brows), default=0.0)
+        blink = idle.closure_at(g.blinks, t, self.fps)
+        return Frame(index, t, vis, ex, blink, brow, layered(vis, ex, brow, blink))
+
+    def faps_at(self, t: float) -> np.ndarray:
+        return self.frame_at(t).faps
+
+
+def sample(animation: Animation, duration: float, fps: float) -> list[Frame]:
+    """Frames at t = k / fps covering `duration` (the animation made for this rate)."""
+    return [animation.frame_at(k / fps, k) for k in range(frame_count(duration, fps))]
 
 
 def layered(vis: VisemeFrame, ex: expr.Expression, brow: float, blink: float) -> np.ndarray:
@@ -184,5 +210,5 @@ REST = VisemeFrame(Viseme.SILENCE, Viseme.SILENCE, BLEND_MAX, viseme_faps()[Vise
 
 def animate(timeline: tuple[Timed, ...], duration: float, fps: float,
             life: Gestures = Gestures()) -> list[Frame]:
-    visemes = tween(keyframes(timeline, fps), fps, frame_count(duration, fps))
-    return compose(visemes, life, fps)
+    """The frames of a performance at `fps`."""
+    return sample(Animation(timeline, life, fps), duration, fps)

@@ -81,16 +81,10 @@ class Change:
     ramp: float = RAMP
 
 
-def track(start: Expression, changes: list[Change], fps: float,
-          n_frames: int) -> list[Expression]:
-    """The expression of every frame: `start`, then each change."""
-    changes = sorted(changes, key=lambda c: c.time)
-    return [at(f / fps, start, changes) for f in range(n_frames)]
-
-
 def at(t: float, start: Expression, changes: list[Change]) -> Expression:
-    """The expression shown at time t. A change at T eases the new expression in over
-    [T, T + ramp/2], from the first frame of the tagged word on (intensity at least 1 there);
+    """The expression shown at time t (`changes` in time order). A change at T eases the
+    new expression in over [T, T + ramp/2], from the first frame of the tagged word on
+    (intensity at least 1 there);
     when it replaces another expression, the old one has eased out over [T - ramp/2, T].
     An intensity change of the same expression ramps straight from the old level."""
     prev = start

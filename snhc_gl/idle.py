@@ -29,10 +29,10 @@ BROW_FAPS = {Fap.RAISE_L_I_EYEBROW: 55, Fap.RAISE_R_I_EYEBROW: 55,  # ENS, a gen
 BROW_RISE, BROW_FALL = 0.12, 0.3  # seconds before the vowel / after it
 
 
-def closure(blink: Blink, t: float, fps: float) -> float:
-    """0 open .. 1 shut at time t. The shut plateau lasts at least one frame period, so a
-    frame always shows the eye closed."""
-    shut = max(blink.length * (1 - CLOSING - OPENING), 1.0 / fps + 1e-3)
+def closure(blink: Blink, t: float, fps: float | None = None) -> float:
+    """0 open .. 1 shut at time t. Sampled at `fps`, the shut plateau lasts at least one
+    frame period, so a frame always shows the eye closed."""
+    shut = max(blink.length * (1 - CLOSING - OPENING), 1.0 / fps + 1e-3 if fps else 0.0)
     close = blink.length * CLOSING
     open_ = blink.length * OPENING
     u = t - blink.start
@@ -59,7 +59,8 @@ def blinks(seed: int, duration: float) -> list[Blink]:
     return out
 
 
-def closure_at(blinks: list[Blink] | tuple[Blink, ...], t: float, fps: float) -> float:
+def closure_at(blinks: list[Blink] | tuple[Blink, ...], t: float, fps: float | None = None
+               ) -> float:
     """How shut the eyes are at time t under a schedule from `blinks()` (sorted, never
     overlapping): only the last blink begun by t can be under way."""
     i = bisect.bisect_right([b.start for b in blinks], t) - 1 if blinks else -1

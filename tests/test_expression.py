@@ -86,7 +86,7 @@ def test_parse_and_bad_expressions():
 def test_changes_ease_in_and_out_never_jump():
     changes = [E.Change(0.5, E.Expression(1, 15)), E.Change(1.5, E.Expression(2, 15)),
                E.Change(2.5, E.NEUTRAL)]
-    track = E.track(E.NEUTRAL, changes, 30, 100)
+    track = [E.at(f / 30, E.NEUTRAL, changes) for f in range(100)]
     levels = [e.intensity for e in track]
     assert max(abs(a - b) for a, b in zip(levels, levels[1:])) <= 5
     assert track[15].select == 1 and track[14].select == 0  # joy from its tagged frame
