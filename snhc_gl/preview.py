@@ -35,7 +35,6 @@ from .render import FrameGeometry, Placement
 
 STATUS_HEIGHT = 28  # the on-screen line below the face
 IDLE_SECONDS = 3600.0  # the idle blink schedule repeats after this
-FPS = 30.0
 
 
 @dataclass
@@ -43,8 +42,11 @@ class Utterance:
     text: str
     start: expression.Expression
     performance: Performance
-    frames: list[animate.Frame]
-    fps: float = FPS
+    animation: animate.Animation  # shown at any instant of the audio clock
+
+    @classmethod
+    def of(cls, text: str, start: expression.Expression, perf: Performance) -> Utterance:
+        return cls(text, start, perf, animate.Animation(perf.timeline, perf.gestures))
 
 
 def _open_window(size: tuple[int, int], visible: bool):
@@ -91,7 +93,7 @@ class Preview:
         self.speaking_since: float | None = None
         self.player = None
         self.frames_drawn = 0
-        self.last_frame_index = -1
+        self.last_time: float | None = None  # the utterance time of the last frame drawn
         self._fps_times: list[float] = []
         self._blinks = idle.blinks(seed, IDLE_SECONDS)
         self._started = time.perf_counter()
@@ -132,8 +134,7 @@ class Preview:
     # ---- speaking ----------------------------------------------------------------------
     def prepare(self, text: str) -> Utterance:
         perf = prepare(text, self.seed, gestures=GestureOptions(self.expression))
-        frames = animate.animate(perf.timeline, perf.duration, FPS, perf.gestures)
-        return Utterance(text, self.expression, perf, frames)
+        return Utterance.of(text, self.expression, perf)
 
     def speak(self, text: str) -> None:
         try:
@@ -148,7 +149,7 @@ class Preview:
             return
         self.player = self._play(self.utterance.performance) if self.audio else None
         self.speaking_since = time.perf_counter()
-        self.last_frame_index = -1
+        self.last_time = None
 
     def _play(self, perf: Performance):
         import pyglet
@@ -184,16 +185,15 @@ class Preview:
     def current_faps(self) -> np.ndarray:
         t = self.clock()
         if t is not None and self.utterance is not None:
-            frames = self.utterance.frames
-            index = int(t * self.utterance.fps)
-            if index < len(frames):
-                self.last_frame_index = index
-                self.shown = frames[index].expression
-                return frames[index].faps
+            if t < self.utterance.performance.duration:
+                frame = self.utterance.animation.frame_at(t)
+                self.last_time = t
+                self.shown = frame.expression
+                return frame.faps
             self.speaking_since, self.player = None, None  # done: back to idling
         self.shown = self.expression
         now = (time.perf_counter() - self._started) % IDLE_SECONDS
-        closure = idle.closure_at(self._blinks, now, FPS)
+        closure = idle.closure_at(self._blinks, now)
         return animate.layered(animate.REST, self.expression, 0.0, closure)
 
     def on_draw(self) -> None:
@@ -339,9 +339,7 @@ class Preview:
 
 def _prepared(header, u, opts: pipeline.SayOptions) -> Utterance:
     """A received utterance made ready to play: frames and resynthesised speech."""
-    perf = prepare((header, u))
-    frames = animate.animate(perf.timeline, perf.duration, header.fps, perf.gestures)
-    return Utterance(u.text, u.gestures.start, perf, frames, header.fps)
+    return Utterance.of(u.text, u.gestures.start, prepare((header, u)))
 
 
 def play_stream(data: bytes, opts: pipeline.SayOptions) -> None:

@@ -69,12 +69,12 @@ def test_the_window_shows_the_same_face_as_the_headless_render(app):
     app.speak("Hello there, how are you today?")
     for _ in range(8):
         shot = app.step(capture=True)
-    index = app.last_frame_index
-    assert index >= 0
+    drawn = app.last_time
+    assert drawn is not None
     w, h = FACE.size
     assert shot.shape == (h + 28, w, 3)
     window_face = shot[:h]  # the status line is below the face
-    expected = headless(app.utterance.frames[index].faps)
+    expected = headless(app.utterance.animation.faps_at(drawn))
     assert psnr(window_face, expected) >= 30
 
 
@@ -138,11 +138,11 @@ def test_animation_follows_the_clock_when_frames_are_dropped(app):
         after = app.clock()
         if after is None:
             break
-        seen.append((app.last_frame_index, before, after))
+        seen.append((app.last_time, before, after))
     assert len(seen) >= 4
-    assert seen[-1][0] - seen[0][0] >= 10  # frames were skipped to keep up
-    for index, before, after in seen:  # the frame drawn is the clock's, whatever the delay
-        assert int(before * 30) <= index <= after * 30
+    assert seen[-1][0] - seen[0][0] >= 10 / 30  # what a 30 fps video has as 10 frames passed
+    for drawn, before, after in seen:  # the instant drawn is the clock's, whatever the delay
+        assert before <= drawn <= after
 
 
 def test_first_frame_of_a_ten_word_sentence_within_200_ms(app):
@@ -150,7 +150,7 @@ def test_first_frame_of_a_ten_word_sentence_within_200_ms(app):
     t = time.perf_counter()
     app.speak("Every good boy deserves fudge and every cat likes milk.")
     app.step()
-    assert app.last_frame_index >= 0
+    assert app.last_time is not None
     assert time.perf_counter() - t < 0.2
 
 
@@ -201,7 +201,7 @@ def test_a_received_stream_plays_through_and_the_window_closes(app, tmp_path):
     app.run(inbox=inbox)
     took = time.perf_counter() - started
     assert app.utterance is played and app.speaking_since is None  # played, then done
-    assert app.last_frame_index >= len(played.frames) - 3
+    assert app.last_time >= played.performance.duration - 3 / 30
     assert u.samples / header.sample_rate <= took < u.samples / header.sample_rate + 5
 
 
