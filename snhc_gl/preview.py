@@ -13,7 +13,6 @@ replays; Ctrl+S saves the last utterance as an MP4 in the working folder; Esc qu
 
 from __future__ import annotations
 
-import io
 import queue
 import sys
 import threading
@@ -27,13 +26,10 @@ import numpy as np
 from . import animate, expression, idle, pipeline
 from .errors import SnhcError
 from .face import Face
-from .paths import shader_source
 from .performance import Performance
 from .prepare import GestureOptions, prepare
-from .video import write_wav_to
-from .render import FrameGeometry, Placement
-
-STATUS_HEIGHT = 28  # the on-screen line below the face
+from .preview_clock import AudioClock
+from .preview_window import Screen
 IDLE_SECONDS = 3600.0  # the idle blink schedule repeats after this
 
 
@@ -49,49 +45,26 @@ class Utterance:
         return cls(text, start, perf, animate.Animation(perf.timeline, perf.gestures))
 
 
-def _open_window(size: tuple[int, int], visible: bool):
-    try:
-        import pyglet
-    except ImportError:
-        raise SnhcError("the preview needs pyglet: pip install 'snhc-gl[preview]'") from None
-    try:
-        config = pyglet.gl.Config(double_buffer=True, major_version=3, minor_version=3)
-        return pyglet.window.Window(size[0], size[1], caption="snhc-gl preview",
-                                    resizable=True, vsync=False, visible=visible,
-                                    config=config)
-    except Exception as exc:  # NoSuchDisplayException and friends
-        raise SnhcError(f"no display available for the preview window ({exc}); use "
-                        "`snhc-gl say TEXT -o OUT.mp4` for headless output") from None
-
-
 class Preview:
-    """The preview app around one pyglet window."""
+    """The preview app: a screen (preview_window.py), an audio clock (preview_clock.py), and
+    what it shows: the face idling at the chosen expression, or an utterance at the clock's
+    instant; the typed line and the keys."""
 
     def __init__(self, face: Face, start: expression.Expression = expression.NEUTRAL,
                  seed: int = 0, visible: bool = True, out=sys.stderr,
                  face_source: Path | None = None):
         """`face_source`: the --face the face came from, so that Ctrl+S renders the same."""
-        import moderngl
         import pyglet
 
         self.face, self.seed, self.out = face, seed, out
         self.face_source = face_source
         self.expression = start  # the one picked for idling and the next utterance
         self.shown = start  # the one on screen
-        w, h = face.size
-        from .render.gl import GlRenderer, release_current_egl
-        release_current_egl()
-        self.window = _open_window((w, h + STATUS_HEIGHT), visible)
-        self.window.switch_to()
-        self.ctx = moderngl.create_context()
-        self.renderer = GlRenderer(face, face.size, ctx=self.ctx)
-        self._display = self._display_program()
-        self.label = pyglet.text.Label("", x=6, y=8, font_size=11, color=(230, 230, 230, 255))
+        self.screen = Screen(face, visible)
+        self.window, self.label = self.screen.window, self.screen.label
         self.keys = pyglet.window.key
         self.line = ""
         self.utterance: Utterance | None = None
-        self.speaking_since: float | None = None
-        self.player = None
         self.frames_drawn = 0
         self.last_time: float | None = None  # the utterance time of the last frame drawn
         self._fps_times: list[float] = []
@@ -99,37 +72,12 @@ class Preview:
         self._started = time.perf_counter()
         self._ctrl = False
         self.quit = False
-        self._closed = False
-        self.audio = self._audio_driver()
+        self._clock = AudioClock(out)
         from . import _espeak
         _espeak.warm_up()  # so that Enter is answered within a frame or two
         self.window.push_handlers(on_text=self.on_text, on_key_press=self.on_key_press,
                                   on_key_release=self.on_key_release, on_close=self.on_close,
                                   on_resize=self.on_resize)
-
-    # ---- set-up -------------------------------------------------------------------------
-    def _audio_driver(self):
-        import pyglet
-        try:
-            driver = pyglet.media.get_audio_driver()
-        except Exception:
-            driver = None
-        silent = driver is None or type(driver).__name__ == "SilentDriver"
-        if silent:
-            print("snhc-gl: no audio device; the preview is silent (its clock still runs)",
-                  file=self.out)
-        return None if silent else driver
-
-    def _display_program(self):
-        ctx = self.ctx
-        prog = ctx.program(vertex_shader=shader_source("display.vert"),
-                           fragment_shader=shader_source("display.frag"))
-        # The offscreen frame has image row 0 at its bottom: the screen's top shows v = 0.
-        quad = np.array([[-1, -1, 0, 1], [1, -1, 1, 1], [1, 1, 1, 0], [-1, 1, 0, 0]], "f4")
-        index = np.array([0, 1, 2, 0, 2, 3], "i4")
-        vao = ctx.vertex_array(prog, [(ctx.buffer(quad.tobytes()), "2f 2f", "in_pos", "in_uv")],
-                               index_buffer=ctx.buffer(index.tobytes()))
-        return vao
 
     # ---- speaking ----------------------------------------------------------------------
     def prepare(self, text: str) -> Utterance:
@@ -147,28 +95,20 @@ class Preview:
     def replay(self) -> None:
         if self.utterance is None:
             return
-        self.player = self._play(self.utterance.performance) if self.audio else None
-        self.speaking_since = time.perf_counter()
+        self._clock.start(self.utterance.performance)
         self.last_time = None
-
-    def _play(self, perf: Performance):
-        import pyglet
-        buf = io.BytesIO()
-        write_wav_to(buf, perf.audio, perf.sample_rate)
-        buf.seek(0)
-        source = pyglet.media.load("speech.wav", file=buf, streaming=False)
-        player = pyglet.media.Player()
-        player.queue(source)
-        player.play()
-        return player
 
     def clock(self) -> float | None:
         """Seconds into the current utterance, from the audio when it plays; None when idle."""
-        if self.speaking_since is None:
-            return None
-        if self.player is not None and self.player.playing:
-            return float(self.player.time)
-        return time.perf_counter() - self.speaking_since
+        return self._clock.now()
+
+    @property
+    def speaking_since(self) -> float | None:
+        return self._clock.since
+
+    def stop(self) -> None:
+        """Stop speaking: back to idling."""
+        self._clock.stop()
 
     def save(self) -> Path | None:
         if self.utterance is None:
@@ -190,7 +130,7 @@ class Preview:
                 self.last_time = t
                 self.shown = frame.expression
                 return frame.faps
-            self.speaking_since, self.player = None, None  # done: back to idling
+            self.stop()  # done
         self.shown = self.expression
         now = (time.perf_counter() - self._started) % IDLE_SECONDS
         closure = idle.closure_at(self._blinks, now)
@@ -198,25 +138,11 @@ class Preview:
 
     def on_draw(self) -> None:
         faps = self.current_faps()
-        self.renderer.draw(FrameGeometry.of(self.face, faps))
-        ctx = self.ctx
-        ctx.screen.use()
-        ww, wh = self.window.get_framebuffer_size()
-        ctx.viewport = (0, 0, ww, wh)
-        ctx.clear(0.08, 0.08, 0.08)
-        place = Placement.fit(self.face.size, (ww, max(wh - STATUS_HEIGHT, 1)))
-        w, h = self.face.size
-        x, y = place.offset
-        ctx.viewport = (int(x), int(y) + STATUS_HEIGHT, int(w * place.scale), int(h * place.scale))
-        self.renderer.texture.use(0)
-        self._display.render()
-        ctx.viewport = (0, 0, ww, wh)
         e = self.shown
         speaking = self.speaking_since is not None and self.utterance is not None
         said = f"    \u201c{self.utterance.text}\u201d" if speaking and not self.line else ""
-        self.label.text = (f"> {self.line}_    {e.name} {e.intensity}    "
-                           f"{self.frame_rate():.0f} fps{said}")
-        self.label.draw()
+        self.screen.draw(faps, f"> {self.line}_    {e.name} {e.intensity}    "
+                               f"{self.frame_rate():.0f} fps{said}")
         self.frames_drawn += 1
 
     def frame_rate(self) -> float:
@@ -228,16 +154,6 @@ class Preview:
 
     def on_resize(self, width: int, height: int) -> bool:
         return True  # on_draw fits the face into whatever size the window has
-
-    def screenshot(self) -> np.ndarray:
-        """What the window has just drawn (its back buffer), RGB, top row first."""
-        from pyglet import gl
-        ww, wh = self.window.get_framebuffer_size()
-        buf = (gl.GLubyte * (ww * wh * 3))()
-        gl.glPixelStorei(gl.GL_PACK_ALIGNMENT, 1)
-        gl.glReadBuffer(gl.GL_BACK)
-        gl.glReadPixels(0, 0, ww, wh, gl.GL_RGB, gl.GL_UNSIGNED_BYTE, buf)
-        return np.frombuffer(buf, np.uint8).reshape(wh, ww, 3)[::-1].copy()
 
     # ---- input -------------------------------------------------------------------------
     def on_text(self, text: str) -> None:
@@ -293,7 +209,7 @@ class Preview:
         if self.quit:
             return None
         self.on_draw()
-        image = self.screenshot() if capture else None
+        image = self.screen.screenshot() if capture else None
         self.window.flip()
         return image
 
@@ -329,10 +245,8 @@ class Preview:
             print(f"saved {screenshot}", file=self.out)
 
     def close(self) -> None:
-        if not self._closed:
-            self._closed = True
-            self.ctx.error  # reading it clears a GL error pyglet would raise on
-            self.window.close()
+        self._clock.stop()
+        self.screen.close()
 
 
 # ---- streams ------------------------------------------------------------------------------

@@ -29,7 +29,7 @@ LAYERS = [
     ["stream.link", "render.gl", "render.cpu", "fapframes"],
     ["render.registry", "sheet"],
     # the app: preparing performances, playing them into sinks, the commands
-    ["sinks", "prepare", "faces", "progress"],
+    ["sinks", "prepare", "faces", "progress", "preview_window", "preview_clock"],
     ["play"],
     ["options"],
     ["arguments", "pipeline"],

@@ -234,6 +234,6 @@ def test_the_status_line_captions_what_is_being_said(app):
     app.speak("Captions please.")
     app.step()
     assert "Captions please" in app.label.text
-    app.speaking_since = None  # done speaking: the caption goes
+    app.stop()  # done speaking: the caption goes
     app.step()
     assert "Captions" not in app.label.text
