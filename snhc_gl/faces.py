@@ -35,7 +35,7 @@ def fit_face(photo: Path, points: Path | None = None, face_index: int = 0) -> "f
             raw = json.loads(Path(points).read_text(encoding="utf-8"))
             known = {str(k): np.array(v, float).reshape(2) for k, v in raw.items()}
         except (OSError, ValueError, AttributeError, TypeError) as exc:
-            raise SnhcError(f"cannot read --points {points}: {exc}; give JSON of MPEG-4 "
+            raise SnhcError(f"cannot read the feature points {points}: {exc}; give JSON of MPEG-4 "
                             'names to [x, y] pixels, e.g. {"3.5": [300, 190], ...}') from None
     return fit.fit_photo(photo, known, face_index, warn=lambda m: log.warning("%s", m))
 
@@ -47,7 +47,7 @@ def load_face(path: Path | None, face_index: int = 0) -> Face:
         return default_face()
     path = Path(path)
     if not path.is_file():
-        raise SnhcError(f"--face {path} does not exist or is not a file")
+        raise SnhcError(f"the face {path} does not exist or is not a file")
     if path.suffix.lower() == ".json":
         return Face.load(path)
     from .face import load_photo

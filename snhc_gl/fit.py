@@ -278,7 +278,7 @@ def fit_known(known: dict[str, np.ndarray], size: tuple[int, int], warn=None
     except meshfit.Inconsistent as exc:
         which = ", ".join(names[i] for i in exc.vertices) or "the feature points"
         raise SnhcError(f"cannot fit the face: {exc} ({which}); check the photo is "
-                        "frontal, or correct those points with --points") from None
+                        "frontal, or give corrected feature points by hand") from None
     except ValueError as exc:
         raise SnhcError(f"cannot fit the face: {exc}") from None
     angles = meshfit.min_angles(vertices, triangles)
@@ -306,12 +306,12 @@ def fit_photo(photo, known: dict[str, np.ndarray] | None = None, face_index: int
         faces = find_faces(image)
         if not faces:
             raise SnhcError(f"no face found in {photo}; give a frontal photo of one face, or "
-                            "its feature points with --points")
+                            "its feature points by hand")
         if len(faces) > 1 and warn is not None:
             warn(f"found {len(faces)} faces in {photo}; using face {face_index} "
-                 f"(0 is the largest; --face-index picks another)")
+                 f"(0 is the largest; a face index picks another)")
         if not 0 <= face_index < len(faces):
-            raise SnhcError(f"--face-index {face_index} is out of range: {len(faces)} "
+            raise SnhcError(f"face index {face_index} is out of range: {len(faces)} "
                             f"face{'s' if len(faces) > 1 else ''} found")
         landmarks = faces[face_index]
         known = known_from_landmarks(landmarks)
@@ -319,7 +319,7 @@ def fit_photo(photo, known: dict[str, np.ndarray] | None = None, face_index: int
         landmarks = None
         unknown = sorted(set(known) - set(vertex_names()))
         if unknown:
-            raise SnhcError(f"--points names {', '.join(unknown[:5])}, which the model does "
+            raise SnhcError(f"the feature points name {', '.join(unknown[:5])}, which the model does "
                             "not have; use MPEG-4 feature point names such as 2.1 or 3.5")
     names, vertices, triangles, quality = fit_known(known, image.size, warn)
     face = Face.from_parts(Path(photo), names, vertices, triangles,

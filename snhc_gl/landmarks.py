@@ -45,7 +45,7 @@ def _models():
         import face_recognition_models
     except ImportError:
         raise SnhcError("fitting a new face needs the landmark model: pip install "
-                        "'snhc-gl[fit]' (or give the feature points with --points)") from None
+                        "'snhc-gl[fit]' (or give the feature points by hand)") from None
     return (dlib.get_frontal_face_detector(),
             dlib.shape_predictor(face_recognition_models.pose_predictor_model_location()))
 

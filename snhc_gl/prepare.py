@@ -56,7 +56,7 @@ def prepare(source: str | tuple[Header, Performance], seed: int = 0, voice: Voic
 
 def _from_text(text: str, seed: int, voice: Voice, options: GestureOptions) -> Performance:
     if not 0 <= seed <= MAX_SEED:
-        raise SnhcError(f"--seed {seed} is out of range; give 0-{MAX_SEED}")
+        raise SnhcError(f"the random seed {seed} is out of range; give 0-{MAX_SEED}")
     tokens = ttp.transcribe(text)
     spoken = speech.synthesize(tokens, voice.rate_wpm, voice.pitch)
     return Performance(seed, tokens, spoken.phonemes,

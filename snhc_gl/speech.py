@@ -75,9 +75,9 @@ def phoneme_text(tokens: tuple[Token, ...]) -> str:
 def synthesize(tokens: tuple[Token, ...], rate_wpm: int = DEFAULT_RATE_WPM,
                pitch: int = DEFAULT_PITCH) -> Speech:
     if not 80 <= rate_wpm <= 450:
-        raise SnhcError(f"--rate {rate_wpm} is out of range; give 80-450 words per minute")
+        raise SnhcError(f"the speaking rate {rate_wpm} is out of range; give 80-450 words per minute")
     if not 0 <= pitch <= 100:
-        raise SnhcError(f"--pitch {pitch} is out of range; give 0-100")
+        raise SnhcError(f"the voice pitch {pitch} is out of range; give 0-100")
     samples, rate, events = _espeak.synthesize(phoneme_text(tokens), VOICE, rate_wpm, pitch)
     if rate != SAMPLE_RATE:
         raise RuntimeError(f"espeak-ng produced {rate} Hz audio, expected {SAMPLE_RATE}")

@@ -123,7 +123,7 @@ class Outputs:
     def folder(self, target: Path) -> Path:
         target = Path(target)
         if target.exists() and (not target.is_dir() or any(target.iterdir())):
-            raise SnhcError(f"--frames {target} already exists and is not an empty folder; "
+            raise SnhcError(f"the frames folder {target} already exists and is not empty; "
                             "remove it or name a new one")
         tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
         self._pending.append((tmp, target, 0o777))

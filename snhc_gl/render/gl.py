@@ -44,8 +44,8 @@ def create_context() -> moderngl.Context:
         return moderngl.create_standalone_context(require=330, backend="egl")
     except Exception as exc:  # glcontext raises plain Exceptions
         raise SnhcError(f"cannot create a headless OpenGL context through EGL ({exc}); "
-                        "install Mesa's EGL (libegl1, libgl1-mesa-dri) or use "
-                        "--renderer cpu") from None
+                        "install Mesa's EGL (libegl1, libgl1-mesa-dri) or use the "
+                        "cpu renderer") from None
 
 
 class GlRenderer:

@@ -1,5 +1,5 @@
-"""The one registry of renderers, by the name `--renderer` takes, and the composer that draws
-the head into a scene."""
+"""The one registry of renderers, by name, and the composer that draws the head into a
+scene."""
 
 from __future__ import annotations
 
