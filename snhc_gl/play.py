@@ -50,8 +50,10 @@ def play(frames: list[animate.Frame], stage: Stage, take: Take, targets: Targets
     renderer = stage.make()
     try:
         with Outputs() as outputs:
-            sinks = sinks_for(targets, outputs, stage.face, stage.size, take)
+            sinks: list = []
             try:
+                for sink in sinks_for(targets, outputs, stage.face, stage.size, take):
+                    sinks.append(sink)  # one at a time: a sink that fails to open aborts the rest
                 for sink in sinks:
                     sink.start(renderer.placement)
                 for fr in frames:

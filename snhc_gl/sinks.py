@@ -192,22 +192,21 @@ class CueSink(FramesKept):
         self._path.write_text(text, encoding="utf-8")
 
 
-def sinks_for(targets: Targets, outputs: Outputs, face, size, take: Take) -> list:
-    """The sinks `targets` asks for, in the order they are fed."""
-    out: list = []
+def sinks_for(targets: Targets, outputs: Outputs, face, size, take: Take):
+    """The sinks `targets` asks for, opened one by one in the order they are fed."""
     if targets.output is not None:
-        out.append(Mp4Sink(outputs, Path(targets.output), size, take))
+        yield Mp4Sink(outputs, Path(targets.output), size, take)
     if targets.frames is not None:
-        out.append(FramesSink(outputs, Path(targets.frames)))
+        yield FramesSink(outputs, Path(targets.frames))
     if targets.trace is not None:
-        out.append(TraceSink(outputs, Path(targets.trace), face, take))
+        yield TraceSink(outputs, Path(targets.trace), face, take)
     if targets.wav is not None and take.audio is not None:
-        out.append(WavSink(outputs, Path(targets.wav), take))
+        yield WavSink(outputs, Path(targets.wav), take)
     if targets.fap is not None:
-        out.append(FapSink(outputs, Path(targets.fap), take, targets.fap_fps or take.fps))
+        yield FapSink(outputs, Path(targets.fap), take, targets.fap_fps or take.fps)
     if take.cues is not None:
-        out += [CueSink(outputs, target, take) for target, _ in targets.exports()]
-    return out
+        for target, _ in targets.exports():
+            yield CueSink(outputs, target, take)
 
 
 def phoneme_entries(timeline: tuple[Timed, ...]) -> list[dict]:

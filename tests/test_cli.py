@@ -138,3 +138,13 @@ def test_sheet_writes_three_labelled_contact_sheets(tmp_path, capsys):
         assert np.abs(cells[k] - cells[0]).mean() > 1.0, f"viseme {k} looks neutral"
     ex = Image.open(tmp_path / "expressions.png")
     assert ex.width == 6 * 200 and ex.height > 3 * 150  # 6 expressions x 3 intensities
+
+
+def test_a_sink_that_cannot_open_leaves_no_other_output_behind(tmp_path, capsys):
+    (tmp_path / "frames").mkdir()
+    (tmp_path / "frames" / "mine.png").write_bytes(b"a file of the user's")
+    assert main(["say", "Hello there.", "-o", str(tmp_path / "o.mp4"), "--trace",
+                 str(tmp_path / "t.json"), "--frames", str(tmp_path / "frames")]) == 2
+    assert "not empty" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["frames"]  # no MP4, no temporaries
+    assert [p.name for p in (tmp_path / "frames").iterdir()] == ["mine.png"]
