@@ -21,6 +21,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from snhc_gl import animate, pipeline, speech, ttp  # noqa: E402
+from snhc_gl.options import Targets
 
 PASSAGE = ("The quick brown fox jumps over the lazy dog, and five wizards box quickly. "
            "Bob put my map on the car, so who knew the old blue boat would float? ")
@@ -40,11 +41,11 @@ def main() -> None:
         audio = spoken.duration
 
         t = time.perf_counter()
-        pipeline.say(text, pipeline.SayOptions(trace=Path(d) / "t.json"))
+        pipeline.say(text, pipeline.SayOptions(targets=Targets(trace=Path(d) / "t.json")))
         no_video = time.perf_counter() - t
 
         t = time.perf_counter()
-        pipeline.say(text, pipeline.SayOptions(output=Path(d) / "o.mp4"))
+        pipeline.say(text, pipeline.SayOptions(targets=Targets(output=Path(d) / "o.mp4")))
         whole = time.perf_counter() - t
     print(f"{os.cpu_count()} cores; {audio:.1f} s of speech, {len(frames)} frames at 30 fps, "
           "512x600")

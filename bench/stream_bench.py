@@ -22,6 +22,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from snhc_gl import pipeline  # noqa: E402
 from snhc_gl.stream.session import StreamWriter, read_all  # noqa: E402
+from snhc_gl.options import Targets
 
 PAPER_BPS = 4000  # the paper: 2 kbit/s of FAPs + 2 kbit/s of phonemic parameters
 MODEM_BPS = 56000
@@ -88,7 +89,7 @@ def _video_bps(text: str) -> float:
     import imageio_ffmpeg
     with tempfile.TemporaryDirectory() as tmp:
         mp4 = Path(tmp) / "talk.mp4"
-        pipeline.say(text, pipeline.SayOptions(output=mp4))
+        pipeline.say(text, pipeline.SayOptions(targets=Targets(output=mp4)))
         probe = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-i", str(mp4)],
                                capture_output=True, text=True).stderr
         seconds = _duration(probe)

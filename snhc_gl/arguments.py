@@ -9,8 +9,10 @@ from pathlib import Path
 
 from . import __version__, expression, speech
 from .errors import SnhcError
-from .options import SayOptions
+from .options import Look, SayOptions
+from .prepare import GestureOptions, Voice
 from .render.registry import RENDERERS
+from .sinks import Targets
 
 
 class _Parser(argparse.ArgumentParser):
@@ -222,18 +224,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def options_of(args: argparse.Namespace, **given) -> SayOptions:
-    """SayOptions from whichever of the shared argument groups the command has."""
-    names = {"output": "output", "face": "face", "face_index": "face_index", "size": "size",
-             "fps": "fps", "seed": "seed", "rate": "rate_wpm", "pitch": "pitch",
-             "trace": "trace", "frames": "frames", "wav": "wav", "renderer": "renderer",
-             "background": "background", "fap": "fap", "fap_fps": "fap_fps", "cues": "cues",
-             "speech_marks": "speech_marks", "visemes": "visemes"}
-    values = {field: getattr(args, arg) for arg, field in names.items() if hasattr(args, arg)}
+def options_of(args: argparse.Namespace, with_outputs: bool = True) -> SayOptions:
+    """The request of a parsed command line, each part from its argument group (a command
+    without a group gets that part's defaults; `with_outputs` False: no output files)."""
+    def arg(name, default=None):
+        return getattr(args, name, default)
+    parts = {}
+    if hasattr(args, "rate"):
+        parts["voice"] = Voice(args.rate, args.pitch)
     if hasattr(args, "expression"):
-        values.update(expression=expression.parse(args.expression),
-                      blinks=not args.no_blinks, brows=not args.no_brows)
-    if getattr(args, "place", None) is not None:
-        values["place"] = _place(args.place)
-    values.update(given)
-    return SayOptions(**values)
+        parts["gestures"] = GestureOptions(expression.parse(args.expression),
+                                           not args.no_blinks, not args.no_brows)
+    parts["look"] = Look(arg("face"), arg("face_index", 0), arg("size"), arg("renderer", "gl"),
+                         arg("background"), _place(arg("place")))
+    if with_outputs:
+        parts["targets"] = Targets(*(arg(n) for n in ("output", "frames", "wav", "trace", "fap",
+                                                      "fap_fps", "cues", "speech_marks",
+                                                      "visemes")))
+    return SayOptions(arg("seed", 0), arg("fps", 30.0), **parts)

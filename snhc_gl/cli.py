@@ -33,7 +33,7 @@ def cmd_say(args: argparse.Namespace) -> int:
 def cmd_encode(args: argparse.Namespace) -> int:
     text = read_text(args)
     to_stdout = args.output == "-"
-    opts = options_of(args, output=None)
+    opts = options_of(args, with_outputs=False)
     data, result = pipeline.encode(text, opts, None if to_stdout else Path(args.output))
     if to_stdout:
         sys.stdout.buffer.write(data)
@@ -111,7 +111,7 @@ def cmd_receive(args: argparse.Namespace) -> int:
         raise SnhcError("receive needs an output: -o FOLDER or --preview")
     if args.output is not None and not args.output.is_dir():
         raise SnhcError(f"-o {args.output} is not a folder; give an existing folder")
-    opts = options_of(args, output=None, trace=None, wav=None)
+    opts = options_of(args, with_outputs=False)
     if args.source is not None:
         sock = link.subscribe(link.parse_address(args.source))
     else:
@@ -135,9 +135,7 @@ def cmd_relay(args: argparse.Namespace) -> int:
 def cmd_render(args: argparse.Namespace) -> int:
     if args.output is None and args.frames is None and args.trace is None:
         raise SnhcError("render needs an output: -o OUT.mp4, --frames DIR or --trace")
-    opts = pipeline.SayOptions(output=args.output, face=args.face, size=args.size,
-                               trace=args.trace, frames=args.frames, renderer=args.renderer,
-                               blinks=False, brows=False)
+    opts = options_of(args)
     result = pipeline.render_fap(args.fapfile, opts, args.audio,
                                  progress=terminal_progress())
     print(f"{result.frame_count} frames, {result.size[0]}x{result.size[1]}, rendered at "

@@ -16,11 +16,11 @@ from . import animate, speech, ttp
 from .errors import SnhcError
 from .face import Face
 from .faces import load_face
-from .options import SayOptions, check_fps, check_outputs, stage_of
+from .options import SayOptions, check_fps, check_targets, stage_of
 from .performance import Performance
 from .play import Played, Stage, play
 from .prepare import fit_length, prepare
-from .sinks import Take, phoneme_entries
+from .sinks import Take, Targets, phoneme_entries
 from .stream.codec import Header
 from .stream.session import StreamWriter, read_all
 from .video import check_writable, read_wav, write_bytes
@@ -31,10 +31,10 @@ SayResult = Played
 
 def perform(text: str, opts: SayOptions) -> Performance:
     """The performance of `text` with the voice and gestures `opts` asks for."""
-    return prepare(text, opts.seed, opts.voice(), opts.gestures())
+    return prepare(text, opts.seed, opts.voice, opts.gestures)
 
 
-def _take(perf: Performance, opts: SayOptions, text: str | None = None) -> Take:
+def _take(perf: Performance, fps: float, targets: Targets, text: str | None = None) -> Take:
     """What the sinks need of one performance besides its frames."""
     from .exporters import Cues
     cues = None
@@ -45,9 +45,9 @@ def _take(perf: Performance, opts: SayOptions, text: str | None = None) -> Take:
             starts.setdefault(p.word_index, p.start)
         cues = Cues(text=text, words=[(w, o, starts.get(i, 0.0)) for i, (w, o) in enumerate(words)],
                     phonemes=[(p.symbol, p.start, p.end) for p in perf.timeline], frames=[],
-                    fps=opts.fps, duration=perf.duration,
-                    sound_file=str(opts.wav or opts.output or ""))
-    return Take(opts.fps, perf.duration, perf.seed, (perf.audio, perf.sample_rate),
+                    fps=fps, duration=perf.duration,
+                    sound_file=str(targets.wav or targets.output or ""))
+    return Take(fps, perf.duration, perf.seed, (perf.audio, perf.sample_rate),
                 phoneme_entries(perf.timeline), cues)
 
 
@@ -58,16 +58,17 @@ def _frames(perf: Performance, fps: float) -> list[animate.Frame]:
 def say(text: str, opts: SayOptions, progress=None) -> Played:
     """Render `text` spoken by the face into the sinks `opts` names. Everything the user
     gave is checked before any work; the outputs are published together at the end."""
-    check_outputs(opts)
-    stage = stage_of(opts)
+    check_fps(opts.fps)
+    check_targets(opts.targets)
+    stage = stage_of(opts.look)
     perf = perform(text, opts)
-    return play(_frames(perf, opts.fps), stage, _take(perf, opts, text), opts.targets(),
-                progress)
+    return play(_frames(perf, opts.fps), stage, _take(perf, opts.fps, opts.targets, text),
+                opts.targets, progress)
 
 
 def stream_header(face: Face, opts: SayOptions) -> Header:
     check_fps(opts.fps)
-    return Header(opts.fps, face.identity, opts.rate_wpm, opts.pitch, speech.VOICE,
+    return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch, speech.VOICE,
                   speech.SAMPLE_RATE)
 
 
@@ -87,7 +88,7 @@ def encode(text: str, opts: SayOptions, target: Path | None) -> tuple[bytes, Enc
     (None: only returned). Nothing is rendered; the face is named by its identity."""
     if target is not None:
         check_writable(Path(target))
-    writer = StreamWriter(stream_header(load_face(opts.face, opts.face_index), opts))
+    writer = StreamWriter(stream_header(load_face(opts.look.face, opts.look.face_index), opts))
     perf = perform(text, opts)
     data = writer.utterance(perf) + writer.end()
     if target is not None:
@@ -99,15 +100,15 @@ def check_stream_face(header: Header, face: Face, opts: SayOptions) -> None:
     """A stream may be drawn with the face it names; with another only if the user gave
     one (--face), and then with a warning."""
     if face.identity != header.face_id:
-        if opts.face is None:
+        if opts.look.face is None:
             raise SnhcError(f"the stream was made for face {header.face_id.hex()}, not the "
                             "bundled one; give the sender's face with --face FACE.json")
         log.warning("the stream was made for face %s; rendering it with %s (%s) instead",
-                    header.face_id.hex(), opts.face, face.identity.hex())
+                    header.face_id.hex(), opts.look.face, face.identity.hex())
 
 
 def stream_stage(header: Header, opts: SayOptions) -> Stage:
-    stage = stage_of(replace(opts, fps=header.fps))
+    stage = stage_of(opts.look)
     check_stream_face(header, stage.face, opts)
     return stage
 
@@ -115,11 +116,11 @@ def stream_stage(header: Header, opts: SayOptions) -> Stage:
 def render_utterance(header: Header, u: Performance, opts: SayOptions, stage=None,
                      progress=None) -> Played:
     """Render one received utterance into the sinks `opts` names, as `say` would have."""
-    opts = replace(opts, fps=header.fps)
-    check_outputs(opts)
+    check_targets(opts.targets)
     stage = stage or stream_stage(header, opts)
     perf = prepare((header, u))
-    return play(_frames(perf, header.fps), stage, _take(perf, opts), opts.targets(), progress)
+    return play(_frames(perf, header.fps), stage, _take(perf, header.fps, opts.targets),
+                opts.targets, progress)
 
 
 def decode(data: bytes, opts: SayOptions, progress=None) -> Played:
@@ -133,8 +134,7 @@ def decode(data: bytes, opts: SayOptions, progress=None) -> Played:
         raise SnhcError("the stream changes frame rate or face midway; decode its parts "
                         "separately")
     header = got[0][0]
-    opts = replace(opts, fps=header.fps)
-    check_outputs(opts)
+    check_targets(opts.targets)
     stage = stream_stage(header, opts)
     if len(got) == 1:
         return render_utterance(header, got[0][1], opts, stage, progress)
@@ -158,7 +158,7 @@ def decode(data: bytes, opts: SayOptions, progress=None) -> Played:
     samples = np.concatenate(audio)
     take = Take(header.fps, len(samples) / header.sample_rate, got[0][1].seed,
                 (samples, header.sample_rate), phonemes)
-    return play(frames, stage, take, opts.targets(), progress)
+    return play(frames, stage, take, opts.targets, progress)
 
 
 def send(address: tuple[str, int], texts: Iterable[str], opts: SayOptions,
@@ -168,7 +168,7 @@ def send(address: tuple[str, int], texts: Iterable[str], opts: SayOptions,
     with a warning (typed lines) instead of ending the session. Returns (utterances,
     bytes sent)."""
     from .stream import link
-    writer = StreamWriter(stream_header(load_face(opts.face, opts.face_index), opts))
+    writer = StreamWriter(stream_header(load_face(opts.look.face, opts.look.face_index), opts))
     count = 0
 
     def packets():
@@ -203,13 +203,13 @@ def receive(sock, folder: Path, opts: SayOptions, trace: bool = False, wav: bool
         nonlocal count
         count += 1
         name = Path(folder) / f"{count:04d}"
-        o = replace(opts, output=name.with_suffix(".mp4"),
-                    trace=name.with_suffix(".json") if trace else None,
-                    wav=name.with_suffix(".wav") if wav else None)
+        o = replace(opts, targets=Targets(name.with_suffix(".mp4"),
+                                          trace=name.with_suffix(".json") if trace else None,
+                                          wav=name.with_suffix(".wav") if wav else None))
         if header.face_id not in stages:
             stages[header.face_id] = stream_stage(header, opts)
         result = render_utterance(header, u, o, stages[header.face_id])
-        announce(f"{o.output.name}: {result.audio_seconds:.2f} s, {u.text}")
+        announce(f"{o.targets.output.name}: {result.audio_seconds:.2f} s, {u.text}")
     return link.receive(sock, show)
 
 
@@ -221,13 +221,13 @@ def render_fap(path: Path, opts: SayOptions, audio_path: Path | None = None,
     stream = fapfile.read(path)
     if not stream.frames:
         raise SnhcError(f"{path} has no frames to render")
-    opts = replace(opts, fps=stream.fps)
-    check_outputs(opts)
+    check_fps(stream.fps, f"the frame rate of {path}:")
+    check_targets(opts.targets)
     audio = read_wav(Path(audio_path)) if audio_path is not None else None
-    stage = stage_of(opts)
+    stage = stage_of(opts.look)
     frames, ignored = fapframes.to_frames(stream)
     if ignored:
         names = ", ".join(f"{n} {fap_table()[n].name}" for n in ignored)
         log.warning("ignored FAPs a 2-D head cannot show: %s", names)
     return play(frames, stage, Take(stream.fps, len(frames) / stream.fps, opts.seed, audio),
-                opts.targets(), progress)
+                opts.targets, progress)

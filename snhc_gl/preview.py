@@ -27,9 +27,11 @@ from . import animate, expression, idle, pipeline
 from .errors import SnhcError
 from .face import Face
 from .performance import Performance
+from .options import Look, SayOptions
 from .prepare import GestureOptions, prepare
 from .preview_clock import AudioClock
 from .preview_window import Screen
+from .sinks import Targets
 IDLE_SECONDS = 3600.0  # the idle blink schedule repeats after this
 
 
@@ -115,9 +117,9 @@ class Preview:
             print("snhc-gl: nothing spoken yet to save", file=self.out)
             return None
         name = Path(f"snhc-gl-{datetime.now():%Y%m%d-%H%M%S}.mp4")
-        pipeline.say(self.utterance.text, pipeline.SayOptions(
-            output=name, face=self.face_source, expression=self.utterance.start,
-            seed=self.seed))
+        pipeline.say(self.utterance.text, SayOptions(
+            self.seed, gestures=GestureOptions(self.utterance.start),
+            look=Look(self.face_source), targets=Targets(name)))
         print(f"saved {name}", file=self.out)
         return name
 
@@ -251,18 +253,18 @@ class Preview:
 
 # ---- streams ------------------------------------------------------------------------------
 
-def _prepared(header, u, opts: pipeline.SayOptions) -> Utterance:
+def _prepared(header, u, opts: SayOptions) -> Utterance:
     """A received utterance made ready to play: frames and resynthesised speech."""
     return Utterance.of(u.text, u.gestures.start, prepare((header, u)))
 
 
-def play_stream(data: bytes, opts: pipeline.SayOptions) -> None:
+def play_stream(data: bytes, opts: SayOptions) -> None:
     """Play every utterance of a stream in the window, then close it."""
     from .stream.session import read_all
     got, reader = read_all(data)
     if not got:
         raise SnhcError("no utterance could be decoded from the stream; is it an .snhc file?")
-    face = pipeline.load_face(opts.face, opts.face_index)
+    face = pipeline.load_face(opts.look.face, opts.look.face_index)
     pipeline.check_stream_face(got[0][0], face, opts)
     inbox: queue.Queue = queue.Queue()
     for header, u in got:
@@ -271,10 +273,10 @@ def play_stream(data: bytes, opts: pipeline.SayOptions) -> None:
     _run_window(face, inbox)
 
 
-def play_link(sock, opts: pipeline.SayOptions):
+def play_link(sock, opts: SayOptions):
     """Play utterances in the window as they arrive on `sock` (read in a thread)."""
     from .stream import link
-    face = pipeline.load_face(opts.face, opts.face_index)
+    face = pipeline.load_face(opts.look.face, opts.look.face_index)
     inbox: queue.Queue = queue.Queue()
     result: list = []
     checked: set[bytes] = set()

@@ -6,6 +6,7 @@ from pathlib import Path
 import pytest
 
 from snhc_gl import pipeline
+from snhc_gl.options import Targets
 
 SENTENCE = "Bob put my map on the car, so who knew the old blue boat?"
 
@@ -13,8 +14,7 @@ SENTENCE = "Bob put my map on the car, so who knew the old blue boat?"
 @pytest.fixture(scope="session")
 def said(tmp_path_factory):
     out = tmp_path_factory.mktemp("say")
-    opts = pipeline.SayOptions(output=out / "talk.mp4", trace=out / "trace.json",
-                               frames=out / "frames", wav=out / "talk.wav", seed=7)
+    opts = pipeline.SayOptions(seed=7, targets=Targets(output=out / "talk.mp4", trace=out / "trace.json", frames=out / "frames", wav=out / "talk.wav"))
     result = pipeline.say(SENTENCE, opts)
     trace = json.loads((out / "trace.json").read_text())
     return {"dir": out, "result": result, "trace": trace, "opts": opts}

@@ -10,12 +10,14 @@ from snhc_gl import idle, pipeline
 from snhc_gl.errors import SnhcError
 from snhc_gl.face import default_face
 from snhc_gl.ttp import Mark, transcribe
+from snhc_gl.options import GestureOptions, Targets
 
 FACE = default_face()
 
 
-def say_trace(tmp_path, text, name="t.json", **kw):
-    opts = pipeline.SayOptions(trace=tmp_path / name, **kw)
+def say_trace(tmp_path, text, name="t.json", seed=0, **gestures):
+    opts = pipeline.SayOptions(seed, targets=Targets(trace=tmp_path / name),
+                               gestures=GestureOptions(**gestures))
     pipeline.say(text, opts)
     return json.loads((tmp_path / name).read_text())
 

@@ -14,6 +14,7 @@ from snhc_gl.cli import main  # noqa: E402
 from snhc_gl.errors import SnhcError  # noqa: E402
 from snhc_gl.face import Face, default_face  # noqa: E402
 from snhc_gl.landmarks import find_faces  # noqa: E402
+from snhc_gl.options import Look, Targets
 
 PHOTO = default_face().photo
 
@@ -174,13 +175,13 @@ def test_say_with_a_photo_fits_it_once_and_caches_it(tmp_path, monkeypatch):
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     photo = tmp_path / "someone.jpg"
     Image.open(PHOTO).resize((384, 450)).save(photo)
-    pipeline.say("Hi.", pipeline.SayOptions(trace=tmp_path / "t.json", face=photo))
+    pipeline.say("Hi.", pipeline.SayOptions(targets=Targets(trace=tmp_path / "t.json"), look=Look(face=photo)))
     cached = list((tmp_path / "cache" / "snhc-gl" / "faces").glob("*.face.json"))
     assert len(cached) == 1
     assert cached[0].name.endswith(f"-v{fit.FIT_VERSION}.face.json")  # refit when fit changes
     assert json.loads((tmp_path / "t.json").read_text())["size"] == [384, 450]
     stamp = cached[0].stat().st_mtime
-    pipeline.say("Hi.", pipeline.SayOptions(trace=tmp_path / "t.json", face=photo))
+    pipeline.say("Hi.", pipeline.SayOptions(targets=Targets(trace=tmp_path / "t.json"), look=Look(face=photo)))
     assert cached[0].stat().st_mtime == stamp  # used, not refitted
 
 
@@ -188,8 +189,7 @@ def test_composed_frames_leave_the_scene_untouched_outside_the_head(tmp_path):
     y, x = np.mgrid[0:360, 0:640]
     scene = np.stack([60 + x / 6, 80 + y / 4, 150 + 0 * x], -1).astype(np.uint8)
     Image.fromarray(scene).save(tmp_path / "scene.png")
-    opts = pipeline.SayOptions(frames=tmp_path / "f", trace=tmp_path / "t.json",
-                               background=tmp_path / "scene.png", place=(420, 180, 0.55))
+    opts = pipeline.SayOptions(targets=Targets(frames=tmp_path / "f", trace=tmp_path / "t.json"), look=Look(background=tmp_path / "scene.png", place=(420, 180, 0.55)))
     res = pipeline.say("Hello from the meeting room.", opts)
     assert res.size == (640, 360)
     trace = json.loads((tmp_path / "t.json").read_text())

@@ -15,6 +15,7 @@ from snhc_gl.errors import SnhcError
 from snhc_gl.expression import Expression
 from snhc_gl.face import default_face
 from snhc_gl.phonetics import MPEG4_VISEMES
+from snhc_gl.options import GestureOptions, Targets
 
 FIXTURES = Path(__file__).parent / "fixtures"
 TEXT = "Bob put my map on the car, so who knew the old blue boat?"
@@ -24,12 +25,10 @@ FACE = default_face()
 @pytest.fixture(scope="module")
 def spoken(tmp_path_factory):
     d = tmp_path_factory.mktemp("interop")
-    opts = pipeline.SayOptions(trace=d / "say.json", fap=d / "say.fap", cues=d / "cues.tsv",
-                               speech_marks=d / "marks.jsonl", visemes=d / "vis.csv", seed=3,
-                               expression=Expression(1, 9))
+    opts = pipeline.SayOptions(seed=3, targets=Targets(trace=d / "say.json", fap=d / "say.fap", cues=d / "cues.tsv", speech_marks=d / "marks.jsonl", visemes=d / "vis.csv"), gestures=GestureOptions(expression=Expression(1, 9)))
     pipeline.say("[joy 9] " + TEXT, opts)
     for extra in ("cues.json", "cues.dat"):
-        pipeline.say("[joy 9] " + TEXT, pipeline.SayOptions(cues=d / extra, seed=3))
+        pipeline.say("[joy 9] " + TEXT, pipeline.SayOptions(seed=3, targets=Targets(cues=d / extra)))
     return d
 
 
@@ -53,7 +52,7 @@ def test_export_is_a_version_2_1_fap_file(spoken):
 
 
 def test_round_trip_reproduces_the_frames(spoken, tmp_path):
-    opts = pipeline.SayOptions(trace=tmp_path / "back.json")
+    opts = pipeline.SayOptions(targets=Targets(trace=tmp_path / "back.json"))
     pipeline.render_fap(spoken / "say.fap", opts)
     a, b = trace(spoken / "say.json"), trace(tmp_path / "back.json")
     assert a["frame_count"] == b["frame_count"]
@@ -66,8 +65,7 @@ def test_round_trip_reproduces_the_frames(spoken, tmp_path):
 
 
 def test_fap_fps_resamples(tmp_path):
-    pipeline.say("Hello there.", pipeline.SayOptions(fap=tmp_path / "a.fap", fap_fps=25,
-                                                     trace=tmp_path / "t.json"))
+    pipeline.say("Hello there.", pipeline.SayOptions(targets=Targets(fap=tmp_path / "a.fap", fap_fps=25, trace=tmp_path / "t.json")))
     stream = fapfile.read(tmp_path / "a.fap")
     t = trace(tmp_path / "t.json")
     assert stream.fps == 25
@@ -75,7 +73,7 @@ def test_fap_fps_resamples(tmp_path):
 
 
 def test_xface_style_file_is_imported(tmp_path, caplog):
-    opts = pipeline.SayOptions(trace=tmp_path / "x.json")
+    opts = pipeline.SayOptions(targets=Targets(trace=tmp_path / "x.json"))
     with caplog.at_level("WARNING", logger="snhc_gl"):
         pipeline.render_fap(FIXTURES / "xface_style.fap", opts)
     t = trace(tmp_path / "x.json")
@@ -91,7 +89,7 @@ def test_xface_style_file_is_imported(tmp_path, caplog):
 
 
 def test_greta_style_file_is_imported(tmp_path):
-    opts = pipeline.SayOptions(trace=tmp_path / "g.json")
+    opts = pipeline.SayOptions(targets=Targets(trace=tmp_path / "g.json"))
     pipeline.render_fap(FIXTURES / "greta_style.fap", opts)
     f0, f1, f2 = trace(tmp_path / "g.json")["frames"]
     assert (f0["viseme_select1"], f0["viseme_blend"]) == (1, 63)
@@ -113,7 +111,7 @@ def test_greta_style_file_is_imported(tmp_path):
 
 def test_render_cli_with_audio(spoken, tmp_path):
     import imageio_ffmpeg
-    pipeline.say("Hi.", pipeline.SayOptions(wav=tmp_path / "a.wav", fap=tmp_path / "a.fap"))
+    pipeline.say("Hi.", pipeline.SayOptions(targets=Targets(wav=tmp_path / "a.wav", fap=tmp_path / "a.fap")))
     out = tmp_path / "r.mp4"
     assert main(["render", str(tmp_path / "a.fap"), "--audio", str(tmp_path / "a.wav"),
                  "-o", str(out)]) == 0
@@ -236,3 +234,13 @@ def test_oculus_viseme_weights(spoken):
 def test_cue_endings_are_checked(tmp_path, capsys):
     assert main(["say", "hi", "--cues", str(tmp_path / "c.txt")]) == 2
     assert ".tsv" in capsys.readouterr().err
+
+
+def test_a_frame_rate_out_of_range_names_the_file_not_an_option(tmp_path, capsys):
+    f = tmp_path / "slow.fap"
+    f.write_text((FIXTURES / "xface_style.fap").read_text().replace(" 25.0 3", " 0.0001 3"))
+    assert "0.0001" in f.read_text()
+    assert main(["render", str(f), "-o", str(tmp_path / "o.mp4")]) == 2
+    err = capsys.readouterr().err
+    assert "slow.fap" in err and "out of range" in err and "--fps" not in err
+    assert not (tmp_path / "o.mp4").exists()

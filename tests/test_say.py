@@ -14,6 +14,7 @@ from snhc_gl.face import default_face
 from snhc_gl.mouth import mouth_quads
 from snhc_gl.render import FrameGeometry
 from snhc_gl.render.gl import GlRenderer
+from snhc_gl.options import Look, Targets
 
 VOWELS = {"IH", "EH", "AE", "OW", "AH", "UH", "AX", "IY", "EY", "AY", "OY", "UW", "AW", "ER",
           "AA", "AO"}
@@ -146,7 +147,7 @@ def test_the_mouth_opening_shows_the_dark_interior_not_stretched_lips(said):
 
 
 def test_same_text_and_seed_give_identical_frames(said, tmp_path):
-    opts = pipeline.SayOptions(frames=tmp_path / "again", seed=said["opts"].seed)
+    opts = pipeline.SayOptions(seed=said["opts"].seed, targets=Targets(frames=tmp_path / "again"))
     pipeline.say(SENTENCE, opts)
     first, again = frames_of(said["dir"] / "frames"), frames_of(tmp_path / "again")
     assert len(first) == len(again)
@@ -156,6 +157,6 @@ def test_same_text_and_seed_give_identical_frames(said, tmp_path):
 @pytest.mark.parametrize("size", [(256, 300), (640, 480)])
 def test_size_option(tmp_path, size):
     out = tmp_path / "s.mp4"
-    res = pipeline.say("Hi", pipeline.SayOptions(output=out, size=size))
+    res = pipeline.say("Hi", pipeline.SayOptions(targets=Targets(output=out), look=Look(size=size)))
     meta = next(imageio_ffmpeg.read_frames(str(out)))
     assert meta["size"] == size == res.size

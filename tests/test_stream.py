@@ -18,6 +18,8 @@ from snhc_gl.stream.arith import CodingError, Decoder, Encoder, Model, lengths_m
 from snhc_gl.stream.codec import FORMAT_VERSION, Header, decode_utterance, encode_utterance
 from snhc_gl.stream.packets import OVERHEAD, SYNC, Packet, PacketReader
 from snhc_gl.ttp import Pause, Word
+from snhc_gl.expression import parse
+from snhc_gl.options import GestureOptions, Look, Targets, Voice
 
 RATE = 22050
 FUZZ = settings(max_examples=150, deadline=None)
@@ -134,10 +136,10 @@ TEXTS = [
     ("Hello world.", {}),
     ("Bob put my map on the car, so who knew the old blue boat?", {"seed": 7}),
     ("[joy 12] Good news! [surprise] It costs $3.50, not 100%... [neutral]",
-     {"expression": "sadness:9"}),
+     {"gestures": GestureOptions(parse("sadness:9"))}),
     ("Dr. Smith met NASA's team at 7:30 on the 3rd of May; they'd flown from Zürich.",
-     {"rate_wpm": 260, "pitch": 80, "seed": 123456789}),
-    ("One, two. Three; four: five!", {"blinks": False, "brows": False}),
+     {"voice": Voice(260, 80), "seed": 123456789}),
+    ("One, two. Three; four: five!", {"gestures": GestureOptions(blinks=False, brows=False)}),
 ]
 
 
@@ -152,17 +154,9 @@ def same(a, b):
         (b.timeline, b.gestures, b.samples, b.seed, spoken_words(b))
 
 
-def options(kw):
-    from snhc_gl.expression import parse
-    kw = dict(kw)
-    if "expression" in kw:
-        kw["expression"] = parse(kw["expression"])
-    return pipeline.SayOptions(**kw)
-
-
 @pytest.mark.parametrize("text,kw", TEXTS)
 def test_utterances_decode_to_exactly_what_was_coded(text, kw):
-    u = pipeline.perform(text, options(kw))
+    u = pipeline.perform(text, pipeline.SayOptions(**kw))
     data, cost = encode_utterance(u, RATE)
     back = decode_utterance(data, RATE)
     assert same(back, u) and back.samples == len(u.audio)
@@ -184,7 +178,7 @@ def test_undecodable_payloads_are_a_clean_error(junk):
 
 @pytest.fixture(scope="module")
 def coded():
-    u = pipeline.perform(TEXTS[2][0], options(TEXTS[2][1]))
+    u = pipeline.perform(TEXTS[2][0], pipeline.SayOptions(**TEXTS[2][1]))
     return u, encode_utterance(u, RATE)[0]
 
 
@@ -299,7 +293,7 @@ def test_decode_equals_say_frame_for_frame_and_sample_for_sample(tmp_path, capsy
 def test_decode_joins_several_utterances_on_frame_boundaries(conference, tmp_path):
     utterances, chunks = conference
     data = b"".join(chunks[:3]) + chunks[-1]
-    opts = pipeline.SayOptions(trace=tmp_path / "t.json", size=(128, 150))
+    opts = pipeline.SayOptions(targets=Targets(trace=tmp_path / "t.json"), look=Look(size=(128, 150)))
     result = pipeline.decode(data, opts)
     trace = json.loads((tmp_path / "t.json").read_text())
     frames = [math.ceil(u.samples / RATE * 30) for u in utterances[:3]]
