@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -187,8 +187,7 @@ class CueSink(FramesKept):
         cues = self._take.cues
         frames = [(f.time, f.viseme.viseme_select1, f.viseme.viseme_select2,
                    f.viseme.viseme_blend) for f in self.frames]
-        text = exporters.render(exporters.Cues(**{**cues.__dict__, "frames": frames}),
-                                self._target.suffix.lower())
+        text = exporters.render(replace(cues, frames=frames), self._target.suffix.lower())
         self._path.write_text(text, encoding="utf-8")
 
 
