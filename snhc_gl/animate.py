@@ -22,6 +22,7 @@ speaker still closes the lips on /p b m/ (and still opens them on /AA/).
 from __future__ import annotations
 
 import bisect
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -195,12 +196,17 @@ def sample(animation: Animation, duration: float, fps: float) -> list[Frame]:
     return [animation.frame_at(k / fps, k) for k in range(frame_count(duration, fps))]
 
 
+@functools.cache
+def _brow_faps() -> np.ndarray:
+    return fap_vector(idle.BROW_FAPS)
+
+
 def layered(vis: VisemeFrame, ex: expr.Expression, brow: float, blink: float) -> np.ndarray:
     """A frame's FAPs from its layers: viseme + expression (its lip opening yielding to a
     lip contact) + brow raise, clamped; then the blink from wherever that put the lids."""
     face_faps = expr.faps_of(ex)
     face_faps[list(LIP_OPENING_FAPS)] *= 1.0 - vis.contact
-    faps = constrain(vis.faps + face_faps + brow * fap_vector(idle.BROW_FAPS))
+    faps = constrain(vis.faps + face_faps + brow * _brow_faps())
     return constrain(np.rint(faps + idle.blink_faps(blink, faps)))
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 from . import __version__, expression, speech
 from .errors import SnhcError
 from .options import Look, SayOptions
-from .prepare import GestureOptions, Voice
+from .prepare import MAX_SEED, GestureOptions, Voice
 from .render.registry import RENDERERS
 from .sinks import Targets
 
@@ -27,9 +27,6 @@ def _size(text: str) -> tuple[int, int]:
         raise argparse.ArgumentTypeError(f"--size {text!r} is not WIDTHxHEIGHT, e.g. 512x600") \
             from None
     return w, h
-
-
-MAX_SEED = 2 ** 32 - 1
 
 
 def _seed(text: str) -> int:

@@ -17,7 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SnhcError
-from .fap import EYELID_FAPS, N_FAPS, Fap, fap_table
+from .fap import EYELID_FAPS, N_FAPS, Fap, fap_table, influence_asset
+from .meshfit import orientation
 from .paths import asset_path
 
 N_VERTICES = 85
@@ -90,19 +91,12 @@ def validate_mesh(vertices: np.ndarray, triangles: np.ndarray, size: tuple[int, 
 
 
 def signed_areas(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
-    a, b, c = (vertices[triangles[:, i]] for i in range(3))
-    return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1])
-                  - (c[:, 0] - a[:, 0]) * (b[:, 1] - a[:, 1]))
-
-
-@functools.cache
-def _influence_data() -> dict:
-    return json.loads(asset_path("fap_influence.json").read_text(encoding="utf-8"))
+    return 0.5 * orientation(vertices, triangles)
 
 
 def influence_table() -> dict[int, dict[str, float]]:
     """FAP number -> {vertex name: weight} (assets/fap_influence.json)."""
-    return {int(k): v for k, v in _influence_data()["influence"].items()}
+    return {int(k): v for k, v in influence_asset()["influence"].items()}
 
 
 #: The least part of its neutral area that animation leaves any triangle (Face._unfold).
@@ -324,18 +318,19 @@ class Face:
         just enough, repeated while that squeezes a neighbour; a last resort scales the
         whole frame's displacement. Frames that fold nothing are returned as they are."""
         a0, tri = self._neutral_areas, self.triangles
-        floor = UNFOLD_FLOOR * a0
-        if np.all(signed_areas(v, tri) / a0 >= UNFOLD_FLOOR):
+        bad = np.flatnonzero(signed_areas(v, tri) / a0 < UNFOLD_FLOOR)
+        if not len(bad):
             return v
+        floor = UNFOLD_FLOOR * a0
         move = v - self.neutral
         for _ in range(UNFOLD_ROUNDS):
-            bad = np.flatnonzero(signed_areas(self.neutral + move, tri) / a0 < UNFOLD_FLOOR)
             if not len(bad):
                 return self.neutral + move
             keep = _first_drop(self.neutral[tri[bad]], move[tri[bad]], floor[bad])
             scale = np.ones(len(v))
             np.minimum.at(scale, tri[bad].ravel(), np.repeat(keep, 3))
             move = move * scale[:, None]
+            bad = np.flatnonzero(signed_areas(self.neutral + move, tri) / a0 < UNFOLD_FLOOR)
         keep = _first_drop(self.neutral[tri], move[tri], floor).min()
         return self.neutral + keep * move
 

@@ -162,13 +162,18 @@ def viseme_faps() -> dict[int, np.ndarray]:
 # ---- the rules every frame's FAPs obey ---------------------------------------------------
 
 @functools.cache
+def influence_asset() -> dict:
+    """assets/fap_influence.json: the face model's influence weights (face.py) and limits."""
+    return json.loads(asset_path("fap_influence.json").read_text(encoding="utf-8"))
+
+
+@functools.cache
 def model_limits() -> tuple[np.ndarray, np.ndarray]:
     """Per-FAP (min, max) vectors: the face model's limits where it sets them
     (assets/fap_influence.json), MPEG-4's elsewhere."""
     hi = limits()
     lo = -hi
-    model = json.loads(asset_path("fap_influence.json").read_text(encoding="utf-8"))["limits"]
-    for k, (a, b) in model.items():
+    for k, (a, b) in influence_asset()["limits"].items():
         lo[int(k)], hi[int(k)] = a, b
     return lo, hi
 

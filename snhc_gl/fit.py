@@ -125,7 +125,7 @@ class Quality:
 
 
 #: Changes whenever the fitting code would fit a photo differently: cached fits of other
-#: versions are not reused (pipeline.load_face).
+#: versions are not reused (faces.load_face).
 FIT_VERSION = 2
 #: Estimated yaw and tilt beyond which a photo is not frontal enough to animate well.
 MAX_YAW, MAX_TILT = 25.0, 20.0

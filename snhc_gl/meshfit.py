@@ -13,8 +13,8 @@ Two steps, pure numpy, used by fit.py:
   vertex (or group of vertices that move as one, such as a closed mouth's upper and lower
   inner-lip points) is moved, one at a time, to the nearest point of the convex region where
   every triangle around it is positively oriented with angles of at least MIN_ANGLE at its
-  other corners (within a reach; smaller angles where the landmarks allow no more): a 2-D projection
-  onto a few half-planes. Vertices already inside their region do not move. Repeated until
+  other corners (within a reach; smaller angles where the landmarks allow no more): a 2-D
+  projection onto a few half-planes. Vertices already inside their region do not move. Repeated until
   a pass moves nothing; an empty region means the pinned vertices themselves are
   inconsistent, and the error names them.
 """
@@ -130,7 +130,6 @@ def _project(x0: np.ndarray, normals: np.ndarray, bounds: np.ndarray) -> np.ndar
 class Relaxed:
     vertices: np.ndarray
     moved: np.ndarray  # (n,) how far each vertex was moved
-    passes: int
 
 
 class Inconsistent(ValueError):
@@ -203,8 +202,7 @@ def relax(vertices: np.ndarray, triangles: np.ndarray, groups: list[tuple[int, .
     start = v.copy()
     in_group = {k for g in groups for k in g}
     around = {g: _corners(triangles, g) for g in groups}
-    passes = 0
-    for passes in range(1, MAX_PASSES + 1):
+    for _ in range(MAX_PASSES):
         moved = False
         for g in groups:
             x = _place(v, around[g], g, sign, min_angle, reach)
@@ -221,4 +219,4 @@ def relax(vertices: np.ndarray, triangles: np.ndarray, groups: list[tuple[int, .
     if len(bad):
         raise Inconsistent("given points cross each other",
                            tuple(int(k) for k in triangles[bad[0]] if k not in in_group))
-    return Relaxed(v, np.linalg.norm(v - start, axis=1), passes)
+    return Relaxed(v, np.linalg.norm(v - start, axis=1))

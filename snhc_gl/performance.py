@@ -55,10 +55,6 @@ class Gestures:
     brows: tuple[BrowRaise, ...] = ()
 
 
-#: Where a performance's phoneme times came from.
-TIMINGS = ("synthesis",)
-
-
 @dataclass(frozen=True)
 class Performance:
     """One utterance: everything a sink or a receiver needs to reproduce it."""
@@ -69,7 +65,7 @@ class Performance:
     gestures: Gestures
     samples: int  # length of the audio, in samples
     sample_rate: int
-    timing: str = "synthesis"
+    timing: str = "synthesis"  # where the phoneme times came from
     audio: np.ndarray | None = field(default=None, compare=False, repr=False)  # int16 mono
 
     @property
@@ -79,3 +75,11 @@ class Performance:
     @property
     def text(self) -> str:
         return " ".join(t.text for t in self.tokens if isinstance(t, Word))
+
+
+def word_starts(timeline: tuple[Timed, ...]) -> dict[int, float]:
+    """Word index -> the start of its first phoneme (silence's index -1 included)."""
+    starts: dict[int, float] = {}
+    for seg in timeline:
+        starts.setdefault(seg.word_index, seg.start)
+    return starts

@@ -17,9 +17,9 @@ from .errors import SnhcError
 from .face import Face
 from .faces import load_face
 from .options import SayOptions, check_fps, check_targets, stage_of
-from .performance import Performance
+from .performance import Performance, word_starts
 from .play import Played, Stage, play
-from .prepare import fit_length, prepare
+from .prepare import MAX_SEED, fit_length, prepare
 from .sinks import Take, Targets, phoneme_entries
 from .stream.codec import Header
 from .stream.session import StreamWriter, read_all
@@ -38,12 +38,11 @@ def _take(perf: Performance, fps: float, targets: Targets, text: str | None = No
     """What the sinks need of one performance besides its frames."""
     from .exporters import Cues
     cues = None
-    if text is not None:
+    if text is not None and targets.exports():
         words = [(w.text, w.origin or w.text) for w in ttp.words_of(perf.tokens)]
-        starts: dict[int, float] = {}
-        for p in perf.timeline:
-            starts.setdefault(p.word_index, p.start)
-        cues = Cues(text=text, words=[(w, o, starts.get(i, 0.0)) for i, (w, o) in enumerate(words)],
+        starts = word_starts(perf.timeline)
+        cues = Cues(text=text,
+                    words=[(w, o, starts.get(i, 0.0)) for i, (w, o) in enumerate(words)],
                     phonemes=[(p.symbol, p.start, p.end) for p in perf.timeline], frames=[],
                     fps=fps, duration=perf.duration,
                     sound_file=str(targets.wav or targets.output or ""))
@@ -175,7 +174,7 @@ def send(address: tuple[str, int], texts: Iterable[str], opts: SayOptions,
         nonlocal count
         for i, text in enumerate(texts):
             try:
-                perf = perform(text, replace(opts, seed=(opts.seed + i) % 2 ** 32))
+                perf = perform(text, replace(opts, seed=(opts.seed + i) % (MAX_SEED + 1)))
             except SnhcError as exc:
                 if not skip_bad:
                     raise

@@ -20,7 +20,7 @@ import numpy as np
 from . import idle, speech, ttp
 from . import expression as expr
 from .errors import SnhcError
-from .performance import Gestures, Performance, Timed
+from .performance import Gestures, Performance, Timed, word_starts
 from .stream.codec import Header
 
 log = logging.getLogger("snhc_gl")
@@ -86,9 +86,7 @@ def fit_length(samples: np.ndarray, n: int) -> np.ndarray:
 def plan_gestures(tokens: tuple[ttp.Token, ...], timeline: tuple[Timed, ...],
                   duration: float, seed: int, options: GestureOptions) -> Gestures:
     """The expression script (start + inline tags), blinks and brow raises of an utterance."""
-    first_phoneme: dict[int, float] = {}
-    for seg in timeline:
-        first_phoneme.setdefault(seg.word_index, seg.start)
+    first_phoneme = word_starts(timeline)
     speech_end = max((p.end for p in timeline if p.word_index >= 0), default=0.0)
     changes = []
     words_seen = 0
