@@ -25,5 +25,6 @@ bench: install
 	$(VENV)/bin/python bench/say_bench.py
 	$(VENV)/bin/python bench/ttp_eval.py
 	$(VENV)/bin/python bench/stream_bench.py
+	$(VENV)/bin/python bench/preview_bench.py
 
 .PHONY: install demo test bench

@@ -8,6 +8,10 @@ rules never saw them: scripts/build_lts_rules.py trains on the rest). Rules alon
 lexicon), stress ignored, a word right when it equals any of its CMUdict pronunciations;
 phoneme error rate = edit distance to the nearest pronunciation / its length. Targets: word
 accuracy >= 70%, phoneme error rate <= 7%.
+
+Also the whole front end (normaliser, lexicon, rules) on 100,000 characters of mixed text
+(dates, money, abbreviations, URLs, unknown words), as words/s beside the rules' own;
+target: under 30 s.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from snhc_gl import _espeak  # noqa: E402
 from snhc_gl.paths import asset_path  # noqa: E402
+from snhc_gl.ttp import transcribe, words_of  # noqa: E402
 from snhc_gl.ttp.rules import letters_to_sounds  # noqa: E402
 from snhc_gl.ttp.score import espeak_to_arpabet, paper_to_arpabet, score  # noqa: E402
 
@@ -58,6 +63,11 @@ def espeak(word: str) -> tuple[str, ...]:
     return espeak_to_arpabet(_espeak.text_to_phonemes(word, "en-us"))
 
 
+_PARAGRAPH = ("On 3 May 2024 at 7:30 pm, Dr. Ada Quill paid $12.50 (45% off) for 3 books "
+              "about NASA, the FBI and www.example.com; zorbleflaxes were not included. ")
+MIXED = (_PARAGRAPH * (100_000 // len(_PARAGRAPH) + 1))[:100_000]
+
+
 def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser()
     ap.add_argument("--sample", type=int, help="score every Nth held-out word only")
@@ -77,6 +87,12 @@ def main(argv: list[str] | None = None) -> dict:
     print(f"ratio rules/espeak: word accuracy {a1 / a2:.2f}x, phoneme errors {p1 / p2:.2f}x; "
           f"targets: accuracy >= 70% ({'met' if a1 >= 0.7 else 'not met'}), "
           f"PER <= 7% ({'met' if p1 <= 0.07 else 'not met'})")
+    t = time.perf_counter()
+    n = len(words_of(transcribe(MIXED)))
+    took = time.perf_counter() - t
+    print(f"whole front end on {len(MIXED):,} characters of mixed text: {took:.1f} s, "
+          f"{n / took:.0f} words/s ({n / took / results['snhc-gl rules'][2]:.1f}x the rules "
+          f"alone); target < 30 s ({'met' if took < 30 else 'not met'})")
     return results
 
 

@@ -7,16 +7,21 @@ libespeak-ng keeps synthesis state in function statics that no API resets (the f
 phase `Flutter_ix` in wavegen.c, among others), so in one process the same phonemes give
 slightly different samples and timings each time. Speech must be reproducible (same text,
 same frames), so only the first synthesis of a process runs here, with the statics still
-at their initial values; every later one runs in a fresh child process.
+at their initial values; every later one runs in a child forked for it from a clean
+server process.
 """
 
 from __future__ import annotations
 
 import ctypes
 import functools
-import multiprocessing
+import os
+import pickle
+import signal
+import struct
+import subprocess
+import sys
 import threading
-from concurrent.futures import ProcessPoolExecutor
 
 import espeakng_loader
 import numpy as np
@@ -70,31 +75,95 @@ def synthesize(text: str, voice: str, rate_wpm: int, pitch: int
         first, _used_here = not _used_here, True
     if first:
         return _synthesize_here(text, voice, rate_wpm, pitch)
-    return _fresh_process().submit(_synthesize_here, text, voice, rate_wpm, pitch).result()
-
-
-def _nothing() -> None:
-    return None
+    request = (text, voice, rate_wpm, pitch)
+    try:
+        return _zygote().call(request)
+    except _ServerGone:  # killed from outside: once more, with a new server
+        _zygote.cache_clear()
+        return _zygote().call(request)
 
 
 def warm_up() -> None:
-    """Start the fresh-process pool now (a few hundred ms), so that no later synthesis
-    waits for it; for interactive use, where the first utterance must start at once."""
-    _fresh_process().submit(_nothing).result()
+    """Start the forking server now (a few hundred ms), so that no later synthesis waits
+    for it; for interactive use, where the first utterance must start at once."""
+    _zygote()
+
+
+class _Zygote:
+    """A clean process (this module and numpy imported, no threads, espeak not initialised)
+    that forks one child per synthesis. multiprocessing's pools would re-import the caller's
+    main module in every child (the CLI's, about 0.4 s); a fork of this process costs a few
+    milliseconds. Requests and results are length-prefixed pickles on its stdin and stdout."""
+
+    def __init__(self) -> None:
+        env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+        self.proc = subprocess.Popen([sys.executable, "-c", f"import {__name__} as m; m._serve()"],
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
+        self.lock = threading.Lock()
+        if _receive(self.proc.stdout) is None:  # it says it is ready once its imports are done
+            raise RuntimeError("the espeak-ng server process did not start")
+
+    def call(self, request: tuple):
+        with self.lock:
+            try:
+                _send(self.proc.stdin, request)
+                reply = _receive(self.proc.stdout)
+            except BrokenPipeError:
+                reply = None
+        if reply is None:
+            raise _ServerGone("the espeak-ng server process ended")
+        ok, value = reply
+        if not ok:
+            raise value
+        return value
+
+
+class _ServerGone(RuntimeError):
+    pass
 
 
 @functools.cache
-def _fresh_process() -> ProcessPoolExecutor:
-    """A pool whose every task runs in a new process forked from a clean server."""
-    methods = multiprocessing.get_all_start_methods()
-    if "forkserver" in methods:
-        ctx = multiprocessing.get_context("forkserver")
-        # The server imports this module (and numpy) once; each child is forked from it
-        # with them loaded, so a synthesis does not wait for imports.
-        ctx.set_forkserver_preload([__name__])
-    else:
-        ctx = multiprocessing.get_context("spawn")
-    return ProcessPoolExecutor(max_workers=1, mp_context=ctx, max_tasks_per_child=1)
+def _zygote() -> _Zygote:
+    return _Zygote()
+
+
+def _send(stream, obj) -> None:
+    data = pickle.dumps(obj)
+    stream.write(struct.pack("<Q", len(data)) + data)
+    stream.flush()
+
+
+def _receive(stream):
+    head = stream.read(8)
+    if len(head) < 8:
+        return None
+    return pickle.loads(stream.read(struct.unpack("<Q", head)[0]))
+
+
+def _serve() -> None:
+    """The forking server's loop; it ends when its parent closes stdin."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl+C is the parent's to handle
+    requests, replies = sys.stdin.buffer, sys.stdout.buffer
+    _send(replies, (True, None))
+    while (request := _receive(requests)) is not None:
+        r, w = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # the child: one synthesis with espeak's statics fresh, then gone
+            os.close(r)
+            with os.fdopen(w, "wb") as out:
+                try:
+                    reply = (True, _synthesize_here(*request))
+                except Exception as exc:  # noqa: BLE001 - carried to the caller, raised there
+                    reply = (False, exc)
+                _send(out, reply)
+            os._exit(0)
+        os.close(w)
+        with os.fdopen(r, "rb") as result:
+            reply = _receive(result)
+        _, status = os.waitpid(pid, 0)
+        if reply is None:
+            reply = (False, RuntimeError(f"libespeak-ng crashed (wait status {status})"))
+        _send(replies, reply)
 
 
 def _synthesize_here(text: str, voice: str, rate_wpm: int, pitch: int

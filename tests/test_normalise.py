@@ -1,7 +1,6 @@
 """The normaliser: real-world text to the words that are spoken (at least 40 cases)."""
 
 import logging
-import time
 import tracemalloc
 
 import pytest
@@ -120,17 +119,15 @@ def test_fig5_sentence_is_still_exact():
         "w EH l k AX m", "t UH", "HH IY r"]
 
 
-def test_100k_characters_in_bounded_time_and_memory():
+def test_100k_characters_in_bounded_memory():
+    """Its speed is bench/ttp_eval.py's words/s."""
     para = ("On 3 May 2024 at 7:30 pm, Dr. Ada Quill paid $12.50 (45% off) for 3 books "
             "about NASA, the FBI and www.example.com; zorbleflaxes were not included. ")
     text = (para * (100_000 // len(para) + 1))[:100_000]
     rule_table()  # the letter-to-sound table (~100 MB) is loaded once, not per text
     tracemalloc.start()
-    t = time.perf_counter()
     toks = transcribe(text)
-    elapsed = time.perf_counter() - t
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     assert len(words_of(toks)) > 15_000
-    assert elapsed < 30
     assert peak < 200 * 2 ** 20

@@ -69,3 +69,24 @@ def test_pitch_changes_the_voice_not_the_words():
 def test_out_of_range_settings_are_bad_input(kw):
     with pytest.raises(SnhcError):
         speech.synthesize(transcribe("hello"), **kw)
+
+
+def test_every_synthesis_of_a_process_gives_the_same_samples():
+    """espeak's statics drift within a process; later syntheses run in forked children."""
+    from snhc_gl import _espeak
+    runs = [_espeak.synthesize("Bob put my map on the car.", "en-us", 175, 50) for _ in range(3)]
+    for samples, rate, events in runs[1:]:
+        assert np.array_equal(samples, runs[0][0]) and events == runs[0][2]
+
+
+def test_the_synthesis_server_reports_errors_and_survives_its_own_death():
+    from snhc_gl import _espeak
+    _espeak.synthesize("Hi.", "en-us", 175, 50)  # so that what follows runs in the server
+    with pytest.raises(ValueError, match="no voice"):
+        _espeak.synthesize("Hi.", "xx-nonesuch", 175, 50)
+    server = _espeak._zygote().proc
+    server.kill()
+    server.wait()
+    samples, _, _ = _espeak.synthesize("Hi.", "en-us", 175, 50)  # by a new server
+    assert _espeak._zygote().proc.pid != server.pid
+    assert len(samples) > 1000
