@@ -52,7 +52,7 @@ REOPEN_LEAD = 0.12
 @dataclass(frozen=True)
 class Key:
     time: float
-    viseme: int
+    viseme: Viseme
     pinned: bool = False  # on the frame grid; never dropped when keys collide
 
 
@@ -60,8 +60,8 @@ class Key:
 class VisemeFrame:
     """FAP 1 of a frame and the low-level FAPs it stands for."""
 
-    viseme_select1: int
-    viseme_select2: int
+    viseme_select1: Viseme
+    viseme_select2: Viseme
     viseme_blend: int
     faps: np.ndarray  # low-level FAP vector (index = FAP number), integer FAPU
 
@@ -95,12 +95,12 @@ def keyframes(timeline: tuple[Timed, ...], fps: float | None = None) -> list[Key
     """The viseme keys of a timeline. With a frame rate, the sampler's must-hit rule: a
     bilabial closure keyed on a frame and held until half a frame before its release;
     without one (`faps_at` at any time), keyed at its onset and held to its release."""
-    keys: list[Key] = [Key(0.0, 0)]
+    keys: list[Key] = [Key(0.0, Viseme.SILENCE)]
     for seg in timeline:
         if seg.symbol == SILENCE:
-            keys.append(Key(seg.start, 0))
+            keys.append(Key(seg.start, Viseme.SILENCE))
             if seg.end - seg.start > HOLD_PAUSE:
-                keys.append(Key(seg.end - REOPEN_LEAD, 0))
+                keys.append(Key(seg.end - REOPEN_LEAD, Viseme.SILENCE))
             continue
         for sym, start, end in split_diphthong(seg.symbol, seg.start, seg.end):
             v = viseme_of(sym)
@@ -113,7 +113,7 @@ def keyframes(timeline: tuple[Timed, ...], fps: float | None = None) -> list[Key
             else:
                 keys.append(Key(start, v))
     if timeline:
-        keys.append(Key(timeline[-1].end, 0))
+        keys.append(Key(timeline[-1].end, Viseme.SILENCE))
     return _monotonic(keys)
 
 

@@ -10,7 +10,10 @@ from . import expression as expr
 from .face import influence_table
 from .fap import N_FAPS, Fap, constrain, viseme_faps
 from .fapfile import FapFrame, FapStream
-from .phonetics import MPEG4_TO_PAPER, PAPER_TO_MPEG4
+from .phonetics import MPEG4_TO_PAPER, PAPER_TO_MPEG4, Viseme
+
+#: FAP 2's expression intensities run 0-63 (the paper's are 0-15: expression.MAX_INTENSITY).
+FAP2_MAX = 63
 
 
 def from_frames(frames: list[animate.Frame], fps: float, duration: float, out_fps: float
@@ -34,7 +37,7 @@ def from_frames(frames: list[animate.Frame], fps: float, duration: float, out_fp
         e = near.expression
         fap1 = (PAPER_TO_MPEG4[v.viseme_select1], PAPER_TO_MPEG4[v.viseme_select2],
                 v.viseme_blend)
-        fap2 = (e.select, round(e.intensity * 63 / 15), 0, 0)
+        fap2 = (e.select, round(e.intensity * FAP2_MAX / expr.MAX_INTENSITY), 0, 0)
         used = np.nonzero(faps)[0].tolist() + np.nonzero(implied_faps(fap1, fap2))[0].tolist()
         out.append(FapFrame(k, {n_: float(faps[n_]) for n_ in sorted(set(used)) if n_ >= 3},
                             fap1, fap2))
@@ -48,13 +51,13 @@ def implied_faps(fap1, fap2) -> np.ndarray:
     if fap1 is not None:
         s1, s2, blend = fap1
         table = viseme_faps()
-        out += blend / 63 * table[MPEG4_TO_PAPER[s1]] + \
-            (1 - blend / 63) * table[MPEG4_TO_PAPER[s2]]
+        w = blend / animate.BLEND_MAX
+        out += w * table[MPEG4_TO_PAPER[s1]] + (1 - w) * table[MPEG4_TO_PAPER[s2]]
     if fap2 is not None:
         e1, i1, e2, i2 = fap2
         for e, i in ((e1, i1), (e2, i2)):
             if e and i:
-                out += expr.expression_faps()[e] * (i / 63)
+                out += expr.expression_faps()[e] * (i / FAP2_MAX)
     return out
 
 
@@ -69,14 +72,14 @@ def to_frames(stream: FapStream) -> tuple[list[animate.Frame], list[int]]:
     ignored: set[int] = set()
     out = []
     for k, fr in enumerate(stream.frames):
-        v1 = v2 = 0
-        blend = 63
+        v1 = v2 = Viseme.SILENCE
+        blend = animate.BLEND_MAX
         if fr.viseme is not None:
             s1, s2, blend = fr.viseme
             v1, v2 = MPEG4_TO_PAPER[s1], MPEG4_TO_PAPER[s2]
         shown = expr.NEUTRAL
         if fr.expression is not None and fr.expression[0]:
-            shown = expr.Expression(fr.expression[0], round(fr.expression[1] * 15 / 63))
+            shown = expr.Expression(fr.expression[0], round(fr.expression[1] * expr.MAX_INTENSITY / FAP2_MAX))
         faps = implied_faps(fr.viseme, fr.expression)
         for n, value in fr.values.items():
             faps[n] = value

@@ -152,12 +152,12 @@ DIPHTHONG_FIRST_SHARE = 0.4
 SILENCE = "_"
 
 
-def viseme_of(symbol: str) -> int:
-    """Table 2's viseme number for a phoneme symbol (0 for silence)."""
+def viseme_of(symbol: str) -> Viseme:
+    """Table 2's viseme for a phoneme symbol (SILENCE, 0, for silence)."""
     if symbol == SILENCE:
-        return 0
+        return Viseme.SILENCE
     try:
-        return _VISEME_OF[symbol]
+        return Viseme(_VISEME_OF[symbol])
     except KeyError:
         raise KeyError(f"{symbol!r} is not a phoneme of Table 1 (diphthongs are split "
                        "first: see split_diphthong)") from None
@@ -184,7 +184,7 @@ MPEG4_VISEMES = ("sil", "PP", "FF", "TH", "DD", "kk", "CH", "SS", "nn", "RR", "a
 PAPER_TO_MPEG4 = {v: v for v in range(15)} | {15: 14, 16: 11, 17: 9, 18: 13}
 
 #: MPEG-4's viseme -> the paper's viseme whose FAPs draw it (for .fap files from elsewhere).
-MPEG4_TO_PAPER = {v: v for v in range(15)}
+MPEG4_TO_PAPER = {v: Viseme(v) for v in range(15)}
 
 #: The paper's viseme -> Rhubarb Lip Sync's mouth shape (A-H, X; Hanna-Barbera letters).
 PAPER_TO_RHUBARB = {0: "X", 1: "A", 2: "G", 3: "B", 4: "B", 5: "B", 6: "B", 7: "B", 8: "B",
