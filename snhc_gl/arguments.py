@@ -235,7 +235,10 @@ def options_of(args: argparse.Namespace, with_outputs: bool = True) -> SayOption
     parts["look"] = Look(arg("face"), arg("face_index", 0), arg("size"), arg("renderer", "gl"),
                          arg("background"), _place(arg("place")))
     if with_outputs:
+        reads = ("file", "face", "background", "stream", "audio", "fapfile")
         parts["targets"] = Targets(*(arg(n) for n in ("output", "frames", "wav", "trace", "fap",
                                                       "fap_fps", "cues", "speech_marks",
-                                                      "visemes")))
+                                                      "visemes")),
+                                   keep=tuple(Path(arg(n)) for n in reads
+                                              if arg(n) not in (None, "-")))
     return SayOptions(arg("seed", 0), arg("fps", 30.0), **parts)

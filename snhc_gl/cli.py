@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
+import signal
 import sys
 from pathlib import Path
 
@@ -225,6 +227,19 @@ def cmd_phonemes(args: argparse.Namespace) -> int:
     return 0
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised where the program is, so that it unwinds as Ctrl+C does:
+    temporary outputs removed, ffmpeg stopped, nothing published."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _terminate(signum, frame) -> None:
+    raise Terminated(signum)
+
+
 class _WarningFormat(logging.Formatter):
     def format(self, record: logging.LogRecord) -> str:
         return f"snhc-gl: warning: {record.getMessage()}"
@@ -237,6 +252,7 @@ def main(argv: list[str] | None = None) -> int:
     log.addHandler(handler)
     log.propagate = False
     parser = build_parser()
+    previous = {sig: signal.signal(sig, _terminate) for sig in (signal.SIGTERM, signal.SIGHUP)}
     try:
         args = parser.parse_args(argv)
         commands = {"say": cmd_say, "encode": cmd_encode, "decode": cmd_decode,
@@ -247,10 +263,27 @@ def main(argv: list[str] | None = None) -> int:
     except SnhcError as exc:
         print(f"snhc-gl: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader went away (`| head`): stop quietly, as `cat` does
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 128 + signal.SIGPIPE
+    except OSError as exc:  # a full disk, a vanished folder: what failed, on one line
+        where = f" ({exc.filename})" if exc.filename else ""
+        print(f"snhc-gl: cannot go on: {exc.strerror or exc}{where}; nothing was written",
+              file=sys.stderr)
+        return 2
+    except MemoryError:
+        print("snhc-gl: out of memory; give a shorter text or a smaller input", file=sys.stderr)
+        return 2
+    except Terminated as stop:
+        print(f"snhc-gl: stopped by {signal.Signals(stop.signum).name}; nothing was written",
+              file=sys.stderr)
+        return 128 + stop.signum
     except KeyboardInterrupt:
         print("snhc-gl: interrupted", file=sys.stderr)
         return 130
     finally:
+        for sig, handler_before in previous.items():
+            signal.signal(sig, handler_before)
         log.removeHandler(handler)
 
 

@@ -49,7 +49,7 @@ def play(frames: list[animate.Frame], stage: Stage, take: Take, targets: Targets
     started = time.perf_counter()
     renderer = stage.make()
     try:
-        with Outputs() as outputs:
+        with Outputs((*targets.keep, stage.face.photo)) as outputs:
             sinks: list = []
             try:
                 for sink in sinks_for(targets, outputs, stage.face, stage.size, take):

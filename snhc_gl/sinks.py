@@ -51,6 +51,7 @@ class Targets:
     cues: Path | None = None  # Rhubarb cues: .tsv, .json or .dat
     speech_marks: Path | None = None  # Amazon Polly speech marks: .jsonl
     visemes: Path | None = None  # Oculus/OpenXR viseme weights per frame: .csv
+    keep: tuple[Path, ...] = ()  # the files the run reads: no output may replace one
 
     def exports(self) -> list[tuple[Path, tuple[str, ...]]]:
         """The cue exports asked for, each with the file endings it writes."""
