@@ -227,16 +227,21 @@ class Mp4Writer:
         try:
             self._proc.stdin.write(memoryview(np.ascontiguousarray(rgba)).cast("B"))
         except BrokenPipeError:
-            self.abort()
-            raise RuntimeError("ffmpeg stopped reading frames: "
-                               + self._proc.stderr.read().decode(errors="replace")) from None
+            raise self._failed() from None
 
     def close(self) -> None:
         self._proc.stdin.close()
-        err = self._proc.stderr.read().decode(errors="replace")
+        err = self._proc.stderr.read()  # before waiting: a full pipe would block ffmpeg
         if self._proc.wait() != 0:
-            last = re.sub(r"^\[[^]]*\] ", "", (err.strip().splitlines() or ["no message"])[-1])
-            raise SnhcError(f"ffmpeg could not write the video: {last}")
+            raise self._failed(err)
+
+    def _failed(self, err: bytes | None = None) -> SnhcError:
+        """Why ffmpeg stopped (a full disk, say), from the last line it printed."""
+        self.abort()
+        err = self._proc.stderr.read() if err is None else err
+        lines = err.decode(errors="replace").strip().splitlines()
+        last = re.sub(r"^\[[^]]*\] ", "", lines[-1] if lines else "no message")
+        return SnhcError(f"ffmpeg could not write the video: {last}")
 
     def abort(self) -> None:
         if self._proc.poll() is None:
