@@ -4,11 +4,13 @@ command line asks for (`options_of`). cli.py runs the commands."""
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 
 from . import __version__, expression, speech
 from .errors import SnhcError
+from .limits import MAX_TEXT_CHARS
 from .options import Look, SayOptions
 from .prepare import MAX_SEED, GestureOptions, Voice
 from .render.registry import RENDERERS
@@ -46,26 +48,42 @@ def _place(text: str | None) -> tuple[float, float, float] | None:
         x, y, scale = (float(v) for v in text.split(","))
     except ValueError:
         raise SnhcError(f"--place {text!r} is not X,Y,SCALE, e.g. 640,360,0.8") from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise SnhcError(f"--place {text!r}: X and Y must be numbers of pixels")
     if not 0.05 <= scale <= 20:
         raise SnhcError(f"--place scale {scale:g} is out of range; give 0.05-20")
     return x, y, scale
 
 
 def read_text(args: argparse.Namespace) -> str:
+    """The text a command is given: the argument, -f FILE, or '-' for stdin (UTF-8; at most
+    MAX_TEXT_CHARS characters, read no further)."""
     if args.file is not None:
         if args.text is not None:
             raise SnhcError("give the text either as an argument or with -f, not both")
         if args.file == "-":
-            return sys.stdin.read()
+            return _bounded_text(getattr(sys.stdin, "buffer", sys.stdin), "stdin")
         try:
-            return Path(args.file).read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise SnhcError(f"cannot read -f {args.file}: {exc}") from None
+            with open(args.file, "rb") as f:
+                return _bounded_text(f, f"-f {args.file}")
+        except OSError as exc:
+            raise SnhcError(f"cannot read -f {args.file}: {exc.strerror}") from None
     if args.text == "-":
-        return sys.stdin.read()
+        return _bounded_text(getattr(sys.stdin, "buffer", sys.stdin), "stdin")
     if args.text is None:
         raise SnhcError("no text given; pass it as an argument, with -f FILE, or - for stdin")
     return args.text
+
+
+def _bounded_text(stream, name: str) -> str:
+    data = stream.read(4 * MAX_TEXT_CHARS + 4)  # UTF-8 takes at most 4 bytes a character
+    try:
+        text = data if isinstance(data, str) else data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise SnhcError(f"cannot read {name}: it is not UTF-8 text (byte {exc.start})") from None
+    if len(text) > MAX_TEXT_CHARS:
+        raise SnhcError(f"{name} has more than {MAX_TEXT_CHARS:,} characters; split it")
+    return text
 
 
 def _text_arguments(p: argparse.ArgumentParser) -> None:

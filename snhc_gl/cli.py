@@ -14,6 +14,7 @@ from . import expression, pipeline, ttp
 from .arguments import build_parser, options_of, read_text
 from .errors import SnhcError
 from .faces import fit_face
+from .limits import MAX_STREAM_BYTES
 from .phonetics import split_diphthong, viseme_of
 from .progress import terminal_progress
 
@@ -49,13 +50,11 @@ def cmd_decode(args: argparse.Namespace) -> int:
     if not (args.output or args.frames or args.wav or args.trace or args.preview):
         raise SnhcError("decode needs an output: -o OUT.mp4, --frames DIR, --wav, --trace "
                         "or --preview")
-    if args.stream == "-":
-        data = sys.stdin.buffer.read()
-    else:
-        try:
-            data = Path(args.stream).read_bytes()
-        except OSError as exc:
-            raise SnhcError(f"cannot read the stream {args.stream}: {exc.strerror}") from None
+    try:
+        with (open(args.stream, "rb") if args.stream != "-" else sys.stdin.buffer) as f:
+            data = f.read(MAX_STREAM_BYTES + 1)  # read_all refuses more; never all of a 2 GB file
+    except OSError as exc:
+        raise SnhcError(f"cannot read the stream {args.stream}: {exc.strerror}") from None
     opts = options_of(args)
     if args.preview:
         from .preview import play_stream

@@ -18,6 +18,7 @@ import numpy as np
 
 from .errors import SnhcError
 from .fap import EYELID_FAPS, N_FAPS, Fap, fap_table, influence_asset
+from .limits import MAX_SIDE, MIN_SIDE
 from .meshfit import orientation
 from .paths import asset_path
 
@@ -47,12 +48,22 @@ class Fapu:
 
 
 def load_photo(path) -> "Image.Image":
-    """A face photo as RGB, turned upright by its EXIF orientation (greyscale, RGBA and
-    palette photos are converted); SnhcError if it cannot be read."""
+    """A photo (a face, a scene) as RGB, turned upright by its EXIF orientation (greyscale,
+    RGBA and palette photos are converted); SnhcError if it cannot be read or its size is
+    outside MIN_SIDE-MAX_SIDE a side, which is checked from its header before decoding."""
     from PIL import Image, ImageOps
+    if not Path(path).is_file():
+        raise SnhcError(f"{path} is not a regular file; give a JPEG or PNG photo")
     try:
         with Image.open(path) as im:
+            w, h = im.size
+            if not (MIN_SIDE <= min(w, h) and max(w, h) <= MAX_SIDE):
+                raise SnhcError(f"{path} is {w}x{h} pixels; photos must be {MIN_SIDE}-"
+                                f"{MAX_SIDE} pixels a side (scale it)")
             return ImageOps.exif_transpose(im).convert("RGB")
+    except Image.DecompressionBombError:
+        raise SnhcError(f"{path} is far over {MAX_SIDE}x{MAX_SIDE} pixels; scale it "
+                        "down") from None
     except (OSError, ValueError) as exc:
         raise SnhcError(f"{path} is not a readable image ({exc}); give a JPEG or PNG "
                         "photo") from None
@@ -154,6 +165,11 @@ class Face:
         if len(face.names) != N_VERTICES or len(set(face.names)) != N_VERTICES:
             raise SnhcError(f"face model needs {N_VERTICES} distinct vertex names")
         validate_mesh(face.neutral, face.triangles, size, face.names)
+        try:
+            face.displacement_basis  # reads the feature points by name
+        except KeyError as exc:
+            raise SnhcError(f"face model has no vertex named {exc}; use the vertex names of "
+                            "the bundled model (MPEG-4 feature points)") from None
         return face
 
     @classmethod
@@ -165,8 +181,9 @@ class Face:
                                   data["vertices"], data["triangles"], data.get("about", ""),
                                   data.get("landmarks"))
         except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError,
-                ValueError) as exc:
-            raise SnhcError(f"cannot read the face model {path}: {exc}") from None
+                ValueError, OverflowError, RecursionError) as exc:
+            what = f"no {exc}" if isinstance(exc, KeyError) else str(exc) or type(exc).__name__
+            raise SnhcError(f"cannot read the face model {path}: {what}") from None
 
     def save(self, path: str | Path) -> None:
         path = Path(path)

@@ -12,14 +12,15 @@ values are read (Xface); every malformed line is bad input with its line number.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import SnhcError
 from .fap import N_FAPS
+from .limits import MAX_FAP_FRAMES
 
 VERSION = "2.1"
-MAX_FRAMES = 1_000_000
 
 
 @dataclass
@@ -59,44 +60,50 @@ def write(stream: FapStream) -> str:
 
 
 def read(path: Path) -> FapStream:
+    """The .fap file at `path`, read a line at a time: a file that holds more frames than
+    its header says is refused at the first extra frame, not after reading it all."""
     try:
-        raw = Path(path).read_bytes()
-    except OSError as exc:
-        raise SnhcError(f"cannot read {path}: {exc}") from None
-    try:
-        text = raw.decode("utf-8")
+        with open(path, encoding="utf-8", newline=None) as f:
+            return parse(f, str(path))
     except UnicodeDecodeError:
         raise SnhcError(f"{path} is not a text .fap file (it has bytes that are not UTF-8)") \
             from None
-    return parse(text, str(path))
+    except OSError as exc:
+        raise SnhcError(f"cannot read {path}: {exc}") from None
 
 
-def parse(text: str, name: str = "the .fap file") -> FapStream:
-    if "\x00" in text:
-        raise SnhcError(f"{name} is not a text .fap file (it holds binary data)")
-    rows = [(i + 1, line.split()) for i, line in enumerate(text.splitlines())
-            if line.strip() and not line.lstrip().startswith("#")]
-    if not rows:
-        raise SnhcError(f"{name} is empty: a .fap file starts with 'version name fps frames'")
+def parse(text: str | Iterable[str], name: str = "the .fap file") -> FapStream:
+    lines = text.splitlines() if isinstance(text, str) else text
+
+    def rows_of():
+        for i, line in enumerate(lines):
+            if "\x00" in line:
+                raise SnhcError(f"{name} is not a text .fap file (it holds binary data)")
+            if line.strip() and not line.lstrip().startswith("#"):
+                yield i + 1, line.split()
+    rows = rows_of()
 
     def bad(line: int, what: str) -> SnhcError:
         return SnhcError(f"{name} line {line}: {what}")
 
-    line, head = rows[0]
+    line, head = next(rows, (0, None))
+    if head is None:
+        raise SnhcError(f"{name} is empty: a .fap file starts with 'version name fps frames'")
     if len(head) != 4:
         raise bad(line, "the header must be 'version name fps frames', e.g. '2.1 talk 25 100'")
     fps = _number(head[2], line, bad, "the frame rate")
     count = _number(head[3], line, bad, "the frame count")
     if not 0 < fps <= 1000:
         raise bad(line, f"frame rate {head[2]} is out of range (0-1000)")
-    if count != int(count) or not 0 <= count <= MAX_FRAMES:
-        raise bad(line, f"frame count {head[3]} is not a whole number 0-{MAX_FRAMES}")
-    body = rows[1:]
-    if len(body) % 2:
-        raise bad(body[-1][0], "a mask line without its value line")
+    if count != int(count) or not 0 <= count <= MAX_FAP_FRAMES:
+        raise bad(line, f"frame count {head[3]} is not a whole number 0-{MAX_FAP_FRAMES}")
     frames = []
-    for k in range(0, len(body), 2):
-        (mline, mask_tokens), (vline, values) = body[k], body[k + 1]
+    for mline, mask_tokens in rows:
+        if len(frames) == int(count):
+            raise bad(line, f"the header says {int(count)} frames, the file has more")
+        vline, values = next(rows, (None, None))
+        if values is None:
+            raise bad(mline, "a mask line without its value line")
         frames.append(_frame(mline, mask_tokens, vline, values, bad))
     if len(frames) != int(count):
         raise bad(line, f"the header says {int(count)} frames, the file has {len(frames)}")

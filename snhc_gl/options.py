@@ -14,13 +14,13 @@ import numpy as np
 from .errors import SnhcError
 from .face import Face, load_photo
 from .faces import load_face
+from .limits import MAX_SIDE, MIN_SIDE
 from .play import Stage
 from .prepare import GestureOptions, Voice
 from .render.registry import RENDERERS, composer
 from .sinks import Targets
 from .video import check_writable
 
-MIN_SIZE, MAX_SIZE = 64, 4096
 
 
 @dataclass(frozen=True)
@@ -54,9 +54,9 @@ def output_size(face: Face, size: tuple[int, int] | None) -> tuple[int, int]:
         return w - w % 2, h - h % 2
     w, h = size
     for v in (w, h):
-        if not MIN_SIZE <= v <= MAX_SIZE:
+        if not MIN_SIDE <= v <= MAX_SIDE:
             raise SnhcError(f"--size {w}x{h} is out of range; each side must be "
-                            f"{MIN_SIZE}-{MAX_SIZE} pixels")
+                            f"{MIN_SIDE}-{MAX_SIDE} pixels")
     if w % 2 or h % 2:
         raise SnhcError(f"--size {w}x{h} has an odd side; H.264 (yuv420p) needs even sides")
     return w, h

@@ -152,3 +152,149 @@ def test_a_reader_that_goes_away_ends_the_command_quietly():
     err = proc.stderr.read()
     assert proc.wait(timeout=120) == 128 + signal.SIGPIPE
     assert first.startswith(b"word") and err == b""
+
+
+# ---- bounds: words, streams, images, files (snhc_gl/limits.py) ---------------------------
+
+def _stream(performances, fps=30.0):
+    """A stream crafted with the codec itself, its sender's own checks off, as a hostile
+    sender's would be."""
+    from unittest import mock
+
+    from snhc_gl.face import default_face
+    from snhc_gl.stream import codec
+    from snhc_gl.stream.session import StreamWriter
+    w = StreamWriter(codec.Header(fps, default_face().identity, 175, 50, "en-us", 22050))
+    with mock.patch.object(codec, "MAX_UTTERANCE_SECONDS", 10 ** 9):
+        return w.header_packet() + b"".join(w.utterance(p) for p in performances) + w.end()
+
+
+def _performance(symbols_by_word, silences_ms=()):
+    from snhc_gl.performance import Gestures, Performance, Timed
+    from snhc_gl.phonetics import PHONEMES, SILENCE
+    from snhc_gl.ttp import Sound, Word
+
+    def stress(s):
+        return 1 if PHONEMES[s].is_vowel else None
+    timeline, tokens, t = [], [], 0.0
+    for ms in silences_ms:
+        timeline.append(Timed(SILENCE, t, t + ms / 1000, "", None, -1))
+        t += ms / 1000
+    for i, symbols in enumerate(symbols_by_word):
+        tokens.append(Word("w", tuple(Sound(s, stress(s)) for s in symbols), "rules"))
+        for s in symbols:
+            timeline.append(Timed(s, t, t + 0.08, "w", stress(s), i))
+            t += 0.08
+    return Performance(0, tuple(tokens), tuple(timeline), Gestures(), round(t * 22050), 22050)
+
+
+def test_a_word_longer_than_espeak_can_take_is_read_in_parts(tmp_path):
+    word = "Llanfairpwllgwyngyllgogerychwyrndrobwllllantysiliogogogoch" * 8
+    r = cli("say", f"The town is {word}.", "--wav", tmp_path / "t.wav")
+    assert r.returncode == 0, r.stderr[-300:]
+    assert "in parts" in r.stderr and (tmp_path / "t.wav").stat().st_size > 100_000
+
+
+def test_a_stream_word_of_too_many_phonemes_is_refused_not_a_crash(tmp_path):
+    from snhc_gl.limits import MAX_WORD_PHONEMES
+    stream = tmp_path / "w.snhc"
+    stream.write_bytes(_stream([_performance([["b", "AA", "d", "IY", "k"] * 30])]))
+    assert len(["b", "AA", "d", "IY", "k"] * 30) > MAX_WORD_PHONEMES
+    line = one_line(cli("decode", stream, "--wav", tmp_path / "o.wav"))
+    assert "no utterance could be decoded" in line and not (tmp_path / "o.wav").exists()
+
+
+def test_a_tiny_stream_cannot_ask_for_hours(tmp_path):
+    long_silences = tmp_path / "s.snhc"
+    long_silences.write_bytes(_stream([_performance([["HH", "AY"]], [600_000] * 100)]))
+    assert len(long_silences.read_bytes()) < 400
+    one_line(cli("decode", long_silences, "--wav", tmp_path / "o.wav"))
+    many = tmp_path / "m.snhc"  # each utterance within bounds, the whole stream not
+    many.write_bytes(_stream([_performance([["HH", "AY"]], [10_000] * 119)] * 13))
+    started = time.time()
+    line = one_line(cli("decode", many, "--wav", tmp_path / "o.wav"))
+    assert "hour" in line and time.time() - started < 60
+    assert not (tmp_path / "o.wav").exists()
+
+
+@pytest.fixture(scope="module")
+def hostile_images(tmp_path_factory):
+    from PIL import Image
+    d = tmp_path_factory.mktemp("images")
+    Image.new("1", (30000, 30000)).save(d / "bomb.png")
+    Image.new("RGB", (8000, 8000)).save(d / "huge.png")
+    Image.new("RGB", (3, 3)).save(d / "tiny.png")
+    Image.new("RGB", (17000, 700)).save(d / "wide.png")
+    os.mkfifo(d / "fifo.jpg")
+    return d
+
+
+@pytest.mark.parametrize("image", ["bomb.png", "huge.png", "tiny.png", "wide.png", "fifo.jpg"])
+@pytest.mark.parametrize("use", ["--face", "--background", "fit"])
+def test_an_image_out_of_bounds_is_one_line_before_decoding(tmp_path, hostile_images, image,
+                                                             use):
+    path = hostile_images / image
+    if use == "fit":
+        r = cli("fit", path, "-o", tmp_path / "f.json")
+    else:
+        r = cli("say", "Hi.", "-o", tmp_path / "o.mp4", use, path)
+    one_line(r)
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("damage", ["names", "index", "nesting"])
+def test_a_hostile_face_model_is_one_line(tmp_path, damage):
+    import json
+    from snhc_gl.paths import asset_path
+    data = json.loads(asset_path("grace_hopper.face.json").read_text())
+    data["photo"] = str(asset_path("grace_hopper.jpg"))
+    if damage == "names":
+        data["names"] = [f"x{i}" for i in range(len(data["names"]))]
+        text = json.dumps(data)
+    elif damage == "index":
+        data["triangles"][0][0] = 2 ** 70
+        text = json.dumps(data)
+    else:
+        text = "[" * 100_000 + "]" * 100_000
+    (tmp_path / "f.json").write_text(text)
+    line = one_line(cli("say", "Hi.", "--wav", tmp_path / "o.wav", "--face", tmp_path / "f.json"))
+    assert "face model" in line
+
+
+@pytest.mark.parametrize("place", ["nan,nan,1", "inf,0,1", "1e12,5,1"])
+def test_a_head_placed_nowhere_is_one_line(tmp_path, place):
+    from PIL import Image
+    Image.new("RGB", (640, 360)).save(tmp_path / "scene.png")
+    one_line(cli("say", "Hi.", "-o", tmp_path / "o.mp4", "--background", tmp_path / "scene.png",
+                 "--place", place))
+    assert not (tmp_path / "o.mp4").exists()
+
+
+def test_text_that_is_not_utf8_or_too_long_is_one_line(tmp_path):
+    from snhc_gl.limits import MAX_TEXT_CHARS
+    r = subprocess.run([*CLI, "say", "-", "--wav", str(tmp_path / "o.wav")],
+                       input=b"\xff\xfe hello", capture_output=True, timeout=60,
+                       env={**os.environ, "LC_ALL": "C.UTF-8"})
+    assert r.returncode == 2 and b"not UTF-8" in r.stderr and b"Traceback" not in r.stderr
+    big = tmp_path / "big.txt"
+    big.write_text("word " * (MAX_TEXT_CHARS // 5 + 1))
+    assert "characters" in one_line(cli("say", "-f", big, "--wav", tmp_path / "o.wav"))
+
+
+def test_a_fap_file_with_more_frames_than_it_says_stops_at_the_first_extra(tmp_path):
+    import tracemalloc
+
+    from snhc_gl import fapfile
+    from snhc_gl.errors import SnhcError
+    frame = " ".join(["0"] * 68) + "\n0\n"
+    path = tmp_path / "big.fap"
+    with open(path, "w") as f:
+        f.write("2.1 x 25 5\n")
+        for _ in range(150_000):  # about 21 MB
+            f.write(frame)
+    tracemalloc.start()
+    with pytest.raises(SnhcError, match="more"):
+        fapfile.read(path)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak < 5 * 2 ** 20

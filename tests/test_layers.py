@@ -14,7 +14,7 @@ ROOT = Path(__file__).resolve().parents[1] / "snhc_gl"
 #: snhc_gl; a package name covers its __init__).
 LAYERS = [
     # vocabulary: the paper's tables and the plain data every stage passes on
-    ["errors", "paths", "phonetics"],
+    ["errors", "paths", "limits", "phonetics"],
     ["fap"],
     ["expression"],
     ["ttp.types"],

@@ -7,6 +7,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..errors import SnhcError
+
 from . import Placement, Renderer
 
 
@@ -42,4 +44,8 @@ def composer(face, scene: np.ndarray, place: tuple[float, float, float] | None) 
     else:
         x, y, scale = place
     placement = Placement((w, h), scale, (x - centre[0] * scale, y - centre[1] * scale))
+    lo, hi = placement.apply(ring).min(axis=0), placement.apply(ring).max(axis=0)
+    if not (lo[0] < w and lo[1] < h and hi[0] > 0 and hi[1] > 0):
+        raise SnhcError(f"the head placed at {x:g},{y:g} (scale {scale:g}) is wholly outside "
+                        f"the {w}x{h} scene; give X,Y inside it")
     return GlRenderer(face, (w, h), scene=scene, placement=placement)

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 from ..errors import SnhcError
 from ..expression import MAX_INTENSITY, NAMES, Change, Expression
+from ..limits import (MAX_EVENT_MS, MAX_EVENTS, MAX_UTTERANCE_SECONDS, MAX_WORD_BYTES,
+                      MAX_WORD_PHONEMES)
 from ..paths import asset_path
 from ..performance import Blink, BrowRaise, Gestures, Performance, Timed
 from ..phonetics import PHONEMES, SILENCE
@@ -33,9 +35,6 @@ WORD, PHONE, SILENCE_EVENT, EXPRESSION, BLINK, BROW, END = range(7)
 EVENT_NAMES = ("word", "phoneme", "silence", "expression", "blink", "brow", "end")
 PAUSES = (None, False, True)  # the pauses before a word: no more, short (comma), long (stop)
 END_OF_WORD = 256  # the text alphabet: bytes 0-255 (UTF-8), then this
-MAX_WORD_BYTES = 255
-MAX_EVENTS = 200_000  # an utterance longer than this is refused, sending or receiving
-MAX_MS = 600_000  # no single duration or offset is longer than ten minutes
 #: Which part of the stream each coded symbol belongs to (the bitrate bench's split).
 PART_PHONEMES, PART_TEXT, PART_ANIMATION = "phonemes", "text", "animation"
 
@@ -153,8 +152,10 @@ def _timed_events(life: Gestures) -> list[tuple[int, int, tuple]]:
 
 def encode_utterance(u: Performance, sample_rate: int) -> tuple[bytes, dict[str, float]]:
     """The coded utterance, and the bits of information each part took."""
-    if len(u.timeline) + len(u.gestures.blinks) + len(u.gestures.brows) > MAX_EVENTS:
-        raise SnhcError(f"the utterance has more than {MAX_EVENTS} events; send it in parts")
+    if len(u.timeline) + len(u.gestures.blinks) + len(u.gestures.brows) > MAX_EVENTS or \
+            u.duration > MAX_UTTERANCE_SECONDS:
+        raise SnhcError(f"the utterance is longer than a stream's {MAX_EVENTS} events or "
+                        f"{MAX_UTTERANCE_SECONDS // 60} minutes; send it in parts")
     enc, m = Encoder(), _Models()
     enc.uint(m.lengths["seed"], u.seed, PART_ANIMATION)
     enc.symbol(m.select, u.gestures.start.select, PART_ANIMATION)
@@ -262,7 +263,7 @@ def decode_utterance(data: bytes, sample_rate: int) -> Performance:
                 if byte == END_OF_WORD:
                     break
                 if len(text) >= MAX_WORD_BYTES:
-                    raise CodingError("a word longer than 255 bytes")
+                    raise CodingError(f"a word longer than {MAX_WORD_BYTES} bytes")
                 text.append(byte)
                 prev = byte
             try:
@@ -294,11 +295,15 @@ def decode_utterance(data: bytes, sample_rate: int) -> Performance:
             symbol = SYMBOLS[dec.symbol(m.phone_after(prev_phone))]
             stress = STRESSES[dec.symbol(m.stress[PHONEMES[symbol].is_vowel])]
             word, index = words[-1][0], len(words) - 1
+            if len(words[-1][1]) >= MAX_WORD_PHONEMES:
+                raise CodingError(f"a word of more than {MAX_WORD_PHONEMES} phonemes")
             words[-1][1].append(Sound(symbol, stress))
             prev_phone = symbol
         length = _bounded(dec.uint(m.duration[_duration_class(symbol, stress)]))
         timeline.append(Timed(symbol, clock / 1000, (clock + length) / 1000, word, stress, index))
         clock += length
+        if clock > MAX_UTTERANCE_SECONDS * 1000:
+            raise CodingError(f"an utterance longer than {MAX_UTTERANCE_SECONDS // 60} minutes")
     samples = clock * sample_rate // 1000 + _unzigzag(dec.uint(m.lengths["end"]))
     order += _decode_pauses(dec, m)
     if not timeline or samples <= 0 or int(samples * 1000 // sample_rate) != clock:
@@ -328,6 +333,6 @@ def _expression(select: int, intensity: int) -> Expression:
 
 
 def _bounded(ms: int) -> int:
-    if ms > MAX_MS:
-        raise CodingError(f"a duration of {ms} ms in the stream")
+    if ms > MAX_EVENT_MS:
+        raise CodingError(f"a duration of {ms} ms in the stream (at most {MAX_EVENT_MS})")
     return ms

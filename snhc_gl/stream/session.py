@@ -6,12 +6,15 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass, field
 
+from ..errors import SnhcError
+from ..limits import MAX_STREAM_BYTES, MAX_STREAM_SECONDS
 from ..performance import Performance
 from .arith import CodingError
 from .codec import Header, decode_utterance, encode_utterance
 from .packets import END, HEADER, UTTERANCE, Packet, PacketReader
 
 log = logging.getLogger("snhc_gl")
+READ_CHUNK = 2 ** 16
 HEADER_EVERY = 10.0  # seconds of speech between repeats of the header (joining mid-stream)
 
 
@@ -94,6 +97,19 @@ class StreamReader:
 
 
 def read_all(data: bytes) -> tuple[list[tuple[Header, Performance]], StreamReader]:
+    """Every utterance of a whole stream (at most MAX_STREAM_BYTES, MAX_STREAM_SECONDS of
+    speech in all: checked as it is read, so a hostile stream stops early)."""
+    if len(data) > MAX_STREAM_BYTES:
+        raise SnhcError(f"the stream is {len(data):,} bytes; at most {MAX_STREAM_BYTES:,} are "
+                        "decoded at once (split it)")
     reader = StreamReader()
-    got = reader.feed(data) + reader.finish()
-    return got, reader
+    got: list[tuple[Header, Performance]] = []
+    seconds = 0.0
+    for at in range(0, len(data), READ_CHUNK):
+        for item in reader.feed(data[at:at + READ_CHUNK]):
+            got.append(item)
+            seconds += item[1].duration
+            if seconds > MAX_STREAM_SECONDS:
+                raise SnhcError(f"the stream holds more than {MAX_STREAM_SECONDS // 3600} "
+                                "hour(s) of speech; decode it in parts")
+    return got + reader.finish(), reader

@@ -10,10 +10,12 @@ alone pronounce every word.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 
 from .. import expression
 from ..errors import SnhcError
+from ..limits import MAX_TEXT_CHARS, MAX_WORD_LETTERS, MAX_WORD_PHONEMES
 from . import lexicon, normalise, rules
 from .types import Mark, Pause, Sound, Token, Word
 
@@ -24,6 +26,8 @@ log = logging.getLogger("snhc_gl")
 
 def transcribe(text: str, use_lexicon: bool = True) -> tuple[Token, ...]:
     """Words, pauses and expression marks of a text; SnhcError if nothing can be spoken."""
+    if len(text) > MAX_TEXT_CHARS:
+        raise SnhcError(f"the text has more than {MAX_TEXT_CHARS:,} characters; split it")
     known = (lambda w: lexicon.lookup(w) is not None) if use_lexicon else (lambda w: False)
     if "[" in _outside_tags(text) or "]" in _outside_tags(text):
         raise SnhcError("the text has an unmatched [ or ]; expression tags look like [joy 12]")
@@ -33,6 +37,7 @@ def transcribe(text: str, use_lexicon: bool = True) -> tuple[Token, ...]:
         log.warning("dropped %d character%s that cannot be spoken: %s", len(norm.dropped),
                     "" if len(norm.dropped) == 1 else "s", sample)
     pieces = norm.pieces
+    split: list[str] = []
     tokens: list[Token] = []
     for i, piece in enumerate(pieces):
         if piece.kind == "tag":
@@ -44,7 +49,14 @@ def transcribe(text: str, use_lexicon: bool = True) -> tuple[Token, ...]:
                 tokens.append(Pause(piece.text, piece.long))
         else:
             nxt = next((p for p in pieces[i + 1:] if p.kind != "tag"), None)
-            tokens.append(_word(piece, nxt, use_lexicon))
+            words = _bounded_words(piece, nxt, use_lexicon)
+            if len(words) > 1:
+                split.append(piece.text)
+            tokens += words
+    if split:
+        log.warning("read %d word%s longer than %d letters or %d phonemes in parts: %s",
+                    len(split), "" if len(split) == 1 else "s", MAX_WORD_LETTERS,
+                    MAX_WORD_PHONEMES, split[0][:24] + ("..." if len(split[0]) > 24 else ""))
     while tokens and isinstance(tokens[-1], Pause):
         tokens.pop()
     if not any(isinstance(t, Word) and t.sounds for t in tokens):
@@ -58,6 +70,22 @@ def words_of(tokens: tuple[Token, ...]) -> tuple[Word, ...]:
 
 def _outside_tags(text: str) -> str:
     return normalise.TAG.sub(" ", text)
+
+
+def _bounded_words(piece: normalise.Piece, following: normalise.Piece | None,
+                   use_lexicon: bool) -> list[Word]:
+    """The word, or, when it is over MAX_WORD_LETTERS letters or MAX_WORD_PHONEMES phonemes
+    (more than libespeak-ng can take), its halves, each bounded the same way."""
+    text = piece.text
+    if len(text) <= MAX_WORD_LETTERS:
+        word = _word(piece, following, use_lexicon)
+        if len(word.sounds) <= MAX_WORD_PHONEMES or len(text) < 2:
+            return [word]
+    half = len(text) // 2
+    first = dataclasses.replace(piece, text=text[:half])
+    second = dataclasses.replace(piece, text=text[half:])
+    return (_bounded_words(first, second, use_lexicon)
+            + _bounded_words(second, following, use_lexicon))
 
 
 def _word(piece: normalise.Piece, following: normalise.Piece | None, use_lexicon: bool) -> Word:
