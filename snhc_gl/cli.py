@@ -113,16 +113,17 @@ def cmd_receive(args: argparse.Namespace) -> int:
     if args.output is not None and not args.output.is_dir():
         raise SnhcError(f"-o {args.output} is not a folder; give an existing folder")
     opts = options_of(args, with_outputs=False)
+    first = b""
     if args.source is not None:
         sock = link.subscribe(link.parse_address(args.source))
     else:
-        sock = link.accept_one(link.parse_address(args.listen),
-                               lambda a: _say(f"listening on {a[0]}:{a[1]}"))
+        sock, first = link.accept_stream(link.parse_address(args.listen),
+                                         lambda a: _say(f"listening on {a[0]}:{a[1]}"))
     if args.preview:
         from .preview import play_link
-        got = play_link(sock, opts)
+        got = play_link(sock, opts, first)
     else:
-        got = pipeline.receive(sock, args.output, opts, args.trace, args.wav, _say)
+        got = pipeline.receive(sock, args.output, opts, args.trace, args.wav, _say, first)
     _say(f"received {got.utterances} utterance(s); {got.reason}")
     return 0 if got.reason == link.END_OF_STREAM else 1
 

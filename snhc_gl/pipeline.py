@@ -188,10 +188,11 @@ def send(address: tuple[str, int], texts: Iterable[str], opts: SayOptions,
 
 
 def receive(sock, folder: Path, opts: SayOptions, trace: bool = False, wav: bool = False,
-            announce: Callable[[str], None] = lambda m: None):
+            announce: Callable[[str], None] = lambda m: None, first: bytes = b""):
     """Render each utterance that arrives on `sock` into folder/0001.mp4, 0002.mp4, ...
     (with .json traces and .wav speech if asked) as soon as it is in. Numbering goes on
-    after the files already in the folder, so an earlier session's are kept."""
+    after the files already in the folder, so an earlier session's are kept. An utterance
+    that cannot be drawn here (a header naming another face) is skipped with a warning."""
     from .stream import link
     stages: dict[bytes, Stage] = {}
     taken = [int(p.stem) for p in Path(folder).glob("[0-9][0-9][0-9][0-9]*.mp4")
@@ -200,16 +201,20 @@ def receive(sock, folder: Path, opts: SayOptions, trace: bool = False, wav: bool
 
     def show(header: Header, u: Performance) -> None:
         nonlocal count
-        count += 1
-        name = Path(folder) / f"{count:04d}"
+        name = Path(folder) / f"{count + 1:04d}"
         o = replace(opts, targets=Targets(name.with_suffix(".mp4"),
                                           trace=name.with_suffix(".json") if trace else None,
                                           wav=name.with_suffix(".wav") if wav else None))
-        if header.face_id not in stages:
-            stages[header.face_id] = stream_stage(header, opts)
+        try:
+            if header.face_id not in stages:
+                stages[header.face_id] = stream_stage(header, opts)
+        except SnhcError as exc:
+            log.warning("skipped an utterance: %s", exc)
+            return
         result = render_utterance(header, u, o, stages[header.face_id])
+        count += 1
         announce(f"{o.targets.output.name}: {result.audio_seconds:.2f} s, {u.text}")
-    return link.receive(sock, show)
+    return link.receive(sock, show, first=first)
 
 
 def render_fap(path: Path, opts: SayOptions, audio_path: Path | None = None,

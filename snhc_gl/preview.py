@@ -13,6 +13,7 @@ replays; Ctrl+S saves the last utterance as an MP4 in the working folder; Esc qu
 
 from __future__ import annotations
 
+import logging
 import queue
 import sys
 import threading
@@ -32,6 +33,8 @@ from .prepare import GestureOptions, prepare
 from .preview_clock import AudioClock
 from .preview_window import Screen
 from .sinks import Targets
+
+log = logging.getLogger("snhc_gl")
 IDLE_SECONDS = 3600.0  # the idle blink schedule repeats after this
 
 
@@ -273,8 +276,9 @@ def play_stream(data: bytes, opts: SayOptions) -> None:
     _run_window(face, inbox)
 
 
-def play_link(sock, opts: SayOptions):
-    """Play utterances in the window as they arrive on `sock` (read in a thread)."""
+def play_link(sock, opts: SayOptions, first: bytes = b""):
+    """Play utterances in the window as they arrive on `sock` (read in a thread; `first`:
+    bytes already read from it); one made for another face is skipped with a warning."""
     from .stream import link
     face = pipeline.load_face(opts.look.face, opts.look.face_index)
     inbox: queue.Queue = queue.Queue()
@@ -283,13 +287,17 @@ def play_link(sock, opts: SayOptions):
 
     def arrived(header, u) -> None:
         if header.face_id not in checked:
-            pipeline.check_stream_face(header, face, opts)
+            try:
+                pipeline.check_stream_face(header, face, opts)
+            except SnhcError as exc:
+                log.warning("skipped an utterance: %s", exc)
+                return
             checked.add(header.face_id)
         inbox.put(_prepared(header, u, opts))
 
     def read() -> None:
         try:
-            result.append(link.receive(sock, arrived))
+            result.append(link.receive(sock, arrived, first=first))
             inbox.put(None)
         except BaseException as exc:  # to the window's thread, which reports it
             inbox.put(exc)

@@ -273,15 +273,116 @@ def test_link_commands_reject_bad_input_in_one_line(tmp_path, capsys, args, mess
     assert code == 2 and err.count("\n") == 1 and message in err, err
 
 
-def test_a_receiver_hangs_up_on_a_sender_that_is_not_a_stream(tmp_path):
-    rcv = spawn("receive", "--listen", "127.0.0.1:0", "-o", str(tmp_path))
+def test_a_listening_receiver_drops_a_junk_peer_and_takes_the_real_sender(tmp_path, stream):
+    rcv = spawn("receive", "--listen", "127.0.0.1:0", "-o", str(tmp_path), *SMALL)
     port = announced_port(rcv)
     with socket.create_connection(("127.0.0.1", port)) as s:
         s.sendall(b"\xa5\x5aU\x00\x00\x05hello-and-no-checksum" * 3)
-    assert rcv.wait(30) == 1
+        s.settimeout(10)
+        assert s.recv(10) == b""  # hung up on
+    publish(("127.0.0.1", port), [stream[0], stream[1], stream[-1]])
+    assert rcv.wait(120) == 0
     err = rcv.stderr.read()
-    assert "received 0 utterance(s); malformed stream" in err and "Traceback" not in err
-    assert not list(tmp_path.iterdir())
+    assert "malformed stream" in err and "received 1 utterance(s); end of stream" in err
+    assert "Traceback" not in err and [p.name for p in tmp_path.iterdir()] == ["0001.mp4"]
+
+
+def test_a_silent_first_connection_does_not_keep_the_sender_out(stream, monkeypatch):
+    monkeypatch.setattr(link, "HELLO_TIMEOUT", 0.5)
+    bound = threading.Event()
+    where = {}
+
+    def ready(address):
+        where["address"] = address
+        bound.set()
+    got = {}
+    t = threading.Thread(target=lambda: got.setdefault(
+        "conn", link.accept_stream(("127.0.0.1", 0), ready, timeout=20)))
+    t.start()
+    assert bound.wait(5)
+    silent = socket.create_connection(where["address"])
+    time.sleep(0.1)
+    real = socket.create_connection(where["address"])
+    real.sendall(stream[0])
+    t.join(10)
+    conn, first = got["conn"]
+    assert first == stream[0]
+    conn.close()
+    real.close()
+    silent.close()
+
+
+def _subscriber(relay):
+    sock = link.subscribe(relay.address)
+    got = {}
+    t = threading.Thread(target=lambda: got.setdefault("data", read_to_end(sock, limit=3)))
+    t.start()
+    return t, got
+
+
+def test_a_junk_publisher_ends_nobody_s_stream(stream, caplog):
+    relay = RelayThread(once=False)
+    t, got = _subscriber(relay)
+    relay.wait_for_subscribers(1)
+    with socket.create_connection(relay.address) as junk:
+        junk.sendall(b"\xa5\x5a" + b"junk" * 20)
+        junk.settimeout(5)
+        assert junk.recv(10) == b""
+    publish(relay.address, [stream[0], stream[1], stream[-1]])
+    t.join(15)
+    assert [p.type for p in PacketReader().feed(got["data"])] == [b"H", b"U", b"E"]
+    assert got["data"] == stream[0] + stream[1] + stream[-1]
+
+
+def test_a_silent_publisher_is_replaced_by_the_next_one(stream, caplog, monkeypatch):
+    monkeypatch.setattr(link, "PACKET_TIMEOUT", 0.5)
+    relay = RelayThread(once=False)
+    t, got = _subscriber(relay)
+    relay.wait_for_subscribers(1)
+    squatter = socket.create_connection(relay.address)
+    squatter.sendall(stream[0])  # a header, then nothing
+    time.sleep(0.8)
+    publish(relay.address, [stream[0], stream[1], stream[-1]])
+    t.join(15)
+    packets = PacketReader().feed(got["data"])
+    assert [p.type for p in packets] == [b"H", b"H", b"U"]  # the squatter's header, then ours
+    assert "replaced publisher" in caplog.text
+    squatter.settimeout(5)
+    assert squatter.recv(10) == b""
+    squatter.close()
+
+
+def test_a_drip_fed_packet_is_cut_off_at_the_packet_timeout(stream, caplog, monkeypatch):
+    monkeypatch.setattr(link, "PACKET_TIMEOUT", 1.0)
+    relay = RelayThread()
+    started = time.time()
+    with socket.create_connection(relay.address) as pub:
+        pub.sendall(stream[0])
+        with pytest.raises(OSError):
+            for byte in stream[1]:  # a byte every 0.2 s: each read is quick, the packet not
+                pub.sendall(bytes([byte]))
+                time.sleep(0.2)
+                assert time.time() - started < 10, "still connected"
+    relay.thread.join(10)
+    assert "timed out waiting for it" in caplog.text
+
+
+def test_an_utterance_for_another_face_is_skipped_not_fatal(stream, tmp_path, caplog):
+    from snhc_gl.stream.codec import Header
+    header = Header.unpack(PacketReader().feed(stream[0])[0].payload)
+    writer = session.StreamWriter(Header(header.fps, b"\x00" * 8, header.rate_wpm,
+                                         header.pitch, header.voice, header.sample_rate))
+    foreign = writer.header_packet() + writer.utterance(
+        pipeline.perform(LINES[0], pipeline.SayOptions()))
+    ours, theirs = socket.socketpair()
+    theirs.sendall(foreign + stream[0] + stream[1] + stream[-1])
+    theirs.close()
+    from snhc_gl.options import Look
+    opts = pipeline.SayOptions(look=Look(size=(128, 150)))
+    got = pipeline.receive(ours, tmp_path, opts)
+    assert got.utterances == 2 and got.reason == link.END_OF_STREAM
+    assert [p.name for p in tmp_path.iterdir()] == ["0001.mp4"]
+    assert "skipped an utterance" in caplog.text and "made for face" in caplog.text
 
 
 def test_encode_to_stdout_decodes_from_stdin(tmp_path):

@@ -5,8 +5,10 @@ A connection to a relay says what it is by its first bytes: a publisher's stream
 with a packet's sync marker, a subscriber sends SUBSCRIBE. TCP delivers bytes intact, so a
 peer whose bytes are not valid packets is broken or hostile: its connection is closed with
 the reason logged, and nobody else notices. Every read has a timeout and a size bound: a
-packet once begun must be complete within PACKET_TIMEOUT, a quiet link is closed after
-IDLE_TIMEOUT, and no reader holds more than one packet's bytes.
+packet once begun must be complete within PACKET_TIMEOUT of its first byte, a quiet link is
+closed after IDLE_TIMEOUT, and no reader holds more than one packet's bytes. A publisher is
+admitted with its header packet and holds the relay only while it speaks (docs/stream.md
+section 5 has the rules).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from __future__ import annotations
 import asyncio
 import logging
 import socket
+import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
@@ -94,15 +97,47 @@ class Received:
     reason: str = END_OF_STREAM  # or why the link ended early
 
 
+class _Deadline:
+    """When the next read must come: a packet must be whole within PACKET_TIMEOUT of its
+    first byte (however slowly it drips), and `idle` may pass between packets."""
+
+    def __init__(self, clock: Callable[[], float], idle: float) -> None:
+        self.clock, self.idle, self.at = clock, idle, None
+
+    def wait(self, completed: bool, pending: bool) -> float:
+        if completed or not pending:
+            self.at = None
+        if pending and self.at is None:
+            self.at = self.clock() + PACKET_TIMEOUT
+        return self.idle if self.at is None else max(self.at - self.clock(), 0.0)
+
+
 def receive(sock: socket.socket, on_utterance: Callable[[Header, Performance], None],
-            idle_timeout: float = IDLE_TIMEOUT) -> Received:
-    """Read a stream from a connected socket, calling `on_utterance` for each utterance as
-    soon as its packet is in, until the end packet or the peer closes."""
+            idle_timeout: float = IDLE_TIMEOUT, first: bytes = b"") -> Received:
+    """Read a stream from a connected socket (`first`: bytes already read from it), calling
+    `on_utterance` for each utterance as soon as its packet is in, until the end packet or
+    the peer closes."""
     stream = StreamReader(PacketReader(strict=True))
+    deadline = _Deadline(time.monotonic, idle_timeout)
     got = Received()
+    data, completed = first, False
     with sock:
         while not stream.ended:
-            sock.settimeout(PACKET_TIMEOUT if stream.packets.pending else idle_timeout)
+            if data:
+                before = stream.packets.pending
+                items = stream.feed(data)
+                completed = stream.packets.pending < before + len(data)  # a packet ended
+                try:
+                    _check(stream.packets)
+                except LinkError as exc:
+                    got.reason = str(exc)
+                    break
+                for header, utterance in items:
+                    got.utterances += 1
+                    on_utterance(header, utterance)
+                if stream.ended:
+                    break
+            sock.settimeout(deadline.wait(completed, bool(stream.packets.pending)))
             try:
                 data = sock.recv(READ_SIZE)
             except TimeoutError:
@@ -117,29 +152,50 @@ def receive(sock: socket.socket, on_utterance: Callable[[Header, Performance], N
                 elif stream.header is None:
                     got.reason = "connection closed before any stream header"
                 break
-            items = stream.feed(data)
-            try:
-                _check(stream.packets)
-            except LinkError as exc:
-                got.reason = str(exc)
-                break
-            for header, utterance in items:
-                got.utterances += 1
-                on_utterance(header, utterance)
     return got
 
 
-def accept_one(address: tuple[str, int], ready: Callable[[tuple[str, int]], None],
-               timeout: float = IDLE_TIMEOUT) -> socket.socket:
-    """Listen on `address`, tell `ready` the address bound, return the first connection."""
+def accept_stream(address: tuple[str, int], ready: Callable[[tuple[str, int]], None],
+                  timeout: float = IDLE_TIMEOUT) -> tuple[socket.socket, bytes]:
+    """Listen on `address`, tell `ready` the address bound, and return the first connection
+    that starts a stream (a whole header packet within HELLO_TIMEOUT) with the bytes read
+    from it. A peer that is silent or sends anything else is closed and listening goes on."""
     with socket.create_server(address) as server:
         ready(server.getsockname()[:2])
-        server.settimeout(timeout)
+        until = time.monotonic() + timeout
+        while True:
+            server.settimeout(max(until - time.monotonic(), 0.001))
+            try:
+                conn, peer = server.accept()
+            except TimeoutError:
+                raise SnhcError(f"no sender connected within {timeout:g} s") from None
+            try:
+                return conn, _hello(conn)
+            except (LinkError, OSError) as exc:
+                log.warning("closed %s:%s: %s", *peer[:2], exc)
+                conn.close()
+
+
+def _hello(conn: socket.socket) -> bytes:
+    """The bytes of a connection up to and including its first packet, a header."""
+    packets, data = PacketReader(strict=True), b""
+    until = time.monotonic() + HELLO_TIMEOUT
+    while True:
+        conn.settimeout(max(until - time.monotonic(), 0.001))
         try:
-            conn, _ = server.accept()
+            chunk = conn.recv(READ_SIZE)
         except TimeoutError:
-            raise SnhcError(f"no sender connected within {timeout:g} s") from None
-    return conn
+            raise LinkError("no stream header within "
+                            f"{HELLO_TIMEOUT:g} s") from None
+        if not chunk:
+            raise LinkError("closed before any stream header")
+        data += chunk
+        got = packets.feed(chunk)
+        _check(packets)
+        if got:
+            if got[0].type != HEADER:
+                raise LinkError("a stream must start with its header")
+            return data
 
 
 def subscribe(address: tuple[str, int]) -> socket.socket:
@@ -167,7 +223,8 @@ class Relay:
         self.once, self.say = once, say
         self.subscribers: dict[asyncio.Queue, str] = {}
         self.header: bytes | None = None
-        self.publishing = False
+        self.publisher: tuple[str, asyncio.Task] | None = None  # (peer, its task)
+        self.last_packet_at = 0.0  # loop time of the publisher's last packet
         self.done = asyncio.Event()
         self.ending: set[asyncio.Queue] = set()  # the subscribers an end packet went to
         self.last_seq = 0
@@ -205,7 +262,7 @@ class Relay:
             else:
                 raise LinkError("neither a stream nor a subscription request")
         except (LinkError, asyncio.IncompleteReadError, asyncio.TimeoutError,
-                ConnectionError) as exc:
+                ConnectionError, StopAsyncIteration) as exc:
             reason = "timed out waiting for it" if isinstance(exc, asyncio.TimeoutError) \
                 else str(exc) or type(exc).__name__
             log.warning("relay: closed %s: %s", peer, reason)
@@ -217,31 +274,42 @@ class Relay:
                 pass
 
     async def _publisher(self, first: bytes, reader: asyncio.StreamReader, peer: str):
-        if self.publishing:
-            raise LinkError("another publisher is already sending")
-        self.publishing = True
+        """Forward a publisher's packets. It is admitted with a whole header packet; while
+        another is admitted it is refused, unless that one has sent nothing for
+        PACKET_TIMEOUT, which it then replaces (a silent peer cannot hold the slot). A
+        publisher that breaks off or sends junk is cut off and, on a lasting relay, nobody
+        else hears of it: subscribers wait for the next one."""
+        packets = _packets(reader, PacketReader(strict=True), first)
+        header = await packets.__anext__()
+        if header.type != HEADER:
+            raise LinkError("a stream must start with its header")
+        loop = asyncio.get_running_loop()
+        if self.publisher is not None:
+            if loop.time() - self.last_packet_at < PACKET_TIMEOUT:
+                raise LinkError("another publisher is already sending")
+            log.warning("relay: replaced publisher %s, silent for %.0f s", self.publisher[0],
+                        loop.time() - self.last_packet_at)
+            self.publisher[1].cancel()
+        self.publisher = (peer, asyncio.current_task())
         self.say(f"publisher {peer} connected")
-        packets, ended = PacketReader(strict=True), False
+        ended = False
         try:
-            data = first
-            while not ended:
-                for p in packets.feed(data):
-                    self._broadcast(p)
-                    ended = ended or p.type == END
-                _check(packets)
-                if ended:
+            packet = header
+            while True:
+                self.last_packet_at = loop.time()
+                self._broadcast(packet)
+                if packet.type == END:
+                    ended = True
                     break
-                wait = PACKET_TIMEOUT if packets.pending else IDLE_TIMEOUT
-                data = await asyncio.wait_for(reader.read(READ_SIZE), wait)
-                if not data:
-                    raise LinkError("the publisher left without an end packet")
+                packet = await packets.__anext__()
         finally:
-            self.publishing = False
-            if not ended:  # subscribers still learn that this stream is over
-                self._broadcast(Packet(END, (self.last_seq + 1) % 256, b""))
-            self.say(f"publisher {peer} finished")
-            if self.once:
-                self.done.set()
+            if self.publisher is not None and self.publisher[1] is asyncio.current_task():
+                self.publisher = None
+                if not ended and self.once:  # the one stream is over: subscribers learn it
+                    self._broadcast(Packet(END, (self.last_seq + 1) % 256, b""))
+                self.say(f"publisher {peer} finished")
+                if self.once:
+                    self.done.set()
 
     def _broadcast(self, packet: Packet) -> None:
         data = packet.pack()
@@ -261,7 +329,7 @@ class Relay:
     async def _subscriber(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter,
                           peer: str) -> None:
         queue: asyncio.Queue = asyncio.Queue(QUEUE_PACKETS)
-        if self.header is not None and self.publishing:
+        if self.header is not None and self.publisher is not None:
             queue.put_nowait((HEADER, self.header))
         self.subscribers[queue] = peer
         self.say(f"subscriber {peer} joined ({len(self.subscribers)} listening)")
@@ -288,6 +356,21 @@ class Relay:
         finally:
             listen.cancel()
             self.subscribers.pop(queue, None)
+
+
+async def _packets(reader: asyncio.StreamReader, packets: PacketReader, data: bytes):
+    """The packets a peer sends, each whole within PACKET_TIMEOUT of its first byte (however
+    slowly it drips), with up to IDLE_TIMEOUT of quiet between them; LinkError on junk."""
+    deadline = _Deadline(asyncio.get_running_loop().time, IDLE_TIMEOUT)
+    while True:
+        got = packets.feed(data)
+        for p in got:  # what came whole before any junk still counts
+            yield p
+        _check(packets)
+        wait = deadline.wait(bool(got), bool(packets.pending))
+        data = await asyncio.wait_for(reader.read(READ_SIZE), wait)
+        if not data:
+            raise LinkError("the publisher left without an end packet")
 
 
 def run_relay(address: tuple[str, int], once: bool, say: Callable[[str], None],
