@@ -7,6 +7,7 @@ back to that sequence.
 
 from __future__ import annotations
 
+import bisect
 import difflib
 from dataclasses import dataclass, replace
 
@@ -105,12 +106,8 @@ def _timeline(expected: list[tuple[str, int | None, str, int]],
     pauses = [t for k, (n, t) in enumerate(phon)
               if n.startswith("_") and (k == 0 or not phon[k - 1][0].startswith("_"))]
     want = [_strip(mnemonic(sym, st)) for sym, st, _, _ in expected]
-    onsets: list[float | None] = [None] * len(want)
-    matcher = difflib.SequenceMatcher(None, want, [n for n, _ in spoken], autojunk=False)
-    for op, i1, i2, j1, j2 in matcher.get_opcodes():
-        if op == "equal" or (op == "replace" and i2 - i1 == j2 - j1):
-            for k in range(i2 - i1):
-                onsets[i1 + k] = spoken[j1 + k][1]
+    matched = _align(want, [n for n, _ in spoken])
+    onsets: list[float | None] = [None if j is None else spoken[j][1] for j in matched]
     if not any(o is not None for o in onsets):
         raise RuntimeError("espeak-ng reported no phoneme events for the utterance")
     _fill_missing(onsets)
@@ -120,8 +117,8 @@ def _timeline(expected: list[tuple[str, int | None, str, int]],
     for k, (sym, stress, word, index) in enumerate(expected):
         start = max(onsets[k], cursor)
         nxt = onsets[k + 1] if k + 1 < len(expected) else duration
-        pause = next((p for p in pauses if start <= p < nxt), None)
-        end = pause if pause is not None else nxt
+        at = bisect.bisect_left(pauses, start)  # the first pause from the onset on
+        end = pauses[at] if at < len(pauses) and pauses[at] < nxt else nxt
         if start > cursor + 1e-9:
             out.append(Timed(SILENCE, cursor, start))
         out.append(Timed(sym, start, end, word, stress, index))
@@ -146,10 +143,10 @@ def _whole_milliseconds(timeline: tuple[Timed, ...], duration: float) -> tuple[T
 def _fill_missing(onsets: list[float | None]) -> None:
     """Phonemes espeak merged away get onsets spread between their known neighbours."""
     known = [i for i, o in enumerate(onsets) if o is not None]
-    for i, o in enumerate(onsets):
-        if o is None:
-            before = max((k for k in known if k < i), default=None)
-            after = min((k for k in known if k > i), default=None)
+    for before, after in zip([None] + known, known + [None]):
+        first = 0 if before is None else before + 1
+        last = len(onsets) if after is None else after
+        for i in range(first, last):
             if before is None:
                 onsets[i] = onsets[after]
             elif after is None:
@@ -157,6 +154,38 @@ def _fill_missing(onsets: list[float | None]) -> None:
             else:
                 f = (i - before) / (after - before)
                 onsets[i] = onsets[before] + f * (onsets[after] - onsets[before])
+
+
+#: Phonemes aligned at once: an utterance up to this long is aligned whole (one
+#: SequenceMatcher, quadratic); a longer one in overlapping blocks, in linear time.
+ALIGN_BLOCK = 600
+ALIGN_SLACK = 60  # how far espeak's phonemes may run ahead of ours within a block
+
+
+def _align(want: list[str], got: list[str]) -> list[int | None]:
+    """For each expected phoneme the index of the spoken one it is (None: merged away or
+    changed): SequenceMatcher's equal runs, and its replacements of the same length."""
+    out: list[int | None] = [None] * len(want)
+    i = j = 0
+    while i < len(want):
+        a, b = want[i:i + ALIGN_BLOCK], got[j:j + ALIGN_BLOCK + ALIGN_SLACK]
+        final = i + ALIGN_BLOCK >= len(want)
+        cut = None  # where the next block starts: the end of an equal run past half way
+        for op, a1, a2, b1, b2 in difflib.SequenceMatcher(None, a, b,
+                                                           autojunk=False).get_opcodes():
+            if op == "equal" or (op == "replace" and a2 - a1 == b2 - b1):
+                for k in range(a2 - a1):
+                    out[i + a1 + k] = j + b1 + k
+            if op == "equal":
+                cut = (a2, b2)
+                if not final and a2 >= ALIGN_BLOCK // 2:
+                    break
+        if final:
+            break
+        if cut is None:  # nothing in common in a whole block: go on past it
+            cut = (len(a), min(len(a), len(b)))
+        i, j = i + cut[0], j + cut[1]
+    return out
 
 
 def _share_zero_length(timeline: tuple[Timed, ...]) -> tuple[Timed, ...]:
