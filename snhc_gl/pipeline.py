@@ -5,22 +5,22 @@ loop into its sinks (play.py, sinks.py). docs/architecture.md has the map."""
 from __future__ import annotations
 
 import logging
-import math
-from collections.abc import Callable, Iterable
+import tempfile
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-import numpy as np
-
-from . import animate, speech, ttp
+from . import speech
 from .errors import SnhcError
 from .face import Face
 from .faces import load_face
 from .options import SayOptions, check_fps, check_targets, stage_of
-from .performance import Performance, word_starts
+from .performance import Performance
 from .play import Played, Stage, play
-from .prepare import MAX_SEED, fit_length, prepare
-from .sinks import Take, Targets, phoneme_entries
+from .parts import frames as frames_of
+from .parts import take_of
+from .prepare import MAX_SEED, parts, prepare
+from .sinks import Take, Targets
 from .stream.codec import Header
 from .stream.session import StreamWriter, read_all
 from .video import check_writable, read_wav, write_bytes
@@ -30,28 +30,24 @@ SayResult = Played
 
 
 def perform(text: str, opts: SayOptions) -> Performance:
-    """The performance of `text` with the voice and gestures `opts` asks for."""
+    """The performance of `text` (as one part) with the voice and gestures `opts` asks for."""
     return prepare(text, opts.seed, opts.voice, opts.gestures)
 
 
-def _take(perf: Performance, fps: float, targets: Targets, text: str | None = None) -> Take:
-    """What the sinks need of one performance besides its frames."""
-    from .exporters import Cues
-    cues = None
-    if text is not None and targets.exports():
-        words = [(w.text, w.origin or w.text) for w in ttp.words_of(perf.tokens)]
-        starts = word_starts(perf.timeline)
-        cues = Cues(text=text,
-                    words=[(w, o, starts.get(i, 0.0)) for i, (w, o) in enumerate(words)],
-                    phonemes=[(p.symbol, p.start, p.end) for p in perf.timeline], frames=[],
-                    fps=fps, duration=perf.duration,
-                    sound_file=str(targets.wav or targets.output or ""))
-    return Take(fps, perf.duration, perf.seed, (perf.audio, perf.sample_rate),
-                phoneme_entries(perf.timeline), cues)
+def performances(text: str, opts: SayOptions) -> Iterator[Performance]:
+    """The performances of `text`'s parts (prepare.parts), as `say` and `encode` speak it."""
+    return parts(text, opts.seed, opts.voice, opts.gestures)
 
 
-def _frames(perf: Performance, fps: float) -> list[animate.Frame]:
-    return animate.animate(perf.timeline, perf.duration, fps, perf.gestures)
+def _play(perfs: Iterable[Performance], fps: float, stage: Stage, targets: Targets,
+          progress=None, text: str | None = None) -> Played:
+    """Play performances one after another as one take: their audio written to a scratch
+    WAV as each is prepared, their frames sampled as they are drawn."""
+    with tempfile.TemporaryDirectory() as scratch:
+        sound = str(targets.wav or targets.output or "") if targets.exports() else ""
+        take, placed = take_of(perfs, fps, Path(scratch) / "speech.wav",
+                               text if targets.exports() else None, sound)
+        return play(frames_of(placed, fps), stage, take, targets, progress)
 
 
 def say(text: str, opts: SayOptions, progress=None) -> Played:
@@ -60,9 +56,7 @@ def say(text: str, opts: SayOptions, progress=None) -> Played:
     check_fps(opts.fps)
     check_targets(opts.targets)
     stage = stage_of(opts.look)
-    perf = perform(text, opts)
-    return play(_frames(perf, opts.fps), stage, _take(perf, opts.fps, opts.targets, text),
-                opts.targets, progress)
+    return _play(performances(text, opts), opts.fps, stage, opts.targets, progress, text)
 
 
 def stream_header(face: Face, opts: SayOptions) -> Header:
@@ -83,16 +77,19 @@ class EncodeResult:
 
 
 def encode(text: str, opts: SayOptions, target: Path | None) -> tuple[bytes, EncodeResult]:
-    """`text` as a parameter stream (header, one utterance, end), written to `target`
-    (None: only returned). Nothing is rendered; the face is named by its identity."""
+    """`text` as a parameter stream (header, one utterance per part, end), written to
+    `target` (None: only returned). Nothing is rendered; the face is named by its identity."""
     if target is not None:
         check_writable(Path(target))
     writer = StreamWriter(stream_header(load_face(opts.look.face, opts.look.face_index), opts))
-    perf = perform(text, opts)
-    data = writer.utterance(perf) + writer.end()
+    data, seconds = bytearray(), 0.0
+    for perf in performances(text, opts):
+        data += writer.utterance(perf)
+        seconds += perf.duration
+    data += writer.end()
     if target is not None:
-        write_bytes(Path(target), data)
-    return data, EncodeResult(len(data), perf.duration, writer.cost)
+        write_bytes(Path(target), bytes(data))
+    return bytes(data), EncodeResult(len(data), seconds, writer.cost)
 
 
 def check_stream_face(header: Header, face: Face, opts: SayOptions) -> None:
@@ -117,14 +114,12 @@ def render_utterance(header: Header, u: Performance, opts: SayOptions, stage=Non
     """Render one received utterance into the sinks `opts` names, as `say` would have."""
     check_targets(opts.targets)
     stage = stage or stream_stage(header, opts)
-    perf = prepare((header, u))
-    return play(_frames(perf, header.fps), stage, _take(perf, header.fps, opts.targets),
-                opts.targets, progress)
+    return _play([prepare((header, u))], header.fps, stage, opts.targets, progress)
 
 
 def decode(data: bytes, opts: SayOptions, progress=None) -> Played:
-    """Render a stream: one utterance exactly as its sender would have; several one after
-    another in one video, each starting on a frame."""
+    """Render a stream: its utterances one after another in one video, each starting on a
+    frame (one utterance: exactly as its sender would have)."""
     got, reader = read_all(data)
     if not got:
         raise SnhcError(f"no utterance could be decoded from the stream ({len(data)} bytes, "
@@ -135,29 +130,7 @@ def decode(data: bytes, opts: SayOptions, progress=None) -> Played:
     header = got[0][0]
     check_targets(opts.targets)
     stage = stream_stage(header, opts)
-    if len(got) == 1:
-        return render_utterance(header, got[0][1], opts, stage, progress)
-    frames: list[animate.Frame] = []
-    audio: list[np.ndarray] = []
-    phonemes: list[dict] = []
-    for h, u in got:
-        perf = prepare((h, u))
-        part = _frames(perf, h.fps)
-        offset = len(frames) / h.fps
-        # Each utterance gets the whole frames its audio needs (its last frame held), and
-        # its audio is padded to them: the next one starts on a frame, nothing overlaps.
-        n = max(len(part), math.ceil(perf.duration * h.fps - 1e-9))
-        part += [part[-1]] * (n - len(part))
-        end = round((len(frames) + n) / h.fps * h.sample_rate)
-        audio.append(fit_length(perf.audio, end - sum(len(a) for a in audio)))
-        frames += [replace(f, index=len(frames) + k, time=offset + k / h.fps)
-                   for k, f in enumerate(part)]
-        phonemes += [{**e, "start": round(e["start"] + offset, 6),
-                      "end": round(e["end"] + offset, 6)} for e in phoneme_entries(u.timeline)]
-    samples = np.concatenate(audio)
-    take = Take(header.fps, len(samples) / header.sample_rate, got[0][1].seed,
-                (samples, header.sample_rate), phonemes)
-    return play(frames, stage, take, opts.targets, progress)
+    return _play((prepare(item) for item in got), header.fps, stage, opts.targets, progress)
 
 
 def send(address: tuple[str, int], texts: Iterable[str], opts: SayOptions,
@@ -174,14 +147,14 @@ def send(address: tuple[str, int], texts: Iterable[str], opts: SayOptions,
         nonlocal count
         for i, text in enumerate(texts):
             try:
-                perf = perform(text, replace(opts, seed=(opts.seed + i) % (MAX_SEED + 1)))
+                for perf in performances(text, replace(opts, seed=(opts.seed + i) %
+                                                       (MAX_SEED + 1))):
+                    count += 1
+                    yield writer.utterance(perf)
             except SnhcError as exc:
                 if not skip_bad:
                     raise
                 log.warning("skipped %r: %s", text[:40], exc)
-                continue
-            count += 1
-            yield writer.utterance(perf)
         yield writer.end()
     sent = link.send(address, writer.header_packet(), packets())
     return count, sent
@@ -227,11 +200,13 @@ def render_fap(path: Path, opts: SayOptions, audio_path: Path | None = None,
         raise SnhcError(f"{path} has no frames to render")
     check_fps(stream.fps, f"the frame rate of {path}:")
     check_targets(opts.targets)
-    audio = read_wav(Path(audio_path)) if audio_path is not None else None
+    if audio_path is not None:
+        read_wav(Path(audio_path))  # a clear error for what is not a 16-bit PCM WAV
     stage = stage_of(opts.look)
     frames, ignored = fapframes.to_frames(stream)
     if ignored:
         names = ", ".join(f"{n} {fap_table()[n].name}" for n in ignored)
         log.warning("ignored FAPs a 2-D head cannot show: %s", names)
-    return play(frames, stage, Take(stream.fps, len(frames) / stream.fps, opts.seed, audio),
-                opts.targets, progress)
+    audio = Path(audio_path) if audio_path is not None else None
+    return play(frames, stage, Take(stream.fps, len(frames) / stream.fps, opts.seed, audio,
+                                    frame_count=len(frames)), opts.targets, progress)

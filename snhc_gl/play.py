@@ -10,7 +10,7 @@ points in output pixels; all outputs are published together when every sink has 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 from . import animate
@@ -42,10 +42,11 @@ class Played:
         return self.audio_seconds / max(self.render_seconds, 1e-9)
 
 
-def play(frames: list[animate.Frame], stage: Stage, take: Take, targets: Targets,
+def play(frames: Iterable[animate.Frame], stage: Stage, take: Take, targets: Targets,
          progress: Progress | None = None) -> Played:
-    """Draw `frames` into the sinks `targets` names; nothing is published unless every
-    frame was drawn and every sink finished."""
+    """Draw `frames` (take.frame_count of them, sampled as they are drawn) into the sinks
+    `targets` names; nothing is published unless every frame was drawn and every sink
+    finished."""
     started = time.perf_counter()
     renderer = stage.make()
     try:
@@ -63,7 +64,7 @@ def play(frames: list[animate.Frame], stage: Stage, take: Take, targets: Targets
                     for sink in sinks:
                         sink.frame(fr, image, points)
                     if progress is not None:
-                        progress(fr.index + 1, len(frames), (fr.index + 1) / take.fps,
+                        progress(fr.index + 1, take.frame_count, (fr.index + 1) / take.fps,
                                  time.perf_counter() - started)
                 for sink in sinks:
                     sink.finish()
@@ -74,4 +75,4 @@ def play(frames: list[animate.Frame], stage: Stage, take: Take, targets: Targets
             outputs.commit()
     finally:
         renderer.close()
-    return Played(len(frames), take.duration, time.perf_counter() - started, stage.size)
+    return Played(take.frame_count, take.duration, time.perf_counter() - started, stage.size)

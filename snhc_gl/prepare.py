@@ -13,7 +13,8 @@
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from collections.abc import Iterator
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -54,10 +55,64 @@ def prepare(source: str | tuple[Header, Performance], seed: int = 0, voice: Voic
     return _from_stream(*source)
 
 
-def _from_text(text: str, seed: int, voice: Voice, options: GestureOptions) -> Performance:
+#: A text is spoken in parts of about this many words (a minute of speech), each cut at the
+#: first sentence end after it: memory and time per part stay bounded however long the text.
+PART_WORDS = 150
+
+
+def parts(text: str, seed: int = 0, voice: Voice = Voice(),
+          gestures: GestureOptions = GestureOptions()) -> Iterator[Performance]:
+    """The performances of a text's parts, each prepared when it is reached (seeds seed,
+    +1, ...; each part starts with the expression the one before ended with). A text of
+    one part gives exactly `prepare(text, ...)`."""
+    _check_seed(seed)
+    start = gestures.expression
+    for k, tokens in enumerate(split_parts(ttp.transcribe(text))):
+        perf = _from_tokens(tokens, (seed + k) % (MAX_SEED + 1), voice,
+                            replace(gestures, expression=start))
+        g = perf.gestures
+        start = expr.at(perf.duration, g.start, sorted(g.changes, key=lambda c: c.time))
+        yield perf
+
+
+def split_parts(tokens: tuple[ttp.Token, ...]) -> list[tuple[ttp.Token, ...]]:
+    """Tokens cut into parts: after PART_WORDS words at the next long pause (a sentence
+    end), after twice that at any pause, after three times that anywhere. The pause at a
+    cut is dropped (each part ends and starts in silence); a tag goes with the next word."""
+    out: list[tuple[ttp.Token, ...]] = []
+    part: list[ttp.Token] = []
+    words = 0
+    for tok in tokens:
+        if isinstance(tok, ttp.Pause) and part and (
+                (words >= PART_WORDS and tok.long) or words >= 2 * PART_WORDS):
+            out.append(tuple(part))
+            part, words = [], 0
+            continue
+        if isinstance(tok, ttp.Word):
+            if words >= 3 * PART_WORDS:
+                out.append(tuple(part))
+                part, words = [], 0
+            words += 1
+        part.append(tok)
+    if any(isinstance(t, ttp.Word) for t in part) or not out:
+        out.append(tuple(part))
+    elif part:  # tags after the last word stay with it
+        out[-1] += tuple(part)
+    return out
+
+
+def _check_seed(seed: int) -> None:
     if not 0 <= seed <= MAX_SEED:
         raise SnhcError(f"the random seed {seed} is out of range; give 0-{MAX_SEED}")
-    tokens = ttp.transcribe(text)
+
+
+def _from_text(text: str, seed: int, voice: Voice, options: GestureOptions) -> Performance:
+    _check_seed(seed)
+    return _from_tokens(ttp.transcribe(text), seed, voice, options)
+
+
+def _from_tokens(tokens: tuple[ttp.Token, ...], seed: int, voice: Voice,
+                 options: GestureOptions) -> Performance:
     spoken = speech.synthesize(tokens, voice.rate_wpm, voice.pitch)
     return Performance(seed, tokens, spoken.phonemes,
                        plan_gestures(tokens, spoken.phonemes, spoken.duration, seed, options),

@@ -13,7 +13,7 @@ the sinks know of the run besides its frames: the audio, the phonemes, where it 
 from __future__ import annotations
 
 import json
-import tempfile
+import shutil
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -23,7 +23,7 @@ from . import animate, exporters
 from .performance import Timed
 from .phonetics import SILENCE, split_diphthong, viseme_of
 from .render import Placement
-from .video import Mp4Writer, Outputs, write_png, write_wav_to
+from .video import Mp4Writer, Outputs, write_png
 
 
 @dataclass(frozen=True)
@@ -33,9 +33,10 @@ class Take:
     fps: float
     duration: float
     seed: int = 0
-    audio: tuple[np.ndarray, int] | None = None  # (int16 samples, rate)
+    audio: Path | None = None  # the speech, a WAV file (written before playing starts)
     phonemes: list[dict] = field(default_factory=list)  # the trace's phoneme entries
     cues: exporters.Cues | None = None  # for the cue exports (what `say` spoke)
+    frame_count: int = 0
 
 
 @dataclass(frozen=True)
@@ -62,12 +63,7 @@ class Targets:
 
 class Mp4Sink:
     def __init__(self, outputs: Outputs, target: Path, size, take: Take):
-        self._scratch = tempfile.TemporaryDirectory()  # the speech, ffmpeg's second input
-        wav = None
-        if take.audio is not None:
-            wav = Path(self._scratch.name) / "speech.wav"
-            write_wav_to(wav, *take.audio)
-        self._writer = Mp4Writer(outputs.file(target, ".mp4"), size, take.fps, wav)
+        self._writer = Mp4Writer(outputs.file(target, ".mp4"), size, take.fps, take.audio)
 
     def start(self, placement: Placement) -> None:
         pass
@@ -76,14 +72,10 @@ class Mp4Sink:
         self._writer.write(image)
 
     def finish(self) -> None:
-        try:
-            self._writer.close()
-        finally:
-            self._scratch.cleanup()
+        self._writer.close()
 
     def abort(self) -> None:
         self._writer.abort()
-        self._scratch.cleanup()
 
 
 class FramesSink:
@@ -103,21 +95,33 @@ class FramesSink:
 
 
 class TraceSink:
-    """The machine-readable truth of what was drawn (README: The trace)."""
+    """The machine-readable truth of what was drawn (README: The trace), written a frame at
+    a time: the settings and phonemes first, then each frame as it is drawn."""
 
     def __init__(self, outputs: Outputs, target: Path, face, take: Take):
         self._path = outputs.file(target)
         self._face, self._take = face, take
-        self._frames: list[dict] = []
 
     def start(self, placement: Placement) -> None:
-        self._placement = placement
+        p, take = placement, self._take
+        head = {
+            "fps": take.fps,
+            "size": list(p.out_size),
+            "seed": take.seed,
+            "audio_seconds": round(take.duration, 6),
+            "frame_count": take.frame_count,
+            "fapu": {k: round(v * p.scale, 3) for k, v in self._face.fapu.as_dict().items()},
+            "phonemes": take.phonemes,
+        }
+        self._out = open(self._path, "w", encoding="utf-8")
+        self._out.write(_json(head)[:-1] + ',"frames":[')
+        self._first = True
 
     def frame(self, fr: animate.Frame, image: np.ndarray, points: np.ndarray) -> None:
         face = self._face
         gap = [float(face.point(lower, points)[1] - face.point(upper, points)[1])
                for upper, lower in (("3.1", "3.3"), ("3.2", "3.4"))]
-        self._frames.append({
+        self._out.write(("" if self._first else ",") + _json({
             "time": round(fr.time, 6),
             "viseme_select1": fr.viseme.viseme_select1,
             "viseme_select2": fr.viseme.viseme_select2,
@@ -128,21 +132,20 @@ class TraceSink:
             "brow_raise": round(fr.brow, 4),
             "eyelid_gap": [round(g, 3) for g in gap],
             "points": face.feature_points(points),
-        })
+        }))
+        self._first = False
 
     def finish(self) -> None:
-        p, take = self._placement, self._take
-        data = {
-            "fps": take.fps,
-            "size": list(p.out_size),
-            "seed": take.seed,
-            "audio_seconds": round(take.duration, 6),
-            "frame_count": len(self._frames),
-            "fapu": {k: round(v * p.scale, 3) for k, v in self._face.fapu.as_dict().items()},
-            "phonemes": take.phonemes,
-            "frames": self._frames,
-        }
-        self._path.write_text(json.dumps(data, separators=(",", ":")), encoding="utf-8")
+        self._out.write("]}")
+        self._out.close()
+
+    def abort(self) -> None:
+        if hasattr(self, "_out"):
+            self._out.close()
+
+
+def _json(data) -> str:
+    return json.dumps(data, separators=(",", ":"))
 
 
 class WavSink:
@@ -156,7 +159,7 @@ class WavSink:
         pass
 
     def finish(self) -> None:
-        write_wav_to(self._path, *self._take.audio)
+        shutil.copyfile(self._take.audio, self._path)
 
 
 class FramesKept:

@@ -30,7 +30,7 @@ LAYERS = [
     ["render.registry", "sheet"],
     # the app: preparing performances, playing them into sinks, the commands
     ["sinks", "prepare", "faces", "progress", "preview_window", "preview_clock"],
-    ["play"],
+    ["parts", "play"],
     ["options"],
     ["arguments", "pipeline"],
     ["preview"],
