@@ -24,13 +24,14 @@ SENTENCES = ("The quick brown fox jumps over the lazy dog. Bob put my map on the
 WORDS_PER_MINUTE = 150  # about espeak-ng's rate at the default 175 wpm with pauses
 
 RUN = """
-import json, resource, sys, time
+import json, re, sys, time
 sys.path.insert(0, {root!r})
 from snhc_gl.cli import main
 t = time.perf_counter()
 code = main({args!r})
 print(json.dumps({{"code": code, "seconds": time.perf_counter() - t,
-                  "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}}))
+                  "peak_mb": int(re.search(r"VmHWM:\\s+(\\d+)",
+                                           open("/proc/self/status").read())[1]) / 1024}}))
 """
 
 

@@ -298,3 +298,47 @@ def test_a_fap_file_with_more_frames_than_it_says_stops_at_the_first_extra(tmp_p
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     assert peak < 5 * 2 ** 20
+
+
+def test_outputs_are_published_under_a_lock_on_their_folder(tmp_path):
+    """Two runs writing the same outputs at once: each publishes its whole set while it
+    holds the folder's lock, so the outputs never mix two runs' files."""
+    import fcntl
+    fd = os.open(tmp_path, os.O_RDONLY)
+    fcntl.flock(fd, fcntl.LOCK_EX)
+    proc = subprocess.Popen([*CLI, "say", "Hi.", "-o", str(tmp_path / "o.mp4"), "--wav",
+                             str(tmp_path / "o.wav")], stderr=subprocess.PIPE)
+    try:
+        deadline = time.time() + 60
+        while not list(tmp_path.glob(".o.mp4.*")) and time.time() < deadline:
+            time.sleep(0.1)
+        time.sleep(3)  # long enough to have finished, were it not waiting for the lock
+        assert proc.poll() is None
+        assert not (tmp_path / "o.mp4").exists() and not (tmp_path / "o.wav").exists()
+    finally:
+        fcntl.flock(fd, fcntl.LOCK_UN)
+        os.close(fd)
+    assert proc.wait(60) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o.mp4", "o.wav"]
+
+
+def test_stdout_on_a_full_device_is_one_line():
+    with open("/dev/full", "wb") as full:
+        r = subprocess.run([*CLI, "encode", "Hi.", "-o", "-"], stdout=full,
+                           stderr=subprocess.PIPE, text=True, timeout=60)
+    assert "space" in one_line(r)
+
+
+def test_a_huge_stream_file_is_refused_without_reading_it_all(tmp_path):
+    from snhc_gl.limits import MAX_STREAM_BYTES
+    big = tmp_path / "big.snhc"
+    with open(big, "wb") as f:
+        f.truncate(MAX_STREAM_BYTES * 4)
+    measured = ("import re, sys; from snhc_gl.cli import main; code = main(sys.argv[1:]); "
+                "print(re.search(r'VmHWM:\\s+(\\d+)', open('/proc/self/status').read())[1]); "
+                "sys.exit(code)")  # the peak since exec (ru_maxrss counts the forked parent)
+    r = subprocess.run([sys.executable, "-c", measured, "decode", str(big), "--wav",
+                        str(tmp_path / "o.wav")], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "at most" in r.stderr and "Traceback" not in r.stderr
+    peak_kb = int(r.stdout.strip())
+    assert peak_kb * 1024 < MAX_STREAM_BYTES * 4
