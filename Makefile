@@ -26,5 +26,6 @@ bench: install
 	$(VENV)/bin/python bench/ttp_eval.py
 	$(VENV)/bin/python bench/stream_bench.py
 	$(VENV)/bin/python bench/preview_bench.py
+	$(VENV)/bin/python bench/soak_bench.py
 
 .PHONY: install demo test bench
