@@ -12,7 +12,7 @@ from . import __version__, expression, speech
 from .errors import SnhcError
 from .limits import MAX_TEXT_CHARS
 from .options import Look, SayOptions
-from .prepare import MAX_SEED, GestureOptions, Voice
+from .prepare import MAX_SEED, GestureOptions, Recording, Voice
 from .render.registry import RENDERERS
 from .sinks import Targets
 
@@ -86,6 +86,21 @@ def _bounded_text(stream, name: str) -> str:
     return text
 
 
+def _recording_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--audio", type=Path, metavar="VOICE",
+                   help="recorded speech to animate (WAV, MP3, OGG, FLAC, M4A); the text, "
+                        "if given, is its transcript, aligned to it; without one the phones "
+                        "are recognised from the audio")
+
+
+def source_of(args: argparse.Namespace):
+    """What a command speaks: the text, or a recording with its transcript (or none)."""
+    if getattr(args, "audio", None) is None:
+        return read_text(args)
+    has_text = args.text is not None or args.file is not None
+    return Recording(args.audio, read_text(args) if has_text else None)
+
+
 def _text_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("text", nargs="?", help="the text to speak ('-' reads stdin)")
     p.add_argument("-f", "--file", help="read the text from FILE ('-' for stdin)")
@@ -135,6 +150,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     say = sub.add_parser("say", help="render a video of the face speaking the text")
     _text_arguments(say)
+    _recording_argument(say)
     say.add_argument("-o", "--output", type=Path, help="MP4 file to write")
     _face_arguments(say)
     say.add_argument("--background", type=Path,
@@ -233,6 +249,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     ph = sub.add_parser("phonemes", help="print each word's phonemes and visemes")
     _text_arguments(ph)
+    _recording_argument(ph)
     ph.add_argument("--json", action="store_true", help="print JSON instead of text")
     ph.add_argument("--no-lexicon", action="store_true",
                     help="pronounce every word by the letter-to-sound rules alone")

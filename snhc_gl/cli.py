@@ -11,7 +11,7 @@ import sys
 from pathlib import Path
 
 from . import expression, pipeline, ttp
-from .arguments import build_parser, options_of, read_text
+from .arguments import build_parser, options_of, read_text, source_of
 from .errors import SnhcError
 from .faces import fit_face
 from .limits import MAX_STREAM_BYTES
@@ -20,13 +20,13 @@ from .progress import terminal_progress
 
 
 def cmd_say(args: argparse.Namespace) -> int:
-    text = read_text(args)
+    source = source_of(args)
     outputs = (args.output, args.frames, args.wav, args.trace, args.fap, args.cues,
                args.speech_marks, args.visemes)
     if all(o is None for o in outputs):
         raise SnhcError("say needs an output: -o OUT.mp4, --frames DIR, --wav, --trace, "
                         "--fap, --cues, --speech-marks or --visemes")
-    result = pipeline.say(text, options_of(args), progress=terminal_progress())
+    result = pipeline.say(source, options_of(args), progress=terminal_progress())
     print(f"{result.frame_count} frames, {result.audio_seconds:.2f} s of speech, "
           f"{result.size[0]}x{result.size[1]}, rendered at {result.real_time_factor:.1f}x "
           f"real time", file=sys.stderr)
@@ -195,6 +195,8 @@ def cmd_preview(args: argparse.Namespace) -> int:
 
 
 def cmd_phonemes(args: argparse.Namespace) -> int:
+    if args.audio is not None:
+        return _aligned_phonemes(args)
     tokens = ttp.transcribe(read_text(args), use_lexicon=not args.no_lexicon)
     rows = []
     for tok in tokens:
@@ -224,6 +226,29 @@ def cmd_phonemes(args: argparse.Namespace) -> int:
             else:
                 print(f"{r['word']}\t{' '.join(r['phonemes'])}\t"
                       f"visemes {' '.join(map(str, r['visemes']))}")
+    return 0
+
+
+def _aligned_phonemes(args: argparse.Namespace) -> int:
+    """`phonemes --audio`: the words and phonemes of a recording with their times."""
+    from .prepare import prepare
+    perf = prepare(source_of(args))
+    words: dict[int, dict] = {}
+    for p in perf.timeline:
+        if p.word_index < 0:
+            continue
+        w = words.setdefault(p.word_index, {"word": p.word, "start": p.start, "phonemes": []})
+        w["end"] = p.end
+        w["phonemes"].append({"symbol": p.symbol, "start": p.start, "end": p.end,
+                              "stress": p.stress})
+    rows = list(words.values())
+    if args.json:
+        print(json.dumps({"timing": perf.timing, "audio_seconds": perf.duration,
+                          "words": rows}, indent=1))
+    else:
+        for r in rows:
+            print(f"{r['start']:7.3f} {r['end']:7.3f}  {r['word'] or '?'}\t"
+                  + " ".join(f"{p['symbol']}@{p['start']:.3f}" for p in r["phonemes"]))
     return 0
 
 

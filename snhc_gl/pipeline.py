@@ -19,7 +19,7 @@ from .performance import Performance
 from .play import Played, Stage, play
 from .parts import frames as frames_of
 from .parts import take_of
-from .prepare import MAX_SEED, parts, prepare
+from .prepare import MAX_SEED, Recording, parts, prepare
 from .sinks import Take, Targets
 from .stream.codec import Header
 from .stream.session import StreamWriter, read_all
@@ -34,9 +34,12 @@ def perform(text: str, opts: SayOptions) -> Performance:
     return prepare(text, opts.seed, opts.voice, opts.gestures)
 
 
-def performances(text: str, opts: SayOptions) -> Iterator[Performance]:
-    """The performances of `text`'s parts (prepare.parts), as `say` and `encode` speak it."""
-    return parts(text, opts.seed, opts.voice, opts.gestures)
+def performances(source: str | Recording, opts: SayOptions) -> Iterator[Performance]:
+    """The performances of a text's parts (prepare.parts), as `say` and `encode` speak it;
+    a recording is one."""
+    if isinstance(source, Recording):
+        return iter([prepare(source, opts.seed, opts.voice, opts.gestures)])
+    return parts(source, opts.seed, opts.voice, opts.gestures)
 
 
 def _play(perfs: Iterable[Performance], fps: float, stage: Stage, targets: Targets,
@@ -50,13 +53,15 @@ def _play(perfs: Iterable[Performance], fps: float, stage: Stage, targets: Targe
         return play(frames_of(placed, fps), stage, take, targets, progress)
 
 
-def say(text: str, opts: SayOptions, progress=None) -> Played:
-    """Render `text` spoken by the face into the sinks `opts` names. Everything the user
-    gave is checked before any work; the outputs are published together at the end."""
+def say(source: str | Recording, opts: SayOptions, progress=None) -> Played:
+    """Render a text spoken by the face, or a recording it speaks, into the sinks `opts`
+    names. Everything the user gave is checked before any work; the outputs are published
+    together at the end."""
     check_fps(opts.fps)
     check_targets(opts.targets)
     stage = stage_of(opts.look)
-    return _play(performances(text, opts), opts.fps, stage, opts.targets, progress, text)
+    text = source.transcript or "" if isinstance(source, Recording) else source
+    return _play(performances(source, opts), opts.fps, stage, opts.targets, progress, text)
 
 
 def stream_header(face: Face, opts: SayOptions) -> Header:

@@ -15,6 +15,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Iterator
 from dataclasses import dataclass, replace
+from pathlib import Path
 
 import numpy as np
 
@@ -46,13 +47,49 @@ class GestureOptions:
     brows: bool = True  # brow raises on stressed words
 
 
-def prepare(source: str | tuple[Header, Performance], seed: int = 0, voice: Voice = Voice(),
-            gestures: GestureOptions = GestureOptions()) -> Performance:
-    """The performance of `source`: a text to speak, or a received (header, performance)
-    whose audio is made again (its own seed, voice and gestures are kept)."""
+@dataclass(frozen=True)
+class Recording:
+    """Recorded speech: the audio file, and what it says if known (text with tags)."""
+
+    audio: Path
+    transcript: str | None = None
+
+
+def prepare(source: str | Recording | tuple[Header, Performance], seed: int = 0,
+            voice: Voice = Voice(), gestures: GestureOptions = GestureOptions()) -> Performance:
+    """The performance of `source`: a text to speak; a recording, its phonemes aligned to
+    the transcript or recognised; or a received (header, performance) whose audio is made
+    again (its own seed, voice and gestures are kept)."""
     if isinstance(source, str):
         return _from_text(source, seed, voice, gestures)
+    if isinstance(source, Recording):
+        return _from_recording(source, seed, gestures)
     return _from_stream(*source)
+
+
+def _from_recording(rec: Recording, seed: int, options: GestureOptions) -> Performance:
+    """Nothing is synthesised: the recording is the audio, and the face follows the
+    phonemes aligned to it (timing "alignment"), or recognised from it ("recognition")."""
+    from . import recognise
+    _check_seed(seed)
+    tokens = ttp.transcribe(rec.transcript) if rec.transcript is not None else None
+    samples, rate, audio16k = recognise.read_audio(rec.audio)
+    duration = len(samples) / rate
+    timing = "recognition"
+    if tokens is not None:
+        try:
+            phones = recognise.aligned_phones(list(ttp.words_of(tokens)), audio16k)
+            timing = "alignment"
+        except recognise.AlignmentFailed:
+            log.warning("the transcript could not be aligned to %s; its phonemes were "
+                        "recognised from the audio alone instead", rec.audio)
+    if timing == "recognition":
+        words, phones = recognise.recognised_words(audio16k)
+        tokens = tuple(words)
+    timeline = recognise.timeline(phones, duration)
+    return Performance(seed, tokens, timeline,
+                       plan_gestures(tokens, timeline, duration, seed, options),
+                       len(samples), rate, timing, samples)
 
 
 #: A text is spoken in parts of about this many words (a minute of speech), each cut at the

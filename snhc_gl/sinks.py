@@ -37,6 +37,7 @@ class Take:
     phonemes: list[dict] = field(default_factory=list)  # the trace's phoneme entries
     cues: exporters.Cues | None = None  # for the cue exports (what `say` spoke)
     frame_count: int = 0
+    timing: str = "synthesis"  # where the phoneme times came from (performance.timing)
 
 
 @dataclass(frozen=True)
@@ -109,6 +110,7 @@ class TraceSink:
             "size": list(p.out_size),
             "seed": take.seed,
             "audio_seconds": round(take.duration, 6),
+            "timing": take.timing,
             "frame_count": take.frame_count,
             "fapu": {k: round(v * p.scale, 3) for k, v in self._face.fapu.as_dict().items()},
             "phonemes": take.phonemes,

@@ -24,7 +24,7 @@ LAYERS = [
      "stream.arith", "stream.packets", "ttp.normalise", "ttp.lexicon", "ttp.rules",
      "ttp.score"],
     ["ttp", "face", "landmarks"],
-    ["speech", "fit", "idle", "mouth", "stream.codec"],
+    ["speech", "recognise", "fit", "idle", "mouth", "stream.codec"],
     ["stream.session", "animate", "render", "overlay"],
     ["stream.link", "render.gl", "render.cpu", "fapframes"],
     ["render.registry", "sheet"],

@@ -1,0 +1,216 @@
+"""Recorded speech to timed phonemes: pocketsphinx (CMU, BSD-style; the `audio` extra) forced
+alignment of a transcript, or a phone loop when there is none.
+
+* `read_audio`: any file the bundled ffmpeg reads (WAV of any rate and width, MP3, OGG/Opus,
+  FLAC, M4A), as mono 16-bit at its own rate (what the video carries) and at 16 kHz (what
+  the recogniser's model was trained on).
+* `align`: the transcript's words, each added to the decoder's dictionary under its own name
+  with the project's own pronunciation (so the phones aligned are exactly the front end's
+  Table 1 phonemes), searched as a word chain, then aligned phone by phone. The audio is
+  padded with silence first; a search that does not reach the last word is retried with
+  wider beams; `AlignmentFailed` when it still does not.
+* `recognise`: the phones from the audio alone, pocketsphinx's phone loop over its phone
+  trigram model (as Rhubarb's phonetic mode).
+
+Both give a timeline (performance.Timed) covering the audio, with the lip-sync rules of
+recorded speech: a pause shorter than HOLD_PAUSE keeps the mouth's shape (it is given to
+the phoneme before it), a longer one relaxes to the neutral face.
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+import re
+import subprocess
+from pathlib import Path
+
+import imageio_ffmpeg
+import numpy as np
+
+from .errors import SnhcError
+from .performance import Timed
+from .phonetics import PHONEMES, SILENCE
+from .ttp import Sound, Word
+
+log = logging.getLogger("snhc_gl")
+
+RATE = 16000  # the acoustic model's
+FRAME = 0.01  # pocketsphinx reports times in 10 ms frames
+PAD_BEFORE, PAD_AFTER = 0.3, 0.5  # seconds of silence around the audio for the search
+HOLD_PAUSE = 0.12  # shorter pauses hold the mouth's shape (Rhubarb's rule)
+BEAMS = ((1e-48, 7e-29), (1e-100, 1e-80), (1e-200, 1e-200))  # (beam, wbeam), tried in turn
+SILENT = 64  # peak amplitude (16-bit) under which a recording holds nothing to hear
+
+#: Table 1 -> pocketsphinx's CMU phones (the schwa AX is CMU's AH; nx is NG).
+TO_CMU = {s: ("AH" if s == "AX" else "NG" if s == "nx" else s.upper())
+          for s in PHONEMES if s != SILENCE}
+#: CMU -> Table 1, for the phone loop (which cannot tell AH from the schwa: AH).
+FROM_CMU = {c: s for s, c in TO_CMU.items() if s != "AX"}
+
+
+class AlignmentFailed(Exception):
+    """The search did not reach the transcript's last word."""
+
+
+def _require():
+    try:
+        import pocketsphinx
+    except ImportError:
+        raise SnhcError("recorded speech needs pocketsphinx: pip install 'snhc-gl[audio]'") \
+            from None
+    return pocketsphinx
+
+
+def read_audio(path: Path) -> tuple[np.ndarray, int, np.ndarray]:
+    """(mono int16 samples at the file's rate, that rate, mono int16 at 16 kHz)."""
+    path = Path(path)
+    if not path.is_file():
+        raise SnhcError(f"the recording {path} does not exist or is not a file")
+    ffmpeg = imageio_ffmpeg.get_ffmpeg_exe()
+    probe = subprocess.run([ffmpeg, "-hide_banner", "-i", str(path)], capture_output=True,
+                           text=True, errors="replace")
+    m = re.search(r"Audio:.*?(\d+) Hz", probe.stderr)
+    if m is None:
+        raise SnhcError(f"{path} holds no audio ffmpeg can read; give a WAV, MP3, OGG, FLAC "
+                        "or M4A recording")
+    rate = min(int(m.group(1)), 48000)
+
+    def decoded(at: int) -> np.ndarray:
+        r = subprocess.run([ffmpeg, "-v", "error", "-i", str(path), "-map", "0:a:0", "-f",
+                            "s16le", "-ac", "1", "-ar", str(at), "-"], capture_output=True)
+        if r.returncode != 0:
+            raise SnhcError(f"cannot decode the recording {path}: "
+                            f"{r.stderr.decode(errors='replace').strip()[-200:]}")
+        return np.frombuffer(r.stdout, "<i2").copy()
+    samples = decoded(rate)
+    if len(samples) < rate // 10:
+        raise SnhcError(f"the recording {path} is shorter than 0.1 s; give one with speech")
+    if np.abs(samples.astype(np.int32)).max() < SILENT:
+        raise SnhcError(f"the recording {path} is silent; give one with speech")
+    return samples, rate, decoded(RATE)
+
+
+def _padded(audio16k: np.ndarray) -> bytes:
+    # A little dither keeps digital silence from stalling the search.
+    rng = np.random.default_rng(0)
+    pad = [np.zeros(round(s * RATE), np.int16) for s in (PAD_BEFORE, PAD_AFTER)]
+    body = np.concatenate([pad[0], audio16k, pad[1]]).astype(np.int32)
+    return np.clip(body + rng.integers(-2, 3, len(body)), -32768, 32767).astype("<i2").tobytes()
+
+
+@functools.cache
+def _model() -> str:
+    return str(Path(_require().get_model_path()))
+
+
+def align(words: list[Word], audio16k: np.ndarray) -> list[tuple[int, int, float, float]]:
+    """(word index, phoneme index in the word, start, end) for every phoneme of `words`,
+    times in seconds into the audio; AlignmentFailed if no search reached the last word."""
+    ps = _require()
+    buf = _padded(audio16k)
+    names = [f"w{i}" for i in range(len(words))]
+    for beam, wbeam in BEAMS:
+        d = ps.Decoder(lm=None, bestpath=False, samprate=RATE, beam=beam, wbeam=wbeam,
+                       loglevel="FATAL")
+        for i, (name, w) in enumerate(zip(names, words)):
+            d.add_word(name, " ".join(TO_CMU[s.symbol] for s in w.sounds), i == len(words) - 1)
+        try:
+            d.set_align_text(" ".join(names))
+            _decode(d, buf)  # the word chain first
+            if d.hyp() is None:  # (asked only here: after the phone pass it crashes 5.1.1)
+                raise AlignmentFailed
+            d.set_alignment()
+            _decode(d, buf)  # then the phones within the words found
+            out = []
+            for w in d.get_alignment():
+                if not w.name.startswith("w"):
+                    continue  # <sil>, optional silences between words
+                index = int(w.name[1:])
+                phones = list(w)
+                if len(phones) != len(words[index].sounds):
+                    raise AlignmentFailed
+                for k, p in enumerate(phones):
+                    out.append((index, k, p.start * FRAME - PAD_BEFORE,
+                                (p.start + p.duration) * FRAME - PAD_BEFORE))
+            if len({i for i, _, _, _ in out}) == len(words):
+                return out
+        except (RuntimeError, ValueError, AlignmentFailed):
+            pass
+        log.debug("alignment with beam %g did not reach the last word", beam)
+    raise AlignmentFailed
+
+
+def _decode(d, buf: bytes) -> None:
+    d.start_utt()
+    d.process_raw(buf, full_utt=True)
+    d.end_utt()
+
+
+def recognise(audio16k: np.ndarray) -> list[tuple[str, float, float]]:
+    """(Table 1 symbol or SILENCE, start, end) of the phones heard, from the audio alone."""
+    ps = _require()
+    d = ps.Decoder(allphone=str(Path(_model()) / "en-us-phone.lm.bin"), lm=None, lw=2.0,
+                   pip=0.3, beam=1e-200, pbeam=1e-20, samprate=RATE, loglevel="FATAL")
+    _decode(d, _padded(audio16k))
+    out = []
+    for seg in d.seg():
+        symbol = FROM_CMU.get(seg.word, SILENCE)
+        out.append((symbol, seg.start_frame * FRAME - PAD_BEFORE,
+                    (seg.end_frame + 1) * FRAME - PAD_BEFORE))
+    return out
+
+
+def timeline(phones: list[Timed], duration: float) -> tuple[Timed, ...]:
+    """Aligned or recognised phonemes (in order, inside [0, duration]) as a timeline that
+    covers the audio: silence between them, pauses under HOLD_PAUSE given to the phoneme
+    before, every boundary on whole milliseconds."""
+    out: list[Timed] = []
+    cursor = 0.0
+    last_ms = int(duration * 1000)
+    for p in phones:
+        start = min(max(round(p.start, 3), cursor), last_ms / 1000)
+        end = min(max(round(p.end, 3), start), last_ms / 1000)
+        if end <= start:
+            continue
+        if start > cursor:
+            if out and start - cursor < HOLD_PAUSE:
+                out[-1] = Timed(out[-1].symbol, out[-1].start, start, out[-1].word,
+                                out[-1].stress, out[-1].word_index)
+            else:
+                out.append(Timed(SILENCE, cursor, start))
+        out.append(Timed(p.symbol, start, end, p.word, p.stress, p.word_index))
+        cursor = end
+    if not out:
+        raise SnhcError("no speech was found in the recording")
+    if cursor < duration:
+        out.append(Timed(SILENCE, cursor, duration))
+    last = out[-1]
+    out[-1] = Timed(last.symbol, last.start, duration, last.word, last.stress, last.word_index)
+    return tuple(out)
+
+
+def aligned_phones(words: list[Word], audio16k: np.ndarray) -> list[Timed]:
+    """Every phoneme of `words` with the times the alignment found."""
+    return [Timed(words[i].sounds[k].symbol, start, end, words[i].text,
+                  words[i].sounds[k].stress, i)
+            for i, k, start, end in align(words, audio16k)]
+
+
+def recognised_words(audio16k: np.ndarray) -> tuple[list[Word], list[Timed]]:
+    """The phone loop's phones, grouped into one unnamed word per run between silences."""
+    words: list[Word] = []
+    phones: list[Timed] = []
+    run: list[Sound] = []
+    for symbol, start, end in recognise(audio16k):
+        if symbol == SILENCE:
+            if run:
+                words.append(Word("", tuple(run), "recognition"))
+                run = []
+            continue
+        stress = 1 if PHONEMES[symbol].is_vowel else None
+        run.append(Sound(symbol, stress))
+        phones.append(Timed(symbol, start, end, "", stress, len(words)))
+    if run:
+        words.append(Word("", tuple(run), "recognition"))
+    return words, phones

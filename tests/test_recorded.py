@@ -1,0 +1,141 @@
+"""Recorded speech (say --audio): forced alignment against a second synthesizer's own
+segment times (flite), the phone loop, the recording as the video's sound, a mismatched
+transcript, bad recordings, and a human reader."""
+
+import importlib.util
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pocketsphinx")
+
+from snhc_gl.cli import main  # noqa: E402
+
+HERE = Path(__file__).parent
+HUMAN = HERE / "fixtures" / "sense_and_sensibility_0880.wav"
+HUMAN_TEXT = (HERE / "fixtures" / "sense_and_sensibility_0880.txt").read_text().strip()
+SMALL = ["--size", "128x150"]
+CLI = [sys.executable, "-m", "snhc_gl.cli"]
+needs_flite = pytest.mark.skipif(shutil.which("flite") is None,
+                                 reason="flite is the ground truth (.ci/run installs it)")
+
+
+def _bench():
+    spec = importlib.util.spec_from_file_location("align_bench",
+                                                  HERE.parent / "bench" / "align_bench.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def flite_wav(tmp_path_factory):
+    wav = tmp_path_factory.mktemp("flite") / "slt.wav"
+    subprocess.run(["flite", "-voice", "slt", "-t", "Bob put my map on the car.", "-o",
+                    str(wav)], check=True)
+    return wav
+
+
+@needs_flite
+def test_alignment_recovers_a_second_synthesizers_own_onsets():
+    bench = _bench()
+    t = bench.run(voices=("kal", "slt"), sentences=bench.SENTENCES[:3])
+    n, matched, w20, w40 = t["aligned"]
+    assert matched >= 0.97 * n
+    assert w20 / n >= 0.70 and w40 / n >= 0.90  # measured 75.7%, 93.7% (README)
+    closed, bilabials = t["closed"]
+    assert bilabials > 5 and closed == bilabials  # every /p b m/ shut in a frame
+    n, matched, w20, w40 = t["recognised"]
+    assert w40 / n >= 0.45  # visemes from the audio alone, no transcript
+
+
+@needs_flite
+def test_the_video_carries_the_recording_itself(flite_wav, tmp_path):
+    import imageio_ffmpeg
+    out = tmp_path / "o.mp4"
+    assert main(["say", "--audio", str(flite_wav), "Bob put my map on the car.", "-o",
+                 str(out), "--trace", str(tmp_path / "t.json"), *SMALL]) == 0
+    trace = json.loads((tmp_path / "t.json").read_text())
+    assert trace["timing"] == "alignment"
+    rate = 16000
+
+    def decoded(path):
+        raw = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-v", "error", "-i", str(path),
+                              "-f", "s16le", "-ac", "1", "-ar", str(rate), "-"],
+                             capture_output=True, check=True).stdout
+        return np.frombuffer(raw, "<i2").astype(float)
+    src, got = decoded(flite_wav), decoded(out)
+    assert abs(len(got) - len(src)) / rate < 1 / 30 + 0.03  # within a frame (and AAC's priming)
+    best = max(range(0, 2000, 8), key=lambda lag: float(np.dot(src[:-2000], got[lag:lag + len(src) - 2000])))
+    a, b = src[:-2000], got[best:best + len(src) - 2000]
+    assert np.dot(a, b) / np.sqrt(np.dot(a, a) * np.dot(b, b)) > 0.95  # the same samples, AAC-coded
+
+
+def test_without_a_transcript_the_phones_are_recognised(tmp_path):
+    assert main(["say", "--audio", str(HUMAN), "--trace", str(tmp_path / "t.json"),
+                 *SMALL]) == 0
+    trace = json.loads((tmp_path / "t.json").read_text())
+    assert trace["timing"] == "recognition"
+    assert trace["frame_count"] == round(trace["audio_seconds"] * 30)
+    spoken = [p for p in trace["phonemes"] if p["symbol"] != "_"]
+    assert len(spoken) > 15 and {p["viseme"] for p in spoken} >= {1, 8, 10}
+
+
+@needs_flite
+def test_a_transcript_that_is_not_what_was_said_falls_back_with_a_warning(flite_wav,
+                                                                             tmp_path):
+    r = subprocess.run([*CLI, "say", "--audio", str(flite_wav),
+                        "Seventeen elephants quietly disagree about thunderstorms tonight "
+                        "in Philadelphia.", "--trace", str(tmp_path / "t.json"), *SMALL],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert "recognised from the audio alone" in r.stderr and "Traceback" not in r.stderr
+    assert json.loads((tmp_path / "t.json").read_text())["timing"] == "recognition"
+
+
+@pytest.mark.parametrize("bad", ["missing", "not audio", "empty", "silent"])
+def test_a_bad_recording_is_one_line_and_writes_nothing(tmp_path, bad):
+    import wave
+    path = tmp_path / "voice.wav"
+    if bad == "not audio":
+        path.write_text("these are words, not sound")
+    elif bad in ("empty", "silent"):
+        with wave.open(str(path), "wb") as w:
+            w.setnchannels(1)
+            w.setsampwidth(2)
+            w.setframerate(16000)
+            w.writeframes(b"\0\0" * (400 if bad == "empty" else 16000))
+    out = tmp_path / "out"
+    out.mkdir()
+    r = subprocess.run([*CLI, "say", "--audio", str(path), "-o", str(out / "o.mp4")],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "Traceback" not in r.stderr and not list(out.iterdir())
+
+
+def test_on_a_human_reader_the_mouth_leads_the_sound_by_0_to_2_frames(tmp_path):
+    """The mouth's opening against the loudness of the recording, frame by frame: the lag
+    of their best cross-correlation (a reader's mouth opens just before the sound)."""
+    assert main(["say", "--audio", str(HUMAN), HUMAN_TEXT, "--trace",
+                 str(tmp_path / "t.json"), "--wav", str(tmp_path / "t.wav"), *SMALL]) == 0
+    trace = json.loads((tmp_path / "t.json").read_text())
+    assert trace["timing"] == "alignment"
+    opening = np.array([f["points"]["8.2"][1] - f["points"]["8.1"][1] for f in trace["frames"]])
+    import wave
+    with wave.open(str(tmp_path / "t.wav")) as w:
+        audio = np.frombuffer(w.readframes(w.getnframes()), "<i2").astype(float)
+        per = w.getframerate() / 30
+    loud = np.array([np.sqrt(np.mean(audio[int(k * per):int((k + 1) * per)] ** 2) + 1e-9)
+                     for k in range(len(opening))])
+    a, b = opening - opening.mean(), loud - loud.mean()
+
+    def corr(lag):  # the mouth at frame k against the sound at frame k + lag
+        x, y = (a[:len(a) - lag], b[lag:]) if lag >= 0 else (a[-lag:], b[:len(b) + lag])
+        return float(np.dot(x, y) / np.sqrt(np.dot(x, x) * np.dot(y, y)))
+    lag = max(range(-4, 5), key=corr)
+    assert 0 <= lag <= 2 and corr(lag) > 0.3
