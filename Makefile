@@ -27,5 +27,6 @@ bench: install
 	$(VENV)/bin/python bench/stream_bench.py
 	$(VENV)/bin/python bench/preview_bench.py
 	$(VENV)/bin/python bench/soak_bench.py
+	$(VENV)/bin/python bench/align_bench.py
 
 .PHONY: install demo test bench

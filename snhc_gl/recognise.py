@@ -41,6 +41,8 @@ PAD_BEFORE, PAD_AFTER = 0.3, 0.5  # seconds of silence around the audio for the 
 HOLD_PAUSE = 0.12  # shorter pauses hold the mouth's shape (Rhubarb's rule)
 BEAMS = ((1e-48, 7e-29), (1e-100, 1e-80), (1e-200, 1e-200))  # (beam, wbeam), tried in turn
 SILENT = 64  # peak amplitude (16-bit) under which a recording holds nothing to hear
+WHOLE = 30.0  # seconds the phone loop hears in one search; a longer recording is cut
+PAUSE = 0.25  # at pauses: a quiet stretch this long
 
 #: Table 1 -> pocketsphinx's CMU phones (the schwa AX is CMU's AH; nx is NG).
 TO_CMU = {s: ("AH" if s == "AX" else "NG" if s == "nx" else s.upper())
@@ -82,11 +84,11 @@ def read_audio(path: Path) -> tuple[np.ndarray, int, np.ndarray]:
         if r.returncode != 0:
             raise SnhcError(f"cannot decode the recording {path}: "
                             f"{r.stderr.decode(errors='replace').strip()[-200:]}")
-        return np.frombuffer(r.stdout, "<i2").copy()
+        return np.frombuffer(r.stdout, "<i2")  # read-only, no second copy
     samples = decoded(rate)
     if len(samples) < rate // 10:
         raise SnhcError(f"the recording {path} is shorter than 0.1 s; give one with speech")
-    if np.abs(samples.astype(np.int32)).max() < SILENT:
+    if max(int(samples.max()), -int(samples.min())) < SILENT:
         raise SnhcError(f"the recording {path} is silent; give one with speech")
     return samples, rate, decoded(RATE)
 
@@ -96,7 +98,8 @@ def _padded(audio16k: np.ndarray) -> bytes:
     rng = np.random.default_rng(0)
     pad = [np.zeros(round(s * RATE), np.int16) for s in (PAD_BEFORE, PAD_AFTER)]
     body = np.concatenate([pad[0], audio16k, pad[1]]).astype(np.int32)
-    return np.clip(body + rng.integers(-2, 3, len(body)), -32768, 32767).astype("<i2").tobytes()
+    body += rng.integers(-2, 3, len(body), dtype=np.int16)
+    return np.clip(body, -32768, 32767).astype("<i2").tobytes()
 
 
 @functools.cache
@@ -107,38 +110,43 @@ def _model() -> str:
 def align(words: list[Word], audio16k: np.ndarray) -> list[tuple[int, int, float, float]]:
     """(word index, phoneme index in the word, start, end) for every phoneme of `words`,
     times in seconds into the audio; AlignmentFailed if no search reached the last word."""
-    ps = _require()
     buf = _padded(audio16k)
-    names = [f"w{i}" for i in range(len(words))]
     for beam, wbeam in BEAMS:
-        d = ps.Decoder(lm=None, bestpath=False, samprate=RATE, beam=beam, wbeam=wbeam,
-                       loglevel="FATAL")
-        for i, (name, w) in enumerate(zip(names, words)):
-            d.add_word(name, " ".join(TO_CMU[s.symbol] for s in w.sounds), i == len(words) - 1)
-        try:
-            d.set_align_text(" ".join(names))
-            _decode(d, buf)  # the word chain first
-            if d.hyp() is None:  # (asked only here: after the phone pass it crashes 5.1.1)
-                raise AlignmentFailed
-            d.set_alignment()
-            _decode(d, buf)  # then the phones within the words found
-            out = []
-            for w in d.get_alignment():
-                if not w.name.startswith("w"):
-                    continue  # <sil>, optional silences between words
-                index = int(w.name[1:])
-                phones = list(w)
-                if len(phones) != len(words[index].sounds):
-                    raise AlignmentFailed
-                for k, p in enumerate(phones):
-                    out.append((index, k, p.start * FRAME - PAD_BEFORE,
-                                (p.start + p.duration) * FRAME - PAD_BEFORE))
-            if len({i for i, _, _, _ in out}) == len(words):
-                return out
-        except (RuntimeError, ValueError, AlignmentFailed):
-            pass
+        got = _align_once(words, buf, beam, wbeam)
+        if got is not None:
+            return got
         log.debug("alignment with beam %g did not reach the last word", beam)
     raise AlignmentFailed
+
+
+def _align_once(words: list[Word], buf: bytes, beam: float, wbeam: float):
+    """One try (its decoder freed on return: pocketsphinx 5.1.1 fails to set up the phone
+    alignment while an earlier decoder is still alive)."""
+    d = _require().Decoder(lm=None, bestpath=False, samprate=RATE, beam=beam, wbeam=wbeam,
+                           loglevel="FATAL")
+    names = [f"w{i}" for i in range(len(words))]
+    for i, (name, w) in enumerate(zip(names, words)):
+        d.add_word(name, " ".join(TO_CMU[s.symbol] for s in w.sounds), i == len(words) - 1)
+    try:
+        d.set_align_text(" ".join(names))
+        _decode(d, buf)  # the word chain first
+        if d.hyp() is None:  # (asked only here: after the phone pass it crashes 5.1.1)
+            return None
+        d.set_alignment()
+        _decode(d, buf)  # then the phones within the words found
+    except (RuntimeError, ValueError):
+        return None
+    out = []
+    for w in d.get_alignment():
+        if not w.name.startswith("w"):
+            continue  # <sil>, optional silences between words
+        index = int(w.name[1:])
+        phones = list(w)
+        if len(phones) != len(words[index].sounds):
+            return None
+        out += [(index, k, p.start * FRAME - PAD_BEFORE, (p.start + p.duration) * FRAME
+                 - PAD_BEFORE) for k, p in enumerate(phones)]
+    return out if len({i for i, _, _, _ in out}) == len(words) else None
 
 
 def _decode(d, buf: bytes) -> None:
@@ -147,11 +155,10 @@ def _decode(d, buf: bytes) -> None:
     d.end_utt()
 
 
-def recognise(audio16k: np.ndarray) -> list[tuple[str, float, float]]:
-    """(Table 1 symbol or SILENCE, start, end) of the phones heard, from the audio alone."""
-    ps = _require()
-    d = ps.Decoder(allphone=str(Path(_model()) / "en-us-phone.lm.bin"), lm=None, lw=2.0,
-                   pip=0.3, beam=1e-200, pbeam=1e-20, samprate=RATE, loglevel="FATAL")
+def recognise(audio16k: np.ndarray, decoder=None) -> list[tuple[str, float, float]]:
+    """(Table 1 symbol or SILENCE, start, end) of the phones heard, from the audio alone
+    (`decoder`: a phone-loop decoder to reuse, from `phone_loop`)."""
+    d = decoder or phone_loop()
     _decode(d, _padded(audio16k))
     out = []
     for seg in d.seg():
@@ -159,6 +166,13 @@ def recognise(audio16k: np.ndarray) -> list[tuple[str, float, float]]:
         out.append((symbol, seg.start_frame * FRAME - PAD_BEFORE,
                     (seg.end_frame + 1) * FRAME - PAD_BEFORE))
     return out
+
+
+def phone_loop():
+    """A decoder for pocketsphinx's phone loop over its phone trigram model."""
+    return _require().Decoder(allphone=str(Path(_model()) / "en-us-phone.lm.bin"), lm=None,
+                              lw=2.0, pip=0.3, beam=1e-200, pbeam=1e-20, samprate=RATE,
+                              loglevel="FATAL")
 
 
 def timeline(phones: list[Timed], duration: float) -> tuple[Timed, ...]:
@@ -191,18 +205,50 @@ def timeline(phones: list[Timed], duration: float) -> tuple[Timed, ...]:
 
 
 def aligned_phones(words: list[Word], audio16k: np.ndarray) -> list[Timed]:
-    """Every phoneme of `words` with the times the alignment found."""
+    """Every phoneme of `words` with the times the alignment found (the recording aligned
+    in one search: see README, Your own voice, for what this does not yet do)."""
     return [Timed(words[i].sounds[k].symbol, start, end, words[i].text,
                   words[i].sounds[k].stress, i)
             for i, k, start, end in align(words, audio16k)]
 
 
+def chunks(audio16k: np.ndarray) -> list[tuple[int, int]]:
+    """(start, end) samples of chunks of WHOLE/3 seconds or more, each ending in the middle
+    of the first pause after that: PAUSE seconds of 10 ms frames (levels smoothed over 50
+    ms) nearer the recording's noise floor (its quietest tenth) than its loud frames: under
+    35% of the way from one to the other, in dB."""
+    hop = RATE // 100
+    n = len(audio16k) // hop
+    frames = audio16k[:n * hop].reshape(n, hop)
+    level = np.concatenate([  # a minute at a time: no float copy of the whole recording
+        10 * np.log10(np.mean(frames[i:i + 6000].astype(np.float32) ** 2, axis=1) + 1.0)
+        for i in range(0, n, 6000)]) if n else np.zeros(0)
+    if n >= 5:  # 50 ms running mean: a click or a breath does not end a pause
+        level = np.convolve(level, np.ones(5) / 5, mode="same")
+    floor, loud = np.percentile(level, 10), np.percentile(level, 95)
+    quiet = level < floor + 0.35 * (loud - floor)
+    spans, start, run = [], 0, 0
+    for f in range(n):
+        run = run + 1 if quiet[f] else 0
+        pause_ends = quiet[f] and (f + 1 == n or not quiet[f + 1]) and run * 0.01 >= PAUSE
+        cut = (f - run // 2) * hop  # the middle of the pause
+        if pause_ends and cut - start >= WHOLE * RATE / 3 and len(audio16k) - cut > RATE:
+            spans.append((start, cut))
+            start = cut
+    spans.append((start, len(audio16k)))
+    return spans
+
+
 def recognised_words(audio16k: np.ndarray) -> tuple[list[Word], list[Timed]]:
-    """The phone loop's phones, grouped into one unnamed word per run between silences."""
+    """The phone loop's phones, grouped into one unnamed word per run between silences; a
+    long recording heard chunk by chunk (cut at pauses: memory and time per chunk)."""
     words: list[Word] = []
     phones: list[Timed] = []
     run: list[Sound] = []
-    for symbol, start, end in recognise(audio16k):
+    d = phone_loop()
+    heard = [(symbol, a / RATE + t0, a / RATE + t1) for a, b in chunks(audio16k)
+             for symbol, t0, t1 in recognise(audio16k[a:b], d)]
+    for symbol, start, end in heard:
         if symbol == SILENCE:
             if run:
                 words.append(Word("", tuple(run), "recognition"))

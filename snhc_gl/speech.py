@@ -8,7 +8,6 @@ back to that sequence.
 from __future__ import annotations
 
 import bisect
-import difflib
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -17,6 +16,7 @@ from . import _espeak
 from .errors import SnhcError
 from .performance import Timed  # noqa: F401  (the timeline's type; speech makes it)
 from .phonetics import SILENCE
+from .sequences import match
 from .ttp import Pause, Token, Word
 
 SAMPLE_RATE = 22050
@@ -106,7 +106,7 @@ def _timeline(expected: list[tuple[str, int | None, str, int]],
     pauses = [t for k, (n, t) in enumerate(phon)
               if n.startswith("_") and (k == 0 or not phon[k - 1][0].startswith("_"))]
     want = [_strip(mnemonic(sym, st)) for sym, st, _, _ in expected]
-    matched = _align(want, [n for n, _ in spoken])
+    matched = match(want, [n for n, _ in spoken])
     onsets: list[float | None] = [None if j is None else spoken[j][1] for j in matched]
     if not any(o is not None for o in onsets):
         raise RuntimeError("espeak-ng reported no phoneme events for the utterance")
@@ -156,36 +156,6 @@ def _fill_missing(onsets: list[float | None]) -> None:
                 onsets[i] = onsets[before] + f * (onsets[after] - onsets[before])
 
 
-#: Phonemes aligned at once: an utterance up to this long is aligned whole (one
-#: SequenceMatcher, quadratic); a longer one in overlapping blocks, in linear time.
-ALIGN_BLOCK = 600
-ALIGN_SLACK = 60  # how far espeak's phonemes may run ahead of ours within a block
-
-
-def _align(want: list[str], got: list[str]) -> list[int | None]:
-    """For each expected phoneme the index of the spoken one it is (None: merged away or
-    changed): SequenceMatcher's equal runs, and its replacements of the same length."""
-    out: list[int | None] = [None] * len(want)
-    i = j = 0
-    while i < len(want):
-        a, b = want[i:i + ALIGN_BLOCK], got[j:j + ALIGN_BLOCK + ALIGN_SLACK]
-        final = i + ALIGN_BLOCK >= len(want)
-        cut = None  # where the next block starts: the end of an equal run past half way
-        for op, a1, a2, b1, b2 in difflib.SequenceMatcher(None, a, b,
-                                                           autojunk=False).get_opcodes():
-            if op == "equal" or (op == "replace" and a2 - a1 == b2 - b1):
-                for k in range(a2 - a1):
-                    out[i + a1 + k] = j + b1 + k
-            if op == "equal":
-                cut = (a2, b2)
-                if not final and a2 >= ALIGN_BLOCK // 2:
-                    break
-        if final:
-            break
-        if cut is None:  # nothing in common in a whole block: go on past it
-            cut = (len(a), min(len(a), len(b)))
-        i, j = i + cut[0], j + cut[1]
-    return out
 
 
 def _share_zero_length(timeline: tuple[Timed, ...]) -> tuple[Timed, ...]:

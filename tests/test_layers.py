@@ -20,7 +20,7 @@ LAYERS = [
     ["ttp.types"],
     ["performance"],
     # stages, each layer built on the ones below
-    ["_espeak", "affine", "meshfit", "fapfile", "exporters", "video", "stream",
+    ["_espeak", "sequences", "affine", "meshfit", "fapfile", "exporters", "video", "stream",
      "stream.arith", "stream.packets", "ttp.normalise", "ttp.lexicon", "ttp.rules",
      "ttp.score"],
     ["ttp", "face", "landmarks"],

@@ -139,3 +139,28 @@ def test_on_a_human_reader_the_mouth_leads_the_sound_by_0_to_2_frames(tmp_path):
         return float(np.dot(x, y) / np.sqrt(np.dot(x, x) * np.dot(y, y)))
     lag = max(range(-4, 5), key=corr)
     assert 0 <= lag <= 2 and corr(lag) > 0.3
+
+
+def test_a_long_recording_is_heard_in_bounded_memory(tmp_path):
+    """The phone loop hears a long recording chunk by chunk (cut at pauses): its peak
+    memory at 4 minutes is that of 1 minute."""
+    import wave
+    with wave.open(str(HUMAN)) as w:
+        clip = w.readframes(w.getnframes())
+    peaks = []
+    for repeats in (20, 80):  # 1 and 4 minutes of the reader
+        path = tmp_path / f"long{repeats}.wav"
+        with wave.open(str(path), "wb") as w:
+            w.setnchannels(1)
+            w.setsampwidth(2)
+            w.setframerate(16000)
+            w.writeframes(clip * repeats)
+        measured = ("import re, sys; from snhc_gl.cli import main; code = main(sys.argv[1:]); "
+                    "print(re.search(r'VmHWM:\\s+(\\d+)', open('/proc/self/status').read())[1],"
+                    " file=sys.stderr); sys.exit(code)")
+        r = subprocess.run([sys.executable, "-c", measured, "phonemes", "--audio", str(path),
+                            "--json"], capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stderr
+        assert json.loads(r.stdout)["timing"] == "recognition"
+        peaks.append(int(r.stderr.strip().splitlines()[-1]))
+    assert peaks[1] <= 1.2 * peaks[0]
