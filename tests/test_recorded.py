@@ -164,3 +164,13 @@ def test_a_long_recording_is_heard_in_bounded_memory(tmp_path):
         assert json.loads(r.stdout)["timing"] == "recognition"
         peaks.append(int(r.stderr.strip().splitlines()[-1]))
     assert peaks[1] <= 1.2 * peaks[0]
+
+
+def test_phonemes_of_a_recording_prints_the_aligned_words_with_times(capsys):
+    assert main(["phonemes", "--audio", str(HUMAN), HUMAN_TEXT, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["timing"] == "alignment" and out["audio_seconds"] == pytest.approx(3.0, abs=0.1)
+    assert [w["word"] for w in out["words"]] == HUMAN_TEXT.split()
+    starts = [p["start"] for w in out["words"] for p in w["phonemes"]]
+    assert starts == sorted(starts) and 0 < starts[0] < 0.5 and starts[-1] < 3.0
+    assert all(w["start"] < w["end"] for w in out["words"])
