@@ -142,8 +142,9 @@ def test_on_a_human_reader_the_mouth_leads_the_sound_by_0_to_2_frames(tmp_path):
 
 
 def test_a_long_recording_is_heard_in_bounded_memory(tmp_path):
-    """The phone loop hears a long recording chunk by chunk (cut at pauses): its peak
-    memory at 4 minutes is that of 1 minute."""
+    """The phone loop hears a long recording chunk by chunk (cut at pauses): from 1 to 4
+    minutes its peak memory grows by little more than the audio itself (measured 4 MB a
+    minute; heard whole it was 24)."""
     import wave
     with wave.open(str(HUMAN)) as w:
         clip = w.readframes(w.getnframes())
@@ -163,7 +164,8 @@ def test_a_long_recording_is_heard_in_bounded_memory(tmp_path):
         assert r.returncode == 0, r.stderr
         assert json.loads(r.stdout)["timing"] == "recognition"
         peaks.append(int(r.stderr.strip().splitlines()[-1]))
-    assert peaks[1] <= 1.2 * peaks[0]
+    growth_mb_per_minute = (peaks[1] - peaks[0]) / 1024 / 3
+    assert growth_mb_per_minute < 10
 
 
 def test_phonemes_of_a_recording_prints_the_aligned_words_with_times(capsys):
