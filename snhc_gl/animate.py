@@ -29,11 +29,10 @@ import numpy as np
 
 from . import expression as expr
 from . import idle
-from .fap import Fap, constrain, fap_vector, viseme_faps
+from .fap import BLEND_MAX, Fap, constrain, fap_vector, viseme_faps
 from .phonetics import SILENCE, Viseme, split_diphthong, viseme_of
 from .performance import Gestures, Timed
 
-BLEND_MAX = 63
 BILABIAL = Viseme.P_B_M  # its closure must be seen
 #: Visemes whose lip contact wins over an expression: /p b m/ and /f v/.
 CONTACT_VISEMES = (Viseme.P_B_M, Viseme.F_V)

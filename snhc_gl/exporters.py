@@ -17,6 +17,7 @@ import json
 import math
 from dataclasses import dataclass
 
+from .fap import BLEND_MAX
 from .phonetics import (MPEG4_VISEMES, PAPER_TO_MPEG4, PAPER_TO_RHUBARB, PHONEME_TO_POLLY,
                         SILENCE, split_diphthong, viseme_of)
 
@@ -110,7 +111,7 @@ def oculus_csv(cues: Cues) -> str:
     w.writerow(["time"] + list(MPEG4_VISEMES))
     for t, v1, v2, blend in cues.frames:
         weights = [0.0] * len(MPEG4_VISEMES)
-        a = blend / 63
+        a = blend / BLEND_MAX
         weights[PAPER_TO_MPEG4[v1]] += a
         weights[PAPER_TO_MPEG4[v2]] += 1 - a
         w.writerow([f"{t:.4f}"] + [f"{x:.4f}" for x in weights])

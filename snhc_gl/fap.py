@@ -17,6 +17,8 @@ import numpy as np
 from .paths import asset_path
 
 N_FAPS = 68  # FAP numbers 1..68; arrays have N_FAPS + 1 entries, index 0 unused
+BLEND_MAX = 63  # FAP 1's viseme_blend runs 0-63 (63: viseme_select1 alone)
+FAP2_MAX = 63  # FAP 2's expression intensities run 0-63 (the paper's: 0-15)
 
 
 class Fap(IntEnum):

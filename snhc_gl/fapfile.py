@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import SnhcError
-from .fap import N_FAPS
+from .fap import BLEND_MAX, FAP2_MAX, N_FAPS
 from .limits import MAX_FAP_FRAMES
 
 VERSION = "2.1"
@@ -134,13 +134,13 @@ def _frame(mline: int, mask_tokens: list[str], vline: int, values: list[str], ba
     at = 1
     if mask[0]:
         s1, s2, blend = (int(round(x)) for x in nums[at:at + 3])
-        if not (0 <= s1 <= 14 and 0 <= s2 <= 14 and 0 <= blend <= 63):
+        if not (0 <= s1 <= 14 and 0 <= s2 <= 14 and 0 <= blend <= BLEND_MAX):
             raise bad(vline, "FAP 1 needs visemes 0-14 and a blend 0-63")
         frame.viseme = (s1, s2, blend)
         at += 4
     if mask[1]:
         e1, i1, e2, i2 = (int(round(x)) for x in nums[at:at + 4])
-        if not (0 <= e1 <= 6 and 0 <= e2 <= 6 and 0 <= i1 <= 63 and 0 <= i2 <= 63):
+        if not (0 <= e1 <= 6 and 0 <= e2 <= 6 and 0 <= i1 <= FAP2_MAX and 0 <= i2 <= FAP2_MAX):
             raise bad(vline, "FAP 2 needs expressions 0-6 and intensities 0-63")
         frame.expression = (e1, i1, e2, i2)
         at += 6

@@ -8,13 +8,9 @@ import numpy as np
 from . import animate
 from . import expression as expr
 from .face import influence_table
-from .fap import N_FAPS, Fap, constrain, viseme_faps
+from .fap import BLEND_MAX, FAP2_MAX, N_FAPS, Fap, constrain, viseme_faps
 from .fapfile import FapFrame, FapStream
 from .phonetics import MPEG4_TO_PAPER, PAPER_TO_MPEG4, Viseme
-
-#: FAP 2's expression intensities run 0-63 (the paper's are 0-15: expression.MAX_INTENSITY).
-FAP2_MAX = 63
-
 
 def from_frames(frames: list[animate.Frame], fps: float, duration: float, out_fps: float
                 ) -> FapStream:
@@ -51,7 +47,7 @@ def implied_faps(fap1, fap2) -> np.ndarray:
     if fap1 is not None:
         s1, s2, blend = fap1
         table = viseme_faps()
-        w = blend / animate.BLEND_MAX
+        w = blend / BLEND_MAX
         out += w * table[MPEG4_TO_PAPER[s1]] + (1 - w) * table[MPEG4_TO_PAPER[s2]]
     if fap2 is not None:
         e1, i1, e2, i2 = fap2
@@ -73,13 +69,14 @@ def to_frames(stream: FapStream) -> tuple[list[animate.Frame], list[int]]:
     out = []
     for k, fr in enumerate(stream.frames):
         v1 = v2 = Viseme.SILENCE
-        blend = animate.BLEND_MAX
+        blend = BLEND_MAX
         if fr.viseme is not None:
             s1, s2, blend = fr.viseme
             v1, v2 = MPEG4_TO_PAPER[s1], MPEG4_TO_PAPER[s2]
         shown = expr.NEUTRAL
         if fr.expression is not None and fr.expression[0]:
-            shown = expr.Expression(fr.expression[0], round(fr.expression[1] * expr.MAX_INTENSITY / FAP2_MAX))
+            shown = expr.Expression(fr.expression[0],
+                                    round(fr.expression[1] * expr.MAX_INTENSITY / FAP2_MAX))
         faps = implied_faps(fr.viseme, fr.expression)
         for n, value in fr.values.items():
             faps[n] = value
