@@ -11,8 +11,8 @@ receiver concatenates a stream's utterances.
 
 from __future__ import annotations
 
+import itertools
 import math
-import wave
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -23,6 +23,7 @@ from . import animate, exporters, ttp
 from .performance import Performance, word_starts
 from .prepare import fit_length
 from .sinks import Take, phoneme_entries
+from .video import wav_writer
 
 
 @dataclass(frozen=True)
@@ -35,11 +36,11 @@ class Part:
     frame_count: int
 
 
-def take_of(performances: Iterable[Performance], fps: float, wav: Path | None,
+def take_of(performances: Iterable[Performance], fps: float, wav: Path,
             text: str | None = None, sound_file: str = "") -> tuple[Take, list[Part]]:
-    """The take of `performances` (prepared as they are iterated): audio into `wav` (None:
-    no audio kept), the trace's phoneme entries, and cues when `text` is given (what `say`
-    spoke, for the cue exports)."""
+    """The take of `performances` (prepared as they are iterated): their audio into `wav`,
+    the trace's phoneme entries, and cues when `text` is given (what `say` spoke, for the
+    cue exports)."""
     perfs = iter(performances)
     first = next(perfs)
     second = next(perfs, None)
@@ -47,28 +48,20 @@ def take_of(performances: Iterable[Performance], fps: float, wav: Path | None,
     parts: list[Part] = []
     frames = samples = 0
     rate = first.sample_rate
-    out = _wav_writer(wav, rate)
-    try:
-        for perf in _chain(first, second, perfs):
+    with wav_writer(wav, rate) as out:
+        for perf in itertools.chain((first,), (second,) if several else (), perfs):
             n = animate.frame_count(perf.duration, fps)
+            audio = perf.audio
             if several:  # whole frames for its audio, the next one starting on a frame
                 n = max(n, math.ceil(perf.duration * fps - 1e-9))
-                end = round((frames + n) / fps * rate)
-                audio = fit_length(perf.audio, end - samples)
-            else:
-                audio = perf.audio
-            if out is not None and audio is not None:
-                out.writeframes(np.asarray(audio, "<i2").tobytes())
-            offset = frames / fps if several else 0.0
-            parts.append(Part(replace(perf, audio=None), offset, frames, n))
+                audio = fit_length(audio, round((frames + n) / fps * rate) - samples)
+            out.writeframes(np.asarray(audio, "<i2").tobytes())
+            parts.append(Part(replace(perf, audio=None), frames / fps, frames, n))
             frames += n
-            samples += len(audio) if audio is not None else perf.samples
-    finally:
-        if out is not None:
-            out.close()
+            samples += len(audio)
     duration = samples / rate
     phonemes = [{**e, "start": round(e["start"] + p.offset, 6),
-                 "end": round(e["end"] + p.offset, 6)} if p.offset else e
+                 "end": round(e["end"] + p.offset, 6)}
                 for p in parts for e in phoneme_entries(p.performance.timeline)]
     cues = _cues(parts, text, fps, duration, sound_file) if text is not None else None
     return Take(fps, duration, first.seed, wav, phonemes, cues, frames, first.timing), parts
@@ -80,28 +73,8 @@ def frames(parts: list[Part], fps: float) -> Iterator[animate.Frame]:
         perf = p.performance
         own = animate.animate(perf.timeline, perf.duration, fps, perf.gestures)
         own += [own[-1]] * (p.frame_count - len(own))
-        if p.first_frame == 0:
-            yield from own
-        else:
-            for k, f in enumerate(own):
-                yield replace(f, index=p.first_frame + k, time=p.offset + k / fps)
-
-
-def _chain(first, second, rest):
-    yield first
-    if second is not None:
-        yield second
-        yield from rest
-
-
-def _wav_writer(path: Path | None, rate: int):
-    if path is None:
-        return None
-    w = wave.open(str(path), "wb")
-    w.setnchannels(1)
-    w.setsampwidth(2)
-    w.setframerate(rate)
-    return w
+        for k, f in enumerate(own):
+            yield replace(f, index=p.first_frame + k, time=p.offset + k / fps)
 
 
 def _cues(parts: list[Part], text: str, fps: float, duration: float,

@@ -119,11 +119,17 @@ def write_wav(path: Path, samples: np.ndarray, rate: int) -> None:
 def write_wav_to(target, samples: np.ndarray, rate: int) -> None:
     """16-bit mono WAV written in place: to a path (a name the caller publishes) or an open
     binary file."""
-    with wave.open(str(target) if isinstance(target, Path) else target, "wb") as w:
-        w.setnchannels(1)
-        w.setsampwidth(2)
-        w.setframerate(rate)
+    with wav_writer(target, rate) as w:
         w.writeframes(np.asarray(samples, "<i2").tobytes())
+
+
+def wav_writer(target, rate: int) -> wave.Wave_write:
+    """A 16-bit mono WAV open for writing frames (`target`: a path or a binary file)."""
+    w = wave.open(str(target) if isinstance(target, Path) else target, "wb")
+    w.setnchannels(1)
+    w.setsampwidth(2)
+    w.setframerate(rate)
+    return w
 
 
 def read_wav(path: Path) -> tuple[np.ndarray, int]:
