@@ -108,6 +108,19 @@ def check_stream_face(header: Header, face: Face, opts: SayOptions) -> None:
                     header.face_id.hex(), opts.look.face, face.identity.hex())
 
 
+def drawable(header: Header, face: Face, opts: SayOptions, seen: set[bytes]) -> bool:
+    """Whether a received utterance may be drawn with `face` (check_stream_face, once for
+    each face id, remembered in `seen`); one that may not is skipped with a warning."""
+    if header.face_id not in seen:
+        try:
+            check_stream_face(header, face, opts)
+        except SnhcError as exc:
+            log.warning("skipped an utterance: %s", exc)
+            return False
+        seen.add(header.face_id)
+    return True
+
+
 def stream_stage(header: Header, opts: SayOptions) -> Stage:
     stage = stage_of(opts.look)
     check_stream_face(header, stage.face, opts)
@@ -172,24 +185,22 @@ def receive(sock, folder: Path, opts: SayOptions, trace: bool = False, wav: bool
     after the files already in the folder, so an earlier session's are kept. An utterance
     that cannot be drawn here (a header naming another face) is skipped with a warning."""
     from .stream import link
-    stages: dict[bytes, Stage] = {}
+    stage: Stage | None = None
+    seen: set[bytes] = set()
     taken = [int(p.stem) for p in Path(folder).glob("[0-9][0-9][0-9][0-9]*.mp4")
              if p.stem.isdigit()]
     count = max(taken, default=0)
 
     def show(header: Header, u: Performance) -> None:
-        nonlocal count
+        nonlocal count, stage
+        stage = stage or stage_of(opts.look)
+        if not drawable(header, stage.face, opts, seen):
+            return
         name = Path(folder) / f"{count + 1:04d}"
         o = replace(opts, targets=Targets(name.with_suffix(".mp4"),
                                           trace=name.with_suffix(".json") if trace else None,
                                           wav=name.with_suffix(".wav") if wav else None))
-        try:
-            if header.face_id not in stages:
-                stages[header.face_id] = stream_stage(header, opts)
-        except SnhcError as exc:
-            log.warning("skipped an utterance: %s", exc)
-            return
-        result = render_utterance(header, u, o, stages[header.face_id])
+        result = render_utterance(header, u, o, stage)
         count += 1
         announce(f"{o.targets.output.name}: {result.audio_seconds:.2f} s, {u.text}")
     return link.receive(sock, show, first=first)

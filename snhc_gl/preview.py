@@ -13,7 +13,6 @@ replays; Ctrl+S saves the last utterance as an MP4 in the working folder; Esc qu
 
 from __future__ import annotations
 
-import logging
 import queue
 import sys
 import threading
@@ -34,7 +33,6 @@ from .preview_clock import AudioClock
 from .preview_window import Screen
 from .sinks import Targets
 
-log = logging.getLogger("snhc_gl")
 IDLE_SECONDS = 3600.0  # the idle blink schedule repeats after this
 
 
@@ -283,17 +281,11 @@ def play_link(sock, opts: SayOptions, first: bytes = b""):
     face = pipeline.load_face(opts.look.face, opts.look.face_index)
     inbox: queue.Queue = queue.Queue()
     result: list = []
-    checked: set[bytes] = set()
+    seen: set[bytes] = set()
 
     def arrived(header, u) -> None:
-        if header.face_id not in checked:
-            try:
-                pipeline.check_stream_face(header, face, opts)
-            except SnhcError as exc:
-                log.warning("skipped an utterance: %s", exc)
-                return
-            checked.add(header.face_id)
-        inbox.put(_prepared(header, u, opts))
+        if pipeline.drawable(header, face, opts, seen):
+            inbox.put(_prepared(header, u, opts))
 
     def read() -> None:
         try:
