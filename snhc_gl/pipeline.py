@@ -46,10 +46,11 @@ def _play(perfs: Iterable[Performance], fps: float, stage: Stage, targets: Targe
           progress=None, text: str | None = None) -> Played:
     """Play performances one after another as one take: their audio written to a scratch
     WAV as each is prepared, their frames sampled as they are drawn."""
+    cues = bool(targets.exports())  # what the cue exports need: the text, the sound's name
     with tempfile.TemporaryDirectory() as scratch:
-        sound = str(targets.wav or targets.output or "") if targets.exports() else ""
         take, placed = take_of(perfs, fps, Path(scratch) / "speech.wav",
-                               text if targets.exports() else None, sound)
+                               text if cues else None,
+                               str(targets.wav or targets.output or "") if cues else "")
         return play(frames_of(placed, fps), stage, take, targets, progress)
 
 
@@ -60,7 +61,7 @@ def say(source: str | Recording, opts: SayOptions, progress=None) -> Played:
     check_fps(opts.fps)
     check_targets(opts.targets)
     stage = stage_of(opts.look)
-    text = source.transcript or "" if isinstance(source, Recording) else source
+    text = (source.transcript or "") if isinstance(source, Recording) else source
     return _play(performances(source, opts), opts.fps, stage, opts.targets, progress, text)
 
 

@@ -23,6 +23,7 @@ import functools
 import logging
 import re
 import subprocess
+from dataclasses import replace
 from pathlib import Path
 
 import imageio_ffmpeg
@@ -189,18 +190,16 @@ def timeline(phones: list[Timed], duration: float) -> tuple[Timed, ...]:
             continue
         if start > cursor:
             if out and start - cursor < HOLD_PAUSE:
-                out[-1] = Timed(out[-1].symbol, out[-1].start, start, out[-1].word,
-                                out[-1].stress, out[-1].word_index)
+                out[-1] = replace(out[-1], end=start)
             else:
                 out.append(Timed(SILENCE, cursor, start))
-        out.append(Timed(p.symbol, start, end, p.word, p.stress, p.word_index))
+        out.append(replace(p, start=start, end=end))
         cursor = end
     if not out:
         raise SnhcError("no speech was found in the recording")
     if cursor < duration:
         out.append(Timed(SILENCE, cursor, duration))
-    last = out[-1]
-    out[-1] = Timed(last.symbol, last.start, duration, last.word, last.stress, last.word_index)
+    out[-1] = replace(out[-1], end=duration)
     return tuple(out)
 
 
