@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import logging
 import os
@@ -51,7 +52,8 @@ def cmd_decode(args: argparse.Namespace) -> int:
         raise SnhcError("decode needs an output: -o OUT.mp4, --frames DIR, --wav, --trace "
                         "or --preview")
     try:
-        with (open(args.stream, "rb") if args.stream != "-" else sys.stdin.buffer) as f:
+        with (open(args.stream, "rb") if args.stream != "-"
+              else contextlib.nullcontext(sys.stdin.buffer)) as f:  # stdin stays open
             data = f.read(MAX_STREAM_BYTES + 1)  # read_all refuses more; never all of a 2 GB file
     except OSError as exc:
         raise SnhcError(f"cannot read the stream {args.stream}: {exc.strerror}") from None
