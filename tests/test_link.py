@@ -315,7 +315,7 @@ def test_a_silent_first_connection_does_not_keep_the_sender_out(stream, monkeypa
 def _subscriber(relay):
     sock = link.subscribe(relay.address)
     got = {}
-    t = threading.Thread(target=lambda: got.setdefault("data", read_to_end(sock, limit=3)))
+    t = threading.Thread(target=lambda: got.setdefault("data", read_to_end(sock)))  # to E
     t.start()
     return t, got
 
@@ -345,7 +345,8 @@ def test_a_silent_publisher_is_replaced_by_the_next_one(stream, caplog, monkeypa
     publish(relay.address, [stream[0], stream[1], stream[-1]])
     t.join(15)
     packets = PacketReader().feed(got["data"])
-    assert [p.type for p in packets] == [b"H", b"H", b"U"]  # the squatter's header, then ours
+    assert [p.type for p in packets] == [b"H", b"H", b"U", b"E"]  # the squatter's header, ours
+    assert got["data"] == stream[0] + stream[0] + stream[1] + stream[-1]
     assert "replaced publisher" in caplog.text
     squatter.settimeout(5)
     assert squatter.recv(10) == b""
