@@ -7,6 +7,10 @@ stress, durations), text (the words, for the trace and captions), animation (exp
 blinks, brow raises) and framing (packet headers, CRCs, the stream header repeated every
 10 s); beside the paper's 2 + 2 kbit/s and the H.264 MP4 of the same speech; and how many
 talking heads a 56 kbit/s modem carries. Goal: at most 500 bit/s, no loss.
+
+Recorded speech (the LibriVox reader of tests/fixtures, with transcripts; needs the
+`audio` extra): the events coded as for text, the recording's own audio beside them as
+Opus; the split between the two, in bit/s of speech, packets included.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from snhc_gl import pipeline  # noqa: E402
+from snhc_gl.errors import SnhcError  # noqa: E402
 from snhc_gl.stream.session import StreamWriter, read_all  # noqa: E402
 from snhc_gl.options import Targets
 
@@ -79,6 +84,24 @@ def measure(lines: list[str], video: bool) -> dict:
     return out
 
 
+RECORDINGS = sorted((Path(__file__).resolve().parents[1] / "tests" / "fixtures").glob(
+    "sense_and_sensibility_*.wav"))
+
+
+def measure_recorded() -> dict:
+    """Bit/s of speech of the recordings' streams: events (and header, end), Opus audio."""
+    from snhc_gl.prepare import Recording
+    from snhc_gl.stream.packets import AUDIO, PacketReader
+    sizes, seconds = {"events": 0, "audio": 0}, 0.0
+    for wav in RECORDINGS:
+        data, result = pipeline.encode(Recording(wav, wav.with_suffix(".txt").read_text()),
+                                       pipeline.SayOptions(), None)
+        seconds += result.audio_seconds
+        for p in PacketReader().feed(data):
+            sizes["audio" if p.type == AUDIO else "events"] += len(p.pack())
+    return {k: 8 * v / seconds for k, v in sizes.items()} | {"seconds": seconds}
+
+
 def _payloads(data: bytes) -> list[bytes]:
     from snhc_gl.stream.packets import PacketReader
     reader = PacketReader()
@@ -124,6 +147,14 @@ def main(argv: list[str] | None = None) -> dict:
           f"{PAPER_BPS / worst:.1f}x below the paper's {PAPER_BPS} bit/s; goal <= {GOAL_BPS} "
           f"({'met' if worst <= GOAL_BPS else 'not met'}); a 56 kbit/s link carries "
           f"{int(MODEM_BPS // worst)} talking heads (the paper: {MODEM_BPS // PAPER_BPS}).")
+    try:
+        r = measure_recorded()
+    except SnhcError as exc:  # no pocketsphinx
+        print(f"recorded speech: skipped ({exc})")
+        return results
+    print(f"recorded speech ({len(RECORDINGS)} LibriVox clips, {r['seconds']:.1f} s): "
+          f"{r['events'] + r['audio']:.0f} bit/s = events {r['events']:.0f} + Opus audio "
+          f"{r['audio']:.0f} ({r['audio'] / (r['events'] + r['audio']):.1%} of it)")
     return results
 
 

@@ -169,9 +169,11 @@ def build_parser() -> argparse.ArgumentParser:
     say.add_argument("--visemes", type=Path,
                      help="per-frame weights of the 15 Oculus/OpenXR visemes: OUT.csv")
 
-    enc = sub.add_parser("encode", help="write the text as an SNHC parameter stream (.snhc): "
-                                        "phonemes and animation, a few hundred bit/s")
+    enc = sub.add_parser("encode", help="write the text (or a recording) as an SNHC parameter "
+                                        "stream (.snhc): phonemes and animation, a few "
+                                        "hundred bit/s (a recording's audio: Opus, 24 kbit/s)")
     _text_arguments(enc)
+    _recording_argument(enc)
     enc.add_argument("-o", "--output", required=True,
                      help="the .snhc file to write ('-' for stdout)")
     _face_arguments(enc)
@@ -191,6 +193,7 @@ def build_parser() -> argparse.ArgumentParser:
     snd.add_argument("text", nargs="*", help="texts to speak, one utterance each")
     snd.add_argument("-f", "--file", help="speak each line of FILE ('-': stdin, as typed)")
     snd.add_argument("--to", required=True, help="HOST:PORT of the receiver or relay")
+    _recording_argument(snd)
     _face_arguments(snd)
     _speech_arguments(snd)
 

@@ -17,6 +17,7 @@ from .errors import SnhcError
 from .faces import fit_face
 from .limits import MAX_STREAM_BYTES
 from .phonetics import split_diphthong, viseme_of
+from .prepare import Recording
 from .progress import terminal_progress
 
 
@@ -35,15 +36,18 @@ def cmd_say(args: argparse.Namespace) -> int:
 
 
 def cmd_encode(args: argparse.Namespace) -> int:
-    text = read_text(args)
+    source = source_of(args)
     to_stdout = args.output == "-"
     opts = options_of(args, with_outputs=False)
-    data, result = pipeline.encode(text, opts, None if to_stdout else Path(args.output))
+    data, result = pipeline.encode(source, opts, None if to_stdout else Path(args.output))
     if to_stdout:
         sys.stdout.buffer.write(data)
         sys.stdout.buffer.flush()
+    audio = result.cost.get("audio", 0.0) / max(result.audio_seconds, 1e-9)
+    split = (f" ({result.bits_per_second - audio:.0f} bit/s of events and packets, "
+             f"{audio:.0f} of Opus audio)" if audio else "")
     print(f"{result.size_bytes} bytes for {result.audio_seconds:.2f} s of speech: "
-          f"{result.bits_per_second:.0f} bit/s", file=sys.stderr)
+          f"{result.bits_per_second:.0f} bit/s{split}", file=sys.stderr)
     return 0
 
 
@@ -79,15 +83,19 @@ def cmd_send(args: argparse.Namespace) -> int:
     address = parse_address(args.to)
     if args.file is not None and args.text:
         raise SnhcError("give the texts either as arguments or with -f, not both")
-    if args.file is None:
+    opts = options_of(args)
+    if args.audio is not None:  # one recording; the texts (or the file), if any, its transcript
+        transcript = (read_text(argparse.Namespace(text=None, file=args.file))
+                      if args.file is not None else " ".join(args.text) or None)
+        count, sent = pipeline.send(address, Recording(args.audio, transcript), opts)
+    elif args.file is not None:
+        count, sent = pipeline.send(address, _lines(args.file), opts, skip_bad=True)
+    else:
         if not args.text:
             raise SnhcError("no text given; pass texts as arguments or -f FILE ('-': stdin)")
         for text in args.text:  # every argument is checked before anything is sent
             ttp.transcribe(text)
-        texts = args.text
-    else:
-        texts = _lines(args.file)
-    count, sent = pipeline.send(address, texts, options_of(args), skip_bad=args.file is not None)
+        count, sent = pipeline.send(address, args.text, opts)
     _say(f"sent {count} utterance(s), {sent} bytes, to {address[0]}:{address[1]}")
     return 0
 

@@ -25,6 +25,7 @@ MAX_EVENT_MS = 10_000
 MAX_UTTERANCE_SECONDS = 1200
 MAX_STREAM_SECONDS = 4 * 3600
 MAX_STREAM_BYTES = 16 * 2 ** 20
+MAX_AUDIO_BYTES = 8 * 2 ** 20  # one recorded utterance's Opus audio (20 min is 3.6 MB)
 
 #: .fap files: frames, and bytes read before the header's promise is checked.
 MAX_FAP_FRAMES = 1_000_000

@@ -4,6 +4,7 @@ loop into its sinks (play.py, sinks.py). docs/architecture.md has the map."""
 
 from __future__ import annotations
 
+import functools
 import logging
 import tempfile
 from collections.abc import Callable, Iterable, Iterator
@@ -21,7 +22,7 @@ from .parts import frames as frames_of
 from .parts import take_of
 from .prepare import MAX_SEED, Recording, parts, prepare
 from .sinks import Take, Targets
-from .stream.codec import Header
+from .stream.codec import RECORDED, Header
 from .stream.session import StreamWriter, read_all
 from .video import check_writable, read_wav, write_bytes
 
@@ -65,8 +66,13 @@ def say(source: str | Recording, opts: SayOptions, progress=None) -> Played:
     return _play(performances(source, opts), opts.fps, stage, opts.targets, progress, text)
 
 
-def stream_header(face: Face, opts: SayOptions) -> Header:
+def stream_header(face: Face, opts: SayOptions, recorded: Performance | None = None) -> Header:
+    """The header of a stream of text spoken by espeak-ng, or of a `recorded` performance
+    (its audio goes in the stream, at its own rate)."""
     check_fps(opts.fps)
+    if recorded is not None:
+        return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch,
+                      RECORDED, recorded.sample_rate)
     return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch, speech.VOICE,
                   speech.SAMPLE_RATE)
 
@@ -82,14 +88,20 @@ class EncodeResult:
         return 8 * self.size_bytes / max(self.audio_seconds, 1e-9)
 
 
-def encode(text: str, opts: SayOptions, target: Path | None) -> tuple[bytes, EncodeResult]:
-    """`text` as a parameter stream (header, one utterance per part, end), written to
-    `target` (None: only returned). Nothing is rendered; the face is named by its identity."""
+def encode(source: str | Recording, opts: SayOptions,
+           target: Path | None) -> tuple[bytes, EncodeResult]:
+    """A text or a recording as a parameter stream (header, one utterance per part, end),
+    written to `target` (None: only returned). Nothing is rendered; the face is named by its
+    identity; a recording's own audio goes in the stream (Opus)."""
     if target is not None:
         check_writable(Path(target))
-    writer = StreamWriter(stream_header(load_face(opts.look.face, opts.look.face_index), opts))
+    perfs = performances(source, opts)
+    if isinstance(source, Recording):
+        perfs = list(perfs)  # one: its rate goes in the header
+    writer = StreamWriter(stream_header(load_face(opts.look.face, opts.look.face_index), opts,
+                                        perfs[0] if isinstance(perfs, list) else None))
     data, seconds = bytearray(), 0.0
-    for perf in performances(text, opts):
+    for perf in perfs:
         data += writer.utterance(perf)
         seconds += perf.duration
     data += writer.end()
@@ -152,28 +164,36 @@ def decode(data: bytes, opts: SayOptions, progress=None) -> Played:
     return _play((prepare(item) for item in got), header.fps, stage, opts.targets, progress)
 
 
-def send(address: tuple[str, int], texts: Iterable[str], opts: SayOptions,
+def send(address: tuple[str, int], texts: Iterable[str] | Recording, opts: SayOptions,
          skip_bad: bool = False) -> tuple[int, int]:
     """Speak each text to a receiver or relay as one utterance, sent as soon as it is
-    ready (seeds opts.seed, +1, +2, ...). `skip_bad`: a text with nothing to say is skipped
+    ready (seeds opts.seed, +1, +2, ...), or send one recording (prepared before anything
+    is sent; its audio goes too). `skip_bad`: a text with nothing to say is skipped
     with a warning (typed lines) instead of ending the session. Returns (utterances,
     bytes sent)."""
     from .stream import link
-    writer = StreamWriter(stream_header(load_face(opts.look.face, opts.look.face_index), opts))
+    face = load_face(opts.look.face, opts.look.face_index)
+    if isinstance(texts, Recording):
+        recorded = prepare(texts, opts.seed, opts.voice, opts.gestures)
+        writer = StreamWriter(stream_header(face, opts, recorded))
+        spoken: Iterable[Callable[[], Iterable[Performance]]] = [lambda: [recorded]]
+    else:
+        writer = StreamWriter(stream_header(face, opts))
+        spoken = (functools.partial(performances, text, replace(
+            opts, seed=(opts.seed + i) % (MAX_SEED + 1))) for i, text in enumerate(texts))
     count = 0
 
     def packets():
         nonlocal count
-        for i, text in enumerate(texts):
+        for made in spoken:
             try:
-                for perf in performances(text, replace(opts, seed=(opts.seed + i) %
-                                                       (MAX_SEED + 1))):
+                for perf in made():
                     count += 1
                     yield writer.utterance(perf)
             except SnhcError as exc:
                 if not skip_bad:
                     raise
-                log.warning("skipped %r: %s", text[:40], exc)
+                log.warning("skipped %r: %s", made.args[0][:40], exc)
         yield writer.end()
     sent = link.send(address, writer.header_packet(), packets())
     return count, sent

@@ -70,21 +70,22 @@ def prepare(source: str | Recording | tuple[Header, Performance], seed: int = 0,
 def _from_recording(rec: Recording, seed: int, options: GestureOptions) -> Performance:
     """Nothing is synthesised: the recording is the audio, and the face follows the
     phonemes aligned to it (timing "alignment"), or recognised from it ("recognition")."""
-    from . import recognise
+    from . import alignment, recognise
     _check_seed(seed)
     tokens = ttp.transcribe(rec.transcript) if rec.transcript is not None else None
     samples, rate, audio16k = recognise.read_audio(rec.audio)
     duration = len(samples) / rate
+    heard = recognise.Heard(audio16k)
     timing = "recognition"
     if tokens is not None:
         try:
-            phones = recognise.aligned_phones(list(ttp.words_of(tokens)), audio16k)
+            phones = alignment.aligned_phones(list(ttp.words_of(tokens)), heard)
             timing = "alignment"
         except recognise.AlignmentFailed:
             log.warning("the transcript could not be aligned to %s; its phonemes were "
                         "recognised from the audio alone instead", rec.audio)
     if timing == "recognition":
-        words, phones = recognise.recognised_words(audio16k)
+        words, phones = recognise.recognised_words(heard)
         tokens = tuple(words)
     timeline = recognise.timeline(phones, duration)
     return Performance(seed, tokens, timeline,
@@ -157,6 +158,8 @@ def _from_tokens(tokens: tuple[ttp.Token, ...], seed: int, voice: Voice,
 
 
 def _from_stream(header: Header, u: Performance) -> Performance:
+    if header.recorded:
+        return u  # its own audio came with it (stream.session)
     if header.voice != speech.VOICE or header.sample_rate != speech.SAMPLE_RATE:
         raise SnhcError(f"the stream's voice {header.voice} at {header.sample_rate} Hz is "
                         f"not this snhc-gl's ({speech.VOICE} at {speech.SAMPLE_RATE} Hz)")

@@ -11,10 +11,13 @@ alignment of a transcript, or a phone loop when there is none.
   wider beams; `AlignmentFailed` when it still does not.
 * `recognise`: the phones from the audio alone, pocketsphinx's phone loop over its phone
   trigram model (as Rhubarb's phonetic mode).
+* `Heard`: a recording cut at its pauses (`chunks`), and the phones the loop hears in each
+  span; `recognised_words` groups them into words; alignment.py aligns a transcript to a
+  long recording span by span with them.
 
-Both give a timeline (performance.Timed) covering the audio, with the lip-sync rules of
-recorded speech: a pause shorter than HOLD_PAUSE keeps the mouth's shape (it is given to
-the phoneme before it), a longer one relaxes to the neutral face.
+`timeline` makes either a timeline (performance.Timed) covering the audio, with the
+lip-sync rules of recorded speech: a pause shorter than HOLD_PAUSE keeps the mouth's shape
+(it is given to the phoneme before it), a longer one relaxes to the neutral face.
 """
 
 from __future__ import annotations
@@ -37,7 +40,8 @@ from .ttp import Sound, Word
 log = logging.getLogger("snhc_gl")
 
 RATE = 16000  # the acoustic model's
-FRAME = 0.01  # pocketsphinx reports times in 10 ms frames
+FRAME = 0.01  # pocketsphinx reports times in 10 ms frames,
+WINDOW = 0.025625  # each heard through a window this long from its start (its -wlen)
 PAD_BEFORE, PAD_AFTER = 0.3, 0.5  # seconds of silence around the audio for the search
 HOLD_PAUSE = 0.12  # shorter pauses hold the mouth's shape (Rhubarb's rule)
 BEAMS = ((1e-48, 7e-29), (1e-100, 1e-80), (1e-200, 1e-200))  # (beam, wbeam), tried in turn
@@ -145,9 +149,15 @@ def _align_once(words: list[Word], buf: bytes, beam: float, wbeam: float):
         phones = list(w)
         if len(phones) != len(words[index].sounds):
             return None
-        out += [(index, k, p.start * FRAME - PAD_BEFORE, (p.start + p.duration) * FRAME
-                 - PAD_BEFORE) for k, p in enumerate(phones)]
+        out += [(index, k, _seconds(p.start), _seconds(p.start + p.duration))
+                for k, p in enumerate(phones)]
     return out if len({i for i, _, _, _ in out}) == len(words) else None
+
+
+def _seconds(frame: int) -> float:
+    """The time into the (unpadded) audio of the boundary before `frame`: half way between
+    its window's centre and the one before, (WINDOW - FRAME) / 2 after its first sample."""
+    return frame * FRAME + (WINDOW - FRAME) / 2 - PAD_BEFORE
 
 
 def _decode(d, buf: bytes) -> None:
@@ -164,8 +174,7 @@ def recognise(audio16k: np.ndarray, decoder=None) -> list[tuple[str, float, floa
     out = []
     for seg in d.seg():
         symbol = FROM_CMU.get(seg.word, SILENCE)
-        out.append((symbol, seg.start_frame * FRAME - PAD_BEFORE,
-                    (seg.end_frame + 1) * FRAME - PAD_BEFORE))
+        out.append((symbol, _seconds(seg.start_frame), _seconds(seg.end_frame + 1)))
     return out
 
 
@@ -203,14 +212,6 @@ def timeline(phones: list[Timed], duration: float) -> tuple[Timed, ...]:
     return tuple(out)
 
 
-def aligned_phones(words: list[Word], audio16k: np.ndarray) -> list[Timed]:
-    """Every phoneme of `words` with the times the alignment found (the recording aligned
-    in one search: see README, Your own voice, for what this does not yet do)."""
-    return [Timed(words[i].sounds[k].symbol, start, end, words[i].text,
-                  words[i].sounds[k].stress, i)
-            for i, k, start, end in align(words, audio16k)]
-
-
 def chunks(audio16k: np.ndarray) -> list[tuple[int, int]]:
     """(start, end) samples of chunks of WHOLE/3 seconds or more, each ending in the middle
     of the first pause after that: PAUSE seconds of 10 ms frames (levels smoothed over 50
@@ -238,16 +239,29 @@ def chunks(audio16k: np.ndarray) -> list[tuple[int, int]]:
     return spans
 
 
-def recognised_words(audio16k: np.ndarray) -> tuple[list[Word], list[Timed]]:
-    """The phone loop's phones, grouped into one unnamed word per run between silences; a
-    long recording heard chunk by chunk (cut at pauses: memory and time per chunk)."""
+class Heard:
+    """A recording as the recogniser hears it: cut into spans at pauses (`chunks`: memory
+    and time per span), and the phones the phone loop hears in each, found when first asked
+    for (the alignment of a long recording and the phone loop share them)."""
+
+    def __init__(self, audio16k: np.ndarray):
+        self.audio = audio16k
+        self.spans = chunks(audio16k)
+
+    @functools.cached_property
+    def phones(self) -> list[list[tuple[str, float, float]]]:
+        """Per span, (Table 1 symbol or SILENCE, start, end), seconds into the recording."""
+        d = phone_loop()
+        return [[(symbol, a / RATE + t0, a / RATE + t1)
+                 for symbol, t0, t1 in recognise(self.audio[a:b], d)] for a, b in self.spans]
+
+
+def recognised_words(heard: Heard) -> tuple[list[Word], list[Timed]]:
+    """The phone loop's phones, grouped into one unnamed word per run between silences."""
     words: list[Word] = []
     phones: list[Timed] = []
     run: list[Sound] = []
-    d = phone_loop()
-    heard = [(symbol, a / RATE + t0, a / RATE + t1) for a, b in chunks(audio16k)
-             for symbol, t0, t1 in recognise(audio16k[a:b], d)]
-    for symbol, start, end in heard:
+    for symbol, start, end in (p for span in heard.phones for p in span):
         if symbol == SILENCE:
             if run:
                 words.append(Word("", tuple(run), "recognition"))

@@ -1,8 +1,10 @@
-"""Shared fixtures: one real `say` run whose MP4, frames and trace several tests read."""
+"""Shared fixtures and helpers: one real `say` run whose MP4, frames and trace several tests
+read; the loudness match of two recordings."""
 
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from snhc_gl import pipeline
@@ -24,3 +26,11 @@ def frames_of(folder: Path):
     import numpy as np
     from PIL import Image
     return [np.asarray(Image.open(f)) for f in sorted(folder.glob("frame_*.png"))]
+
+
+def envelope_match(a, b, per=735):
+    """Correlation of two recordings' loudness, frame by frame (Opus keeps the sound, not
+    the waveform's phase)."""
+    n = min(len(a), len(b)) // per
+    ea, eb = (np.sqrt((x[:n * per].astype(float).reshape(n, per) ** 2).mean(1)) for x in (a, b))
+    return float(np.corrcoef(ea, eb)[0, 1])

@@ -23,9 +23,9 @@ LAYERS = [
     ["_espeak", "sequences", "affine", "meshfit", "fapfile", "exporters", "video", "stream",
      "stream.arith", "stream.packets", "ttp.normalise", "ttp.lexicon", "ttp.rules",
      "ttp.score"],
-    ["ttp", "face", "landmarks"],
+    ["ttp", "face", "landmarks", "stream.audio"],
     ["speech", "recognise", "fit", "idle", "mouth", "stream.codec"],
-    ["stream.session", "animate", "render", "overlay"],
+    ["stream.session", "animate", "render", "overlay", "alignment"],
     ["stream.link", "render.gl", "render.cpu", "fapframes"],
     ["render.registry", "sheet"],
     # the app: preparing performances, playing them into sinks, the commands

@@ -14,11 +14,13 @@ import pytest
 
 pytest.importorskip("pocketsphinx")
 
+from conftest import envelope_match  # noqa: E402
 from snhc_gl.cli import main  # noqa: E402
 
 HERE = Path(__file__).parent
 HUMAN = HERE / "fixtures" / "sense_and_sensibility_0880.wav"
 HUMAN_TEXT = (HERE / "fixtures" / "sense_and_sensibility_0880.txt").read_text().strip()
+HUMAN2 = HERE / "fixtures" / "sense_and_sensibility_0930.wav"
 SMALL = ["--size", "128x150"]
 CLI = [sys.executable, "-m", "snhc_gl.cli"]
 needs_flite = pytest.mark.skipif(shutil.which("flite") is None,
@@ -47,7 +49,7 @@ def test_alignment_recovers_a_second_synthesizers_own_onsets():
     t = bench.run(voices=("kal", "slt"), sentences=bench.SENTENCES[:3])
     n, matched, w20, w40 = t["aligned"]
     assert matched >= 0.97 * n
-    assert w20 / n >= 0.70 and w40 / n >= 0.90  # measured 75.7%, 93.7% (README)
+    assert w20 / n >= 0.70 and w40 / n >= 0.90  # measured 75.0%, 93.6% (kal, slt: the harder)
     closed, bilabials = t["closed"]
     assert bilabials > 5 and closed == bilabials  # every /p b m/ shut in a frame
     n, matched, w20, w40 = t["recognised"]
@@ -166,6 +168,65 @@ def test_a_long_recording_is_heard_in_bounded_memory(tmp_path):
         peaks.append(int(r.stderr.strip().splitlines()[-1]))
     growth_mb_per_minute = (peaks[1] - peaks[0]) / 1024 / 3
     assert growth_mb_per_minute < 10
+
+
+@needs_flite
+def test_a_long_recording_with_its_transcript_is_aligned_span_by_span(tmp_path):
+    """Two minutes of flite telling a story, sentence by sentence (each sentence's own
+    segment times the reference): aligned between pauses with no span failing, within the
+    floors, and in bounded memory (one search over the whole recording peaked at 456 MB;
+    span by span 92 MB)."""
+    bench = _bench()
+    wav = tmp_path / "story.wav"
+    ref = bench.flite_sentences([("slt", s) for s in bench.sentences_of(
+        bench.STORY.read_text())], wav)
+    measured = ("import re, sys; from snhc_gl.cli import main; code = main(sys.argv[1:]); "
+                "print(re.search(r'VmHWM:\\s+(\\d+)', open('/proc/self/status').read())[1], "
+                "file=sys.stderr); sys.exit(code)")
+    r = subprocess.run([sys.executable, "-c", measured, "phonemes", "--audio", str(wav), "-f",
+                        str(bench.STORY), "--json"], capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.strip().isdigit(), r.stderr  # no warning: every span aligned
+    assert int(r.stderr) < 200 * 1024
+    out = json.loads(r.stdout)
+    assert out["timing"] == "alignment" and out["audio_seconds"] > 100
+    got = [(p["symbol"], p["start"]) for w in out["words"] for p in w["phonemes"]]
+    n, (matched, w20, w40) = len(ref), bench.score(ref, got)
+    assert matched >= 0.95 * n and w20 / n >= 0.80 and w40 / n >= 0.92  # 83.4%, 93.0%
+
+
+def test_a_recording_travels_as_a_stream_and_is_drawn_as_say_draws_it(tmp_path):
+    """encode/decode and send/receive of recorded speech: the events as for text, the
+    recording's own audio beside them (Opus); the receiver's trace is say's, exactly, and
+    its sound the recording's within the codec's tolerance."""
+    import re
+    import wave
+    clip, text = HUMAN2, HUMAN2.with_suffix(".txt")
+    assert main(["say", "--audio", str(clip), "-f", str(text), "--trace",
+                 str(tmp_path / "say.json"), *SMALL]) == 0
+    said = json.loads((tmp_path / "say.json").read_text())
+    r = subprocess.run([*CLI, "encode", "--audio", str(clip), "-f", str(text), "-o",
+                        str(tmp_path / "r.snhc")], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    events, opus = map(int, re.search(r"\((\d+) bit/s of events.*?(\d+) of Opus", r.stderr).groups())
+    assert events < 2000 and 16_000 < opus < 32_000
+    assert main(["decode", str(tmp_path / "r.snhc"), "--trace", str(tmp_path / "d.json"),
+                 "--wav", str(tmp_path / "d.wav"), *SMALL]) == 0
+    assert json.loads((tmp_path / "d.json").read_text()) == said
+    with wave.open(str(clip)) as a, wave.open(str(tmp_path / "d.wav")) as b:
+        assert b.getframerate() == a.getframerate() and b.getnframes() == a.getnframes()
+        src, got = (np.frombuffer(w.readframes(w.getnframes()), "<i2") for w in (a, b))
+    assert envelope_match(src, got, per=533) > 0.98
+    # and over TCP, as it is sent
+    rcv = subprocess.Popen([*CLI, "receive", "--listen", "127.0.0.1:0", "-o", str(tmp_path),
+                            "--trace", *SMALL], stderr=subprocess.PIPE, text=True)
+    port = int(re.search(r":(\d+)", rcv.stderr.readline())[1])
+    snd = subprocess.run([*CLI, "send", "--to", f"127.0.0.1:{port}", "--audio", str(clip),
+                          "-f", str(text)], capture_output=True, text=True, timeout=120)
+    assert snd.returncode == 0, snd.stderr
+    assert rcv.wait(120) == 0, rcv.stderr.read()
+    assert json.loads((tmp_path / "0001.json").read_text()) == said
 
 
 def test_phonemes_of_a_recording_prints_the_aligned_words_with_times(capsys):

@@ -10,12 +10,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from conftest import envelope_match
 from snhc_gl import pipeline
 from snhc_gl.cli import main
 from snhc_gl.performance import Performance
 from snhc_gl.stream import session
 from snhc_gl.stream.arith import CodingError, Decoder, Encoder, Model, lengths_model
-from snhc_gl.stream.codec import FORMAT_VERSION, Header, decode_utterance, encode_utterance
+from snhc_gl.stream.codec import (FORMAT_VERSION, RECORDED, Header, decode_utterance,
+                                  encode_utterance)
 from snhc_gl.stream.packets import OVERHEAD, SYNC, Packet, PacketReader
 from snhc_gl.ttp import Pause, Word
 from snhc_gl.expression import parse
@@ -353,3 +355,45 @@ def test_a_strict_reader_stops_at_the_first_stray_byte():
     got = reader.feed(good[:len(want[0].pack())] + b"junk" + good[len(want[0].pack()):])
     assert got == want[:1] and reader.broken and "stray" in reader.broken
     assert reader.feed(good) == []  # broken for good
+
+
+# ---- recorded speech: its own audio beside the events (Opus) ---------------------------------
+
+@pytest.fixture(scope="module")
+def recorded():
+    """A performance as a recording gives one (its timing aligned, its audio its own):
+    25 s of espeak-ng's speech stands in for the recording, so the Opus audio takes two
+    packets."""
+    text = " ".join(["The keeper climbed the narrow stairs and lit the lamp."] * 8)
+    perf = replace(pipeline.perform(text, pipeline.SayOptions()), timing="alignment")
+    header = Header(30.0, b"\x00" * 8, 175, 50, RECORDED, perf.sample_rate)
+    writer = session.StreamWriter(header)
+    return perf, writer.utterance(perf) + writer.end(), writer.cost
+
+
+def test_a_recorded_utterance_brings_its_own_audio(recorded):
+    perf, data, cost = recorded
+    packets = PacketReader().feed(data)
+    assert [p.type for p in packets] == [b"H", b"A", b"A", b"U", b"E"]
+    (header, got), = session.read_all(data)[0]
+    assert header.recorded and got.timing == "alignment" and got.audio is not None
+    assert (got.timeline, got.gestures, got.samples, got.text) == (
+        perf.timeline, perf.gestures, perf.samples, perf.text)
+    assert len(got.audio) == perf.samples  # sample for sample as long
+    assert envelope_match(perf.audio, got.audio) > 0.98
+    bits = {part: b / perf.duration for part, b in cost.items()}
+    assert 16_000 < bits["audio"] < 32_000 and sum(bits.values()) - bits["audio"] < 1000
+
+
+def test_a_lost_audio_packet_leaves_silence_not_a_crash(recorded, caplog):
+    perf, data, _ = recorded
+    packets = PacketReader().feed(data)
+    kept = b"".join(p.pack() for p in packets if p is not packets[2])  # the audio's last piece
+    (_, got), = session.read_all(kept)[0]
+    assert "part of an utterance's audio was lost" in caplog.text
+    assert len(got.audio) == perf.samples and got.timeline == perf.timeline
+    assert not got.audio[-perf.sample_rate:].any()  # its end is silent
+    assert envelope_match(perf.audio[:perf.sample_rate * 5], got.audio[:perf.sample_rate * 5]) > 0.98
+    # with no audio at all the utterance cannot be what was recorded: dropped
+    first_gone = b"".join(p.pack() for p in packets if p is not packets[1])
+    assert session.read_all(first_gone)[0] == [] and "audio without its start" in caplog.text

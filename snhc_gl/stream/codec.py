@@ -27,6 +27,9 @@ from ..ttp import Pause, Sound, Token, Word
 from .arith import CodingError, Decoder, Encoder, Model, lengths_model
 
 MAGIC = b"SNHC"
+#: The header's voice of a stream of recorded speech: there is no voice to speak with, each
+#: utterance's own audio travels before it in AUDIO packets (stream/audio.py).
+RECORDED = ""
 FORMAT_VERSION = 1
 #: Table 1 order; a phoneme is sent as its index here (changing it needs a new version).
 SYMBOLS = tuple(s for s in PHONEMES if s != SILENCE)
@@ -47,8 +50,12 @@ class Header:
     face_id: bytes  # 8 bytes: Face.identity of the face the sender rendered
     rate_wpm: int
     pitch: int
-    voice: str
+    voice: str  # the espeak-ng voice; RECORDED: the audio travels in the stream
     sample_rate: int
+
+    @property
+    def recorded(self) -> bool:
+        return self.voice == RECORDED
 
     def pack(self) -> bytes:
         voice = self.voice.encode("ascii")

@@ -1,7 +1,7 @@
 """Self-delimiting packets: sync marker, type, sequence number, length, payload, CRC-32.
 
     sync  2 bytes  0xA5 0x5A
-    type  1 byte   'H' stream header, 'U' utterance, 'E' end of the session
+    type  1 byte   'H' stream header, 'A' recorded audio, 'U' utterance, 'E' end
     seq   1 byte   packet counter mod 256 (a gap tells the receiver a packet was lost)
     len   2 bytes  payload length, big-endian (at most MAX_PAYLOAD)
     payload
@@ -18,8 +18,8 @@ import zlib
 from dataclasses import dataclass
 
 SYNC = b"\xa5\x5a"
-HEADER, UTTERANCE, END = b"H", b"U", b"E"
-TYPES = (HEADER, UTTERANCE, END)
+HEADER, AUDIO, UTTERANCE, END = b"H", b"A", b"U", b"E"
+TYPES = (HEADER, AUDIO, UTTERANCE, END)
 MAX_PAYLOAD = 65535
 _FIXED = struct.Struct(">2scBH")  # sync, type, seq, len
 OVERHEAD = _FIXED.size + 4

@@ -1,21 +1,29 @@
 """A stream as a sequence of packets: the writer (header, utterances, end) and the reader
-that turns packets back into (header, utterance) pairs, tolerating loss and damage."""
+that turns packets back into (header, utterance) pairs, tolerating loss and damage.
+
+In a stream of recorded speech (Header.recorded) each utterance's own audio, Opus-coded,
+goes just before it in AUDIO packets: the first piece starts with FIRST and the timing's
+code (TIMINGS), the last with LAST, the rest with 0; then the Ogg Opus bytes."""
 
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ..errors import SnhcError
-from ..limits import MAX_STREAM_BYTES, MAX_STREAM_SECONDS
+from ..limits import MAX_AUDIO_BYTES, MAX_STREAM_BYTES, MAX_STREAM_SECONDS
 from ..performance import Performance
 from .arith import CodingError
 from .codec import Header, decode_utterance, encode_utterance
-from .packets import END, HEADER, UTTERANCE, Packet, PacketReader
+from . import audio
+from .packets import AUDIO, END, HEADER, MAX_PAYLOAD, UTTERANCE, Packet, PacketReader
 
 log = logging.getLogger("snhc_gl")
 READ_CHUNK = 2 ** 16
 HEADER_EVERY = 10.0  # seconds of speech between repeats of the header (joining mid-stream)
+FIRST, LAST = 1, 2  # an AUDIO packet's flags
+TIMINGS = ("alignment", "recognition")  # where a recorded utterance's phoneme times came from
+PART_AUDIO = "audio"  # the bitrate split's name for the Opus bytes
 
 
 class StreamWriter:
@@ -40,11 +48,26 @@ class StreamWriter:
         out = b""
         if self.since_header is None or self.since_header >= HEADER_EVERY:
             out += self.header_packet()
+        if self.header.recorded:
+            out += self._audio(u)
         payload, cost = encode_utterance(u, self.header.sample_rate)
         for part, bits in cost.items():
             self.cost[part] = self.cost.get(part, 0.0) + bits
         self.since_header = (self.since_header or 0.0) + u.samples / self.header.sample_rate
         return out + self._packet(UTTERANCE, payload)
+
+    def _audio(self, u: Performance) -> bytes:
+        if u.timing not in TIMINGS or u.audio is None or u.sample_rate != self.header.sample_rate:
+            raise SnhcError("a stream of recorded speech carries only recorded utterances "
+                            f"at {self.header.sample_rate} Hz")
+        coded = audio.encode(u.audio, u.sample_rate)
+        self.cost[PART_AUDIO] = self.cost.get(PART_AUDIO, 0.0) + 8 * len(coded)
+        step = MAX_PAYLOAD - 2
+        pieces = [coded[at:at + step] for at in range(0, len(coded), step)] or [b""]
+        return b"".join(self._packet(AUDIO, bytes([
+            (FIRST if k == 0 else 0) | (LAST if k == len(pieces) - 1 else 0)])
+            + (bytes([TIMINGS.index(u.timing)]) if k == 0 else b"") + piece)
+            for k, piece in enumerate(pieces))
 
     def end(self) -> bytes:
         return self._packet(END, b"")
@@ -60,6 +83,9 @@ class StreamReader:
     ended: bool = False
     dropped: int = 0  # packets that checked out but could not be used
     _seq: int | None = None
+    _audio: bytearray | None = None  # the recorded audio of the next utterance, so far
+    _timing: str = ""
+    _whole: bool = False  # its last piece is in
 
     def feed(self, data: bytes) -> list[tuple[Header, Performance]]:
         return self._take(self.packets.feed(data))
@@ -83,13 +109,44 @@ class StreamReader:
                     self._drop(f"bad header packet: {exc}")
             elif self.header is None:
                 self._drop("an utterance before any header (joined mid-stream)")
+            elif p.type == AUDIO:
+                self._take_audio(p.payload)
             else:
                 try:
-                    out.append((self.header, decode_utterance(p.payload,
-                                                              self.header.sample_rate)))
+                    out.append((self.header, self._utterance(p.payload)))
                 except CodingError as exc:
                     self._drop(f"undecodable utterance packet: {exc}")
         return out
+
+    def _take_audio(self, piece: bytes) -> None:
+        flags, data = (piece[0], piece[1:]) if piece else (0, b"")
+        if flags & FIRST:
+            if not data or data[0] >= len(TIMINGS):
+                self._drop("a malformed audio packet")
+                return
+            self._audio, self._timing, self._whole = bytearray(), TIMINGS[data[0]], False
+            data = data[1:]
+        if self._audio is None:
+            self._drop("audio without its start (joined mid-utterance)")
+        elif len(self._audio) + len(data) > MAX_AUDIO_BYTES:
+            self._audio = None
+            self._drop(f"an utterance's audio over {MAX_AUDIO_BYTES:,} bytes")
+        else:
+            self._audio += data
+            self._whole = bool(flags & LAST)
+
+    def _utterance(self, payload: bytes) -> Performance:
+        """The utterance, with its recorded audio when the stream carries it."""
+        u = decode_utterance(payload, self.header.sample_rate)
+        if not self.header.recorded:
+            return u
+        coded, self._audio = self._audio, None
+        if coded is None:
+            raise CodingError("a recorded utterance whose audio was lost")
+        if not self._whole:
+            log.warning("stream: part of an utterance's audio was lost; silence there")
+        return replace(u, timing=self._timing,
+                       audio=audio.decode(bytes(coded), u.sample_rate, u.samples))
 
     def _drop(self, why: str) -> None:
         self.dropped += 1
