@@ -120,6 +120,33 @@ def test_a_bad_recording_is_one_line_and_writes_nothing(tmp_path, bad):
     assert "Traceback" not in r.stderr and not list(out.iterdir())
 
 
+@pytest.mark.parametrize("name,args", [
+    ("stereo24.wav", ["-ac", "2", "-ar", "44100", "-c:a", "pcm_s24le"]),
+    ("float.wav", ["-ar", "48000", "-c:a", "pcm_f32le"]),
+    ("voice.mp3", ["-c:a", "libmp3lame", "-b:a", "64k"]),
+    ("voice.ogg", ["-c:a", "libopus", "-b:a", "32k"]),
+    ("voice.flac", ["-ac", "2", "-c:a", "flac"]),
+    ("voice.m4a", ["-c:a", "aac", "-b:a", "64k"]),
+])
+def test_any_recording_ffmpeg_reads_is_aligned(tmp_path, capsys, name, args):
+    import imageio_ffmpeg
+    path = tmp_path / name
+    subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-v", "error", "-i", str(HUMAN), *args,
+                    str(path)], check=True)
+    assert main(["phonemes", "--audio", str(path), HUMAN_TEXT, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["timing"] == "alignment" and out["audio_seconds"] == pytest.approx(3.0, abs=0.1)
+    assert [w["word"] for w in out["words"]] == HUMAN_TEXT.split()
+
+
+def test_a_transcript_the_front_end_cannot_speak_is_one_line_and_writes_nothing(tmp_path):
+    out = tmp_path / "o.mp4"
+    r = subprocess.run([*CLI, "say", "--audio", str(HUMAN), "Привет мир", "-o", str(out)],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and "no words to speak" in r.stderr.strip().splitlines()[-1]
+    assert "Traceback" not in r.stderr and not out.exists()
+
+
 def test_on_a_human_reader_the_mouth_leads_the_sound_by_0_to_2_frames(tmp_path):
     """The mouth's opening against the loudness of the recording, frame by frame: the lag
     of their best cross-correlation (a reader's mouth opens just before the sound)."""
