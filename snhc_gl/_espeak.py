@@ -1,7 +1,8 @@
 """Thin ctypes binding to the libespeak-ng that `espeakng-loader` ships (no system espeak).
 
 Only what speech.py needs: synchronous synthesis into a callback that collects the samples
-and the phoneme events (speak_lib.h).
+and the phoneme and word events (speak_lib.h), phonemes as espeak's mnemonics or, with
+`ipa`, as IPA; and the list of its voices (one per language).
 
 libespeak-ng keeps synthesis state in function statics that no API resets (the flutter
 phase `Flutter_ix` in wavegen.c, among others), so in one process the same phonemes give
@@ -15,19 +16,22 @@ from __future__ import annotations
 
 import ctypes
 import functools
+import itertools
 import os
 import pickle
+import re
 import signal
 import struct
 import subprocess
 import sys
 import threading
+from pathlib import Path
 
 import espeakng_loader
 import numpy as np
 
 AUDIO_OUTPUT_SYNCHRONOUS = 2
-INITIALIZE_PHONEME_EVENTS = 0x0001
+INITIALIZE_PHONEME_EVENTS, INITIALIZE_PHONEME_IPA = 0x0001, 0x0002
 CHARS_UTF8 = 1
 PHONEMES = 0x100  # text inside [[ ]] is read as phoneme mnemonics
 EVENT_LIST_TERMINATED, EVENT_WORD, EVENT_END, EVENT_PHONEME = 0, 1, 5, 7
@@ -46,18 +50,28 @@ class _Event(ctypes.Structure):
                 ("user_data", ctypes.c_void_p), ("id", _EventId)]
 
 
+class _Voice(ctypes.Structure):
+    _fields_ = [("name", ctypes.c_char_p), ("languages", ctypes.c_void_p),
+                ("identifier", ctypes.c_char_p), ("gender", ctypes.c_ubyte),
+                ("age", ctypes.c_ubyte), ("variant", ctypes.c_ubyte), ("xx1", ctypes.c_ubyte),
+                ("score", ctypes.c_int), ("spare", ctypes.c_void_p)]
+
+
 _Callback = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.POINTER(ctypes.c_short), ctypes.c_int,
                              ctypes.POINTER(_Event))
 _lock = threading.Lock()
 
 
 @functools.cache
-def _library() -> tuple[ctypes.CDLL, int]:
+def _library(ipa: bool = False) -> tuple[ctypes.CDLL, int]:
+    """The library, initialised once in a process: phoneme events as mnemonics, or as IPA
+    (only ever in a child forked for one synthesis: one process never asks for both)."""
     lib = ctypes.CDLL(espeakng_loader.get_library_path())
     lib.espeak_Initialize.restype = ctypes.c_int
     rate = lib.espeak_Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0,
                                  espeakng_loader.get_data_path().encode(),
-                                 INITIALIZE_PHONEME_EVENTS)
+                                 INITIALIZE_PHONEME_EVENTS
+                                 | (INITIALIZE_PHONEME_IPA if ipa else 0))
     if rate <= 0:
         raise RuntimeError("libespeak-ng failed to initialise")
     return lib, rate
@@ -66,16 +80,17 @@ def _library() -> tuple[ctypes.CDLL, int]:
 _used_here = False
 
 
-def synthesize(text: str, voice: str, rate_wpm: int, pitch: int
-               ) -> tuple[np.ndarray, int, list[tuple[int, str, int]]]:
+def synthesize(text: str, voice: str, rate_wpm: int, pitch: int, ipa: bool = False
+               ) -> tuple[np.ndarray, int, list[tuple[int, str, int, int]]]:
     """Speak `text` (flags: UTF-8, [[ ]] phonemes). Returns (int16 samples, sample rate,
-    events as (type, phoneme name or "", sample index))."""
+    events as (type, phoneme name or "", sample index, text position: 1-based character)).
+    With `ipa` the phoneme names are IPA (and the synthesis always runs in a child)."""
     global _used_here
     with _lock:
-        first, _used_here = not _used_here, True
+        first, _used_here = not _used_here and not ipa, _used_here or not ipa
     if first:
         return _synthesize_here(text, voice, rate_wpm, pitch)
-    request = (text, voice, rate_wpm, pitch)
+    request = (text, voice, rate_wpm, pitch, ipa)
     try:
         return _zygote().call(request)
     except _ServerGone:  # killed from outside: once more, with a new server
@@ -166,11 +181,11 @@ def _serve() -> None:
         _send(replies, reply)
 
 
-def _synthesize_here(text: str, voice: str, rate_wpm: int, pitch: int
-                     ) -> tuple[np.ndarray, int, list[tuple[int, str, int]]]:
-    lib, sample_rate = _library()
+def _synthesize_here(text: str, voice: str, rate_wpm: int, pitch: int, ipa: bool = False
+                     ) -> tuple[np.ndarray, int, list[tuple[int, str, int, int]]]:
+    lib, sample_rate = _library(ipa)
     chunks: list[np.ndarray] = []
-    events: list[tuple[int, str, int]] = []
+    events: list[tuple[int, str, int, int]] = []
 
     def collect(wav, n, ev):  # called by espeak for every buffer
         if n > 0:
@@ -179,7 +194,7 @@ def _synthesize_here(text: str, voice: str, rate_wpm: int, pitch: int
         while ev[i].type != EVENT_LIST_TERMINATED:
             e = ev[i]
             name = e.id.string.decode("utf-8", "replace") if e.type == EVENT_PHONEME else ""
-            events.append((e.type, name, e.sample))
+            events.append((e.type, name, e.sample, e.text_position))
             i += 1
         return 0
 
@@ -198,6 +213,38 @@ def _synthesize_here(text: str, voice: str, rate_wpm: int, pitch: int
         raise RuntimeError(f"espeak_Synth failed with status {status}")
     samples = np.concatenate(chunks) if chunks else np.zeros(0, np.int16)
     return samples.astype(np.int16), sample_rate, events
+
+
+def voices() -> list[tuple[str, tuple[str, ...], str]]:
+    """espeak-ng's voices: (name, language codes, most preferred first; identifier)."""
+    lib, _ = _library()
+    lib.espeak_ListVoices.restype = ctypes.POINTER(ctypes.POINTER(_Voice))
+    with _lock:
+        listed = lib.espeak_ListVoices(None)
+        out = []
+        for i in itertools.count():
+            if not listed[i]:
+                break
+            v = listed[i].contents
+            codes, at = [], v.languages
+            while ctypes.string_at(at, 1) != b"\0":  # priority byte, code, NUL; then NUL
+                code = ctypes.string_at(at + 1)
+                codes.append(code.decode("ascii", "replace"))
+                at += len(code) + 2
+            out.append((v.name.decode("utf-8", "replace").strip(), tuple(codes),
+                        v.identifier.decode("ascii", "replace")))
+    return out
+
+
+def has_dictionary(identifier: str, code: str) -> bool:
+    """Whether the data holds the dictionary a voice uses: the one its file names, else
+    the one of its language code (before any `-`), as espeak-ng looks it up."""
+    data = Path(espeakng_loader.get_data_path())
+    voice = next((p for p in (data / "lang" / identifier, data / "voices" / identifier)
+                  if p.is_file()), None)
+    text = voice.read_text(encoding="latin-1") if voice else ""
+    named = re.search(r"^dictionary\s+(\S+)", text, re.M)
+    return (data / f"{named.group(1) if named else code.split('-')[0]}_dict").is_file()
 
 
 def text_to_phonemes(text: str, voice: str) -> str:

@@ -8,7 +8,7 @@ import math
 import sys
 from pathlib import Path
 
-from . import __version__, expression, speech
+from . import __version__, expression, languages, speech
 from .errors import SnhcError
 from .limits import MAX_TEXT_CHARS
 from .options import Look, SayOptions
@@ -106,8 +106,16 @@ def _text_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("-f", "--file", help="read the text from FILE ('-' for stdin)")
 
 
+def _language_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--lang", default=languages.DEFAULT, metavar="CODE",
+                   help="the language, an espeak-ng code: de, fr, es, pt-br, ru, cmn, hi, ... "
+                        "(`snhc-gl languages` lists them; default en-us, read by snhc-gl's "
+                        "own front end)")
+
+
 def _speech_arguments(p: argparse.ArgumentParser) -> None:
     """What the face does while it speaks: the options say, encode and send share."""
+    _language_argument(p)
     p.add_argument("--fps", type=float, default=30.0, help="frame rate (default 30, NTSC)")
     p.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
     p.add_argument("--rate", type=int, default=speech.DEFAULT_RATE_WPM,
@@ -247,16 +255,30 @@ def build_parser() -> argparse.ArgumentParser:
     pv.add_argument("--face", type=Path, help="face model or photo (default: the bundled one)")
     pv.add_argument("--expression", default="neutral", help="starting expression NAME[:0-15]")
     pv.add_argument("--seed", type=_seed, default=0, help="random seed for blinks")
+    _language_argument(pv)
     pv.add_argument("--frames", type=int, help="run for N frames, then close (scripts, tests)")
     pv.add_argument("--screenshot", type=Path, help="with --frames: save the last frame as PNG")
 
     ph = sub.add_parser("phonemes", help="print each word's phonemes and visemes")
     _text_arguments(ph)
     _recording_argument(ph)
+    _language_argument(ph)
     ph.add_argument("--json", action="store_true", help="print JSON instead of text")
     ph.add_argument("--no-lexicon", action="store_true",
                     help="pronounce every word by the letter-to-sound rules alone")
+
+    sub.add_parser("languages", help="list the languages (espeak-ng's codes and names)")
+
     return parser
+
+
+def language_of(args: argparse.Namespace) -> str:
+    """The language code a command names (checked: one line naming the nearest codes)."""
+    code = languages.find(getattr(args, "lang", languages.DEFAULT)).code
+    if getattr(args, "audio", None) is not None and code != languages.DEFAULT:
+        raise SnhcError("recorded speech is aligned in US English only (pocketsphinx's "
+                        "model); leave out --lang, or speak the text with --lang and no --audio")
+    return code
 
 
 def options_of(args: argparse.Namespace, with_outputs: bool = True) -> SayOptions:
@@ -266,7 +288,7 @@ def options_of(args: argparse.Namespace, with_outputs: bool = True) -> SayOption
         return getattr(args, name, default)
     parts = {}
     if hasattr(args, "rate"):
-        parts["voice"] = Voice(args.rate, args.pitch)
+        parts["voice"] = Voice(args.rate, args.pitch, language_of(args))
     if hasattr(args, "expression"):
         parts["gestures"] = GestureOptions(expression.parse(args.expression),
                                            not args.no_blinks, not args.no_brows)

@@ -11,12 +11,12 @@ import signal
 import sys
 from pathlib import Path
 
-from . import expression, pipeline, ttp
-from .arguments import build_parser, options_of, read_text, source_of
+from . import expression, languages, pipeline, ttp
+from .arguments import build_parser, language_of, options_of, read_text, source_of
 from .errors import SnhcError
 from .faces import fit_face
 from .limits import MAX_STREAM_BYTES
-from .phonetics import split_diphthong, viseme_of
+from .phonetics import ipa_of, shown, split_diphthong, viseme_of
 from .prepare import Recording
 from .progress import terminal_progress
 
@@ -194,7 +194,7 @@ def cmd_preview(args: argparse.Namespace) -> int:
     face = pipeline.load_face(args.face)
     start = expression.parse(args.expression)
     from .preview import Preview
-    app = Preview(face, start, args.seed, face_source=args.face)
+    app = Preview(face, start, args.seed, face_source=args.face, language=language_of(args))
     try:
         if args.text:
             app.speak(args.text)
@@ -204,10 +204,24 @@ def cmd_preview(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_languages(args: argparse.Namespace) -> int:
+    """Every language: code, scripts, name; the default first."""
+    table = languages.languages()
+    for lang in sorted(table.values(), key=lambda la: (la.code != languages.DEFAULT, la.code)):
+        print(f"{lang.code}\t{'+'.join(s.title() for s in lang.scripts)}\t{lang.name}"
+              + ("\t(default; snhc-gl's own front end)" if lang.own_front_end else ""))
+    return 0
+
+
 def cmd_phonemes(args: argparse.Namespace) -> int:
+    code = language_of(args)
     if args.audio is not None:
         return _aligned_phonemes(args)
-    tokens = ttp.transcribe(read_text(args), use_lexicon=not args.no_lexicon)
+    if code == languages.DEFAULT:
+        tokens = ttp.transcribe(read_text(args), use_lexicon=not args.no_lexicon)
+    else:  # the words' sounds are what espeak-ng speaks
+        from .prepare import Voice, prepare
+        tokens = prepare(read_text(args), voice=Voice(language=code)).tokens
     rows = []
     for tok in tokens:
         if isinstance(tok, ttp.Pause):
@@ -220,7 +234,8 @@ def cmd_phonemes(args: argparse.Namespace) -> int:
         visemes = [viseme_of(part) for s in tok.sounds
                    for part, _, _ in split_diphthong(s.symbol, 0.0, 1.0)]
         row = {"word": tok.text, "source": tok.source,
-               "phonemes": [s.symbol for s in tok.sounds],
+               "phonemes": [shown(s.symbol) for s in tok.sounds],
+               "ipa": [ipa_of(s.symbol) for s in tok.sounds],
                "stress": [s.stress for s in tok.sounds], "visemes": visemes}
         if tok.origin:
             row["from"] = tok.origin
@@ -293,7 +308,8 @@ def main(argv: list[str] | None = None) -> int:
         commands = {"say": cmd_say, "encode": cmd_encode, "decode": cmd_decode,
                     "send": cmd_send, "receive": cmd_receive, "relay": cmd_relay,
                     "render": cmd_render, "fit": cmd_fit, "sheet": cmd_sheet,
-                    "preview": cmd_preview, "phonemes": cmd_phonemes}
+                    "preview": cmd_preview, "phonemes": cmd_phonemes,
+                    "languages": cmd_languages}
         return commands[args.command](args)
     except SnhcError as exc:
         print(f"snhc-gl: {exc}", file=sys.stderr)

@@ -18,8 +18,8 @@ import math
 from dataclasses import dataclass
 
 from .fap import BLEND_MAX
-from .phonetics import (MPEG4_VISEMES, PAPER_TO_MPEG4, PAPER_TO_RHUBARB, PHONEME_TO_POLLY,
-                        SILENCE, split_diphthong, viseme_of)
+from .phonetics import (MPEG4_VISEMES, PAPER_TO_MPEG4, PAPER_TO_RHUBARB, SILENCE, polly_of,
+                        split_diphthong, viseme_of)
 
 
 @dataclass(frozen=True)
@@ -96,7 +96,7 @@ def polly_speech_marks(cues: Cues) -> str:
     for sym, start, _ in cues.phonemes:
         parts = [(SILENCE, start, start)] if sym == SILENCE else split_diphthong(sym, start, _)
         for part, s, _e in parts:
-            value = "sil" if part == SILENCE else PHONEME_TO_POLLY[part]
+            value = "sil" if part == SILENCE else polly_of(part)
             if value != previous:
                 events.append((s, 1, {"time": round(s * 1000), "type": "viseme",
                                       "value": value}))

@@ -64,7 +64,8 @@ def take_of(performances: Iterable[Performance], fps: float, wav: Path,
                  "end": round(e["end"] + p.offset, 6)}
                 for p in parts for e in phoneme_entries(p.performance.timeline)]
     cues = _cues(parts, text, fps, duration, sound_file) if text is not None else None
-    return Take(fps, duration, first.seed, wav, phonemes, cues, frames, first.timing), parts
+    return Take(fps, duration, first.seed, wav, phonemes, cues, frames, first.timing,
+                first.language), parts
 
 
 def frames(parts: list[Part], fps: float) -> Iterator[animate.Frame]:

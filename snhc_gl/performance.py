@@ -2,9 +2,10 @@
 source (text through the speech synthesiser today; a stream's events), and read by every
 consumer: the animation (animate.py), the stream codec (stream/codec.py), the sinks.
 
-A performance is its words (tokens), its timed phonemes (timeline) and where their timing
-came from, its gestures (the starting expression and its changes, blinks, brow raises), the
-length of its audio and, where it has been made, the audio itself. Times are seconds.
+A performance is its words (tokens), its timed phonemes (timeline: Table 1 symbols in US
+English, IPA between slashes in any other language) and where their timing came from, its
+gestures (the starting expression and its changes, blinks, brow raises), the length of its
+audio and, where it has been made, the audio itself, and its language. Times are seconds.
 """
 
 from __future__ import annotations
@@ -67,6 +68,7 @@ class Performance:
     sample_rate: int
     timing: str = "synthesis"  # where the phoneme times came from
     audio: np.ndarray | None = field(default=None, compare=False, repr=False)  # int16 mono
+    language: str = "en-us"  # its language's code (languages.py)
 
     @property
     def duration(self) -> float:

@@ -9,6 +9,8 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass
 
+from . import ipa
+
 
 class PhonemeClass(enum.Enum):
     """Table 1's nine classes (the paper's Fig. 2 classification of US phonetics)."""
@@ -152,10 +154,49 @@ DIPHTHONG_FIRST_SHARE = 0.4
 SILENCE = "_"
 
 
+#: Table 1 -> IPA (what the trace shows beside each English phoneme).
+TABLE1_IPA = {
+    "p": "p", "b": "b", "t": "t", "d": "d", "k": "k", "g": "ɡ", "CH": "tʃ", "JH": "dʒ",
+    "f": "f", "v": "v", "TH": "θ", "DH": "ð", "s": "s", "z": "z", "SH": "ʃ", "ZH": "ʒ",
+    "HH": "h", "m": "m", "n": "n", "nx": "ŋ", "r": "ɹ", "l": "l", "w": "w", "y": "j",
+    "IH": "ɪ", "EH": "ɛ", "AE": "æ", "OW": "oʊ", "AH": "ʌ", "UH": "ʊ", "AX": "ə",
+    "IY": "i", "EY": "eɪ", "AY": "aɪ", "OY": "ɔɪ", "UW": "u", "AW": "aʊ", "ER": "ɝ",
+    "AA": "ɑ", "AO": "ɔ",
+}
+
+
+def ipa_symbol(ipa_text: str) -> str:
+    """The symbol of a phoneme of another language: its IPA between slashes (so that no
+    IPA symbol is taken for Table 1's: IPA y is a vowel, Table 1's y the glide j)."""
+    return f"/{ipa_text}/"
+
+
+def is_ipa(symbol: str) -> bool:
+    return symbol.startswith("/")
+
+
+def ipa_of(symbol: str) -> str:
+    """The phoneme in IPA ("" for silence)."""
+    return symbol[1:-1] if is_ipa(symbol) else TABLE1_IPA.get(symbol, "")
+
+
+def shown(symbol: str) -> str:
+    """The symbol as outputs show it: Table 1's, or the IPA itself."""
+    return symbol[1:-1] if is_ipa(symbol) else symbol
+
+
+def is_vowel(symbol: str) -> bool:
+    return ipa.is_vowel(symbol[1:-1]) if is_ipa(symbol) else PHONEMES[symbol].is_vowel
+
+
 def viseme_of(symbol: str) -> Viseme:
-    """Table 2's viseme for a phoneme symbol (SILENCE, 0, for silence)."""
+    """Table 2's viseme for a phoneme symbol (SILENCE, 0, for silence); an IPA symbol's
+    from the IPA table (its first part; a diphthong is split first)."""
     if symbol == SILENCE:
         return Viseme.SILENCE
+    if is_ipa(symbol):
+        shown_as = ipa.parts(symbol[1:-1])
+        return Viseme(ipa.viseme(shown_as[0])) if shown_as else Viseme.SILENCE
     try:
         return Viseme(_VISEME_OF[symbol])
     except KeyError:
@@ -164,7 +205,17 @@ def viseme_of(symbol: str) -> Viseme:
 
 
 def split_diphthong(symbol: str, start: float, end: float) -> list[tuple[str, float, float]]:
-    """The parts of a phoneme as (symbol, start, end); a diphthong gives two, shorter first."""
+    """The parts of a phoneme as (symbol, start, end); a diphthong gives two, shorter first
+    (an IPA diphthong of three vowels: the first part as long, the others sharing the rest)."""
+    if is_ipa(symbol):
+        shown_as = ipa.parts(symbol[1:-1])
+        if len(shown_as) < 2:
+            return [(symbol, start, end)]
+        mid = start + (end - start) * DIPHTHONG_FIRST_SHARE
+        step = (end - mid) / (len(shown_as) - 1)
+        return [(ipa_symbol(shown_as[0]), start, mid)] + [
+            (ipa_symbol(p), mid + step * k, mid + step * (k + 1))
+            for k, p in enumerate(shown_as[1:])]
     ph = PHONEMES.get(symbol)
     if ph is None or not ph.is_diphthong:
         return [(symbol, start, end)]
@@ -199,3 +250,14 @@ PHONEME_TO_POLLY = {
     "ER": "E", "AE": "a", "AY": "a", "AW": "a", "AA": "a", "EY": "e", "EH": "E", "IY": "i",
     "IH": "i", "UW": "u", "UH": "u", "AH": "E", "AO": "O", "OY": "O", "OW": "o",
 }
+
+#: The paper's viseme -> Polly's, for the phonemes of other languages (IPA), which Polly's
+#: English table does not name: the Polly viseme its English phonemes of that viseme have.
+VISEME_TO_POLLY = {1: "p", 2: "f", 3: "T", 4: "t", 5: "k", 6: "S", 7: "s", 8: "t", 9: "r",
+                   10: "a", 11: "E", 12: "i", 13: "o", 14: "u", 15: "u", 16: "@", 17: "E",
+                   18: "O"}
+
+
+def polly_of(part: str) -> str:
+    """Polly's viseme of a phoneme part (after split_diphthong)."""
+    return VISEME_TO_POLLY[viseme_of(part)] if is_ipa(part) else PHONEME_TO_POLLY[part]

@@ -11,7 +11,7 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from . import speech
+from . import languages, speech
 from .errors import SnhcError
 from .face import Face
 from .faces import load_face
@@ -73,8 +73,8 @@ def stream_header(face: Face, opts: SayOptions, recorded: Performance | None = N
     if recorded is not None:
         return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch,
                       RECORDED, recorded.sample_rate)
-    return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch, speech.VOICE,
-                  speech.SAMPLE_RATE)
+    return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch,
+                  languages.find(opts.voice.language).code, speech.SAMPLE_RATE)
 
 
 @dataclass(frozen=True)

@@ -19,11 +19,12 @@ from pathlib import Path
 
 import numpy as np
 
-from . import idle, speech, ttp
+from . import idle, languages, speech, speech_in, ttp
 from . import expression as expr
 from .errors import SnhcError
 from .performance import Gestures, Performance, Timed, word_starts
 from .stream.codec import Header
+from .ttp import scripts
 
 log = logging.getLogger("snhc_gl")
 
@@ -36,6 +37,7 @@ class Voice:
 
     rate_wpm: int = speech.DEFAULT_RATE_WPM
     pitch: int = speech.DEFAULT_PITCH
+    language: str = languages.DEFAULT  # espeak-ng's code; US English: the own front end
 
 
 @dataclass(frozen=True)
@@ -105,7 +107,7 @@ def parts(text: str, seed: int = 0, voice: Voice = Voice(),
     one part gives exactly `prepare(text, ...)`."""
     _check_seed(seed)
     start = gestures.expression
-    for k, tokens in enumerate(split_parts(ttp.transcribe(text))):
+    for k, tokens in enumerate(split_parts(transcribe(text, voice.language))):
         perf = _from_tokens(tokens, (seed + k) % (MAX_SEED + 1), voice,
                             replace(gestures, expression=start))
         g = perf.gestures
@@ -144,33 +146,55 @@ def _check_seed(seed: int) -> None:
         raise SnhcError(f"the random seed {seed} is out of range; give 0-{MAX_SEED}")
 
 
+def transcribe(text: str, language: str = languages.DEFAULT) -> tuple[ttp.Token, ...]:
+    """The words, pauses and marks of a text: US English by the project's own front end
+    (with the words' sounds); any other language by its scripts (sounds to come from
+    espeak-ng, speech_in)."""
+    lang = languages.find(language)
+    return ttp.transcribe(text) if lang.own_front_end else scripts.transcribe_in(
+        text, lang.scripts)
+
+
 def _from_text(text: str, seed: int, voice: Voice, options: GestureOptions) -> Performance:
     _check_seed(seed)
-    return _from_tokens(ttp.transcribe(text), seed, voice, options)
+    return _from_tokens(transcribe(text, voice.language), seed, voice, options)
 
 
 def _from_tokens(tokens: tuple[ttp.Token, ...], seed: int, voice: Voice,
                  options: GestureOptions) -> Performance:
-    spoken = speech.synthesize(tokens, voice.rate_wpm, voice.pitch)
+    tokens, spoken = speak(tokens, languages.find(voice.language), voice.rate_wpm, voice.pitch)
     return Performance(seed, tokens, spoken.phonemes,
                        plan_gestures(tokens, spoken.phonemes, spoken.duration, seed, options),
-                       len(spoken.samples), spoken.sample_rate, "synthesis", spoken.samples)
+                       len(spoken.samples), spoken.sample_rate, "synthesis", spoken.samples,
+                       languages.find(voice.language).code)
+
+
+def speak(tokens: tuple[ttp.Token, ...], lang: languages.Language, rate_wpm: int,
+          pitch: int) -> tuple[tuple[ttp.Token, ...], speech.Speech]:
+    """The tokens (with their sounds) and their speech, in the language."""
+    if lang.own_front_end:
+        return tokens, speech.synthesize(tokens, rate_wpm, pitch)
+    return speech_in.speak_in(tokens, lang, rate_wpm, pitch)
 
 
 def _from_stream(header: Header, u: Performance) -> Performance:
     if header.recorded:
         return u  # its own audio came with it (stream.session)
-    if header.voice != speech.VOICE or header.sample_rate != speech.SAMPLE_RATE:
+    try:
+        lang = languages.find(header.voice)
+    except SnhcError:
+        lang = None
+    if lang is None or header.sample_rate != speech.SAMPLE_RATE:
         raise SnhcError(f"the stream's voice {header.voice} at {header.sample_rate} Hz is "
-                        f"not this snhc-gl's ({speech.VOICE} at {speech.SAMPLE_RATE} Hz)")
-    spoken = speech.synthesize(u.tokens, header.rate_wpm, header.pitch)
+                        f"not one of this snhc-gl's (espeak-ng at {speech.SAMPLE_RATE} Hz)")
+    _, spoken = speak(u.tokens, lang, header.rate_wpm, header.pitch)
     samples = spoken.samples
     if spoken.phonemes != u.timeline or len(samples) != u.samples:
         log.warning("the resynthesised speech differs from the sender's (another espeak-ng?);"
                     " the face follows the sender's timing")
         samples = fit_length(samples, u.samples)
     return Performance(u.seed, u.tokens, u.timeline, u.gestures, u.samples,
-                       header.sample_rate, u.timing, samples)
+                       header.sample_rate, u.timing, samples, lang.code)
 
 
 def fit_length(samples: np.ndarray, n: int) -> np.ndarray:

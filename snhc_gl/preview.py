@@ -8,7 +8,8 @@ renders into it.
 
 Keys: printable keys type into the line; Backspace deletes; Enter speaks the line; Ctrl+0-6
 pick an expression (0 neutral ... 6 surprise) and Up/Down change its intensity; Ctrl+R
-replays; Ctrl+S saves the last utterance as an MP4 in the working folder; Esc quits.
+replays; Ctrl+S saves the last utterance as an MP4 in the working folder; Esc quits. A
+line `/lang CODE` (`/lang de`, `/lang en-us`) switches the language of what is typed next.
 """
 
 from __future__ import annotations
@@ -23,12 +24,12 @@ from pathlib import Path
 
 import numpy as np
 
-from . import animate, expression, idle, pipeline
+from . import animate, expression, idle, languages, pipeline
 from .errors import SnhcError
 from .face import Face
 from .performance import Performance
 from .options import Look, SayOptions
-from .prepare import GestureOptions, prepare
+from .prepare import GestureOptions, Voice, prepare
 from .preview_clock import AudioClock
 from .preview_window import Screen
 from .sinks import Targets
@@ -55,11 +56,13 @@ class Preview:
 
     def __init__(self, face: Face, start: expression.Expression = expression.NEUTRAL,
                  seed: int = 0, visible: bool = True, out=sys.stderr,
-                 face_source: Path | None = None):
-        """`face_source`: the --face the face came from, so that Ctrl+S renders the same."""
+                 face_source: Path | None = None, language: str = languages.DEFAULT):
+        """`face_source`: the --face the face came from, so that Ctrl+S renders the same;
+        `language`: the one typed lines are spoken in (a /lang line changes it)."""
         import pyglet
 
         self.face, self.seed, self.out = face, seed, out
+        self.language = languages.find(language).code
         self.face_source = face_source
         self.expression = start  # the one picked for idling and the next utterance
         self.shown = start  # the one on screen
@@ -84,11 +87,18 @@ class Preview:
 
     # ---- speaking ----------------------------------------------------------------------
     def prepare(self, text: str) -> Utterance:
-        perf = prepare(text, self.seed, gestures=GestureOptions(self.expression))
+        perf = prepare(text, self.seed, Voice(language=self.language),
+                       GestureOptions(self.expression))
         return Utterance.of(text, self.expression, perf)
 
     def speak(self, text: str) -> None:
+        """Speak a typed line (or, for `/lang CODE`, switch the language)."""
         try:
+            if text.split()[:1] == ["/lang"]:
+                self.language = languages.find(" ".join(text.split()[1:]) or "?").code
+                print(f"snhc-gl: speaking {languages.find(self.language).name} "
+                      f"({self.language})", file=self.out)
+                return
             self.utterance = self.prepare(text)
         except SnhcError as exc:
             print(f"snhc-gl: {exc}", file=self.out)
@@ -119,7 +129,8 @@ class Preview:
             return None
         name = Path(f"snhc-gl-{datetime.now():%Y%m%d-%H%M%S}.mp4")
         pipeline.say(self.utterance.text, SayOptions(
-            self.seed, gestures=GestureOptions(self.utterance.start),
+            self.seed, voice=Voice(language=self.utterance.performance.language),
+            gestures=GestureOptions(self.utterance.start),
             look=Look(self.face_source), targets=Targets(name)))
         print(f"saved {name}", file=self.out)
         return name
@@ -144,7 +155,7 @@ class Preview:
         e = self.shown
         speaking = self.speaking_since is not None and self.utterance is not None
         said = f"    \u201c{self.utterance.text}\u201d" if speaking and not self.line else ""
-        self.screen.draw(faps, f"> {self.line}_    {e.name} {e.intensity}    "
+        self.screen.draw(faps, f"> {self.line}_    {self.language}  {e.name} {e.intensity}  "
                                f"{self.frame_rate():.0f} fps{said}")
         self.frames_drawn += 1
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from . import animate, exporters
 from .performance import Timed
-from .phonetics import SILENCE, split_diphthong, viseme_of
+from .phonetics import SILENCE, ipa_of, shown, split_diphthong, viseme_of
 from .render import Placement
 from .video import Mp4Writer, Outputs, write_png
 
@@ -38,6 +38,7 @@ class Take:
     cues: exporters.Cues | None = None  # for the cue exports (what `say` spoke)
     frame_count: int = 0
     timing: str = "synthesis"  # where the phoneme times came from (performance.timing)
+    language: str = "en-us"  # performance.language
 
 
 @dataclass(frozen=True)
@@ -111,6 +112,7 @@ class TraceSink:
             "seed": take.seed,
             "audio_seconds": round(take.duration, 6),
             "timing": take.timing,
+            "language": take.language,
             "frame_count": take.frame_count,
             "fapu": {k: round(v * p.scale, 3) for k, v in self._face.fapu.as_dict().items()},
             "phonemes": take.phonemes,
@@ -215,19 +217,20 @@ def sinks_for(targets: Targets, outputs: Outputs, face, size, take: Take):
 
 
 def phoneme_entries(timeline: tuple[Timed, ...]) -> list[dict]:
-    """The trace's phoneme list: diphthongs as their two parts, each with its viseme."""
+    """The trace's phoneme list: diphthongs as their two parts, each with its viseme; each
+    phoneme's symbol (Table 1 in US English, IPA in other languages) and its IPA."""
     out = []
     for seg in timeline:
         if seg.symbol == SILENCE:
-            out.append({"symbol": SILENCE, "viseme": 0, "start": round(seg.start, 6),
+            out.append({"symbol": SILENCE, "ipa": "", "viseme": 0, "start": round(seg.start, 6),
                         "end": round(seg.end, 6), "word": ""})
             continue
         parts = split_diphthong(seg.symbol, seg.start, seg.end)
         for part, start, end in parts:
-            entry = {"symbol": seg.symbol, "viseme": viseme_of(part),
-                     "start": round(start, 6), "end": round(end, 6), "word": seg.word,
-                     "stress": seg.stress}
+            entry = {"symbol": shown(seg.symbol), "ipa": ipa_of(seg.symbol),
+                     "viseme": viseme_of(part), "start": round(start, 6),
+                     "end": round(end, 6), "word": seg.word, "stress": seg.stress}
             if len(parts) > 1:
-                entry["part"] = part
+                entry["part"] = shown(part)
             out.append(entry)
     return out

@@ -73,12 +73,16 @@ def phoneme_text(tokens: tuple[Token, ...]) -> str:
     return " ".join(parts)
 
 
-def synthesize(tokens: tuple[Token, ...], rate_wpm: int = DEFAULT_RATE_WPM,
-               pitch: int = DEFAULT_PITCH) -> Speech:
+def check_voice(rate_wpm: int, pitch: int) -> None:
     if not 80 <= rate_wpm <= 450:
         raise SnhcError(f"the speaking rate {rate_wpm} is out of range; give 80-450 words per minute")
     if not 0 <= pitch <= 100:
         raise SnhcError(f"the voice pitch {pitch} is out of range; give 0-100")
+
+
+def synthesize(tokens: tuple[Token, ...], rate_wpm: int = DEFAULT_RATE_WPM,
+               pitch: int = DEFAULT_PITCH) -> Speech:
+    check_voice(rate_wpm, pitch)
     samples, rate, events = _espeak.synthesize(phoneme_text(tokens), VOICE, rate_wpm, pitch)
     if rate != SAMPLE_RATE:
         raise RuntimeError(f"espeak-ng produced {rate} Hz audio, expected {SAMPLE_RATE}")
@@ -86,7 +90,7 @@ def synthesize(tokens: tuple[Token, ...], rate_wpm: int = DEFAULT_RATE_WPM,
     # and move into the first phoneme before its sound, as a speaker's mouth leads the voice.
     lead = round(LEAD_IN * rate)
     samples = np.concatenate([np.zeros(lead, np.int16), samples])
-    events = [(kind, name, sample + lead) for kind, name, sample in events]
+    events = [(kind, name, sample + lead) for kind, name, sample, _ in events]
     words = [t for t in tokens if isinstance(t, Word)]
     expected = [(s.symbol, s.stress, w.text, i) for i, w in enumerate(words) for s in w.sounds]
     return Speech(samples, rate, _timeline(expected, events, len(samples) / rate))
@@ -125,10 +129,10 @@ def _timeline(expected: list[tuple[str, int | None, str, int]],
         cursor = end
     if cursor < duration:
         out.append(Timed(SILENCE, cursor, duration))
-    return _whole_milliseconds(_share_zero_length(tuple(out)), duration)
+    return whole_milliseconds(share_zero_length(tuple(out)), duration)
 
 
-def _whole_milliseconds(timeline: tuple[Timed, ...], duration: float) -> tuple[Timed, ...]:
+def whole_milliseconds(timeline: tuple[Timed, ...], duration: float) -> tuple[Timed, ...]:
     """Every boundary on whole milliseconds (the last end stays the audio's end): far finer
     than a frame, and exactly what the parameter stream (stream/) carries."""
     last_ms = round(duration * SAMPLE_RATE) * 1000 // SAMPLE_RATE  # integer: exact
@@ -158,7 +162,7 @@ def _fill_missing(onsets: list[float | None]) -> None:
 
 
 
-def _share_zero_length(timeline: tuple[Timed, ...]) -> tuple[Timed, ...]:
+def share_zero_length(timeline: tuple[Timed, ...]) -> tuple[Timed, ...]:
     """espeak gives some phonemes no time of their own (the r of an en-us rhotic vowel, say);
     such a phoneme takes the last third of the phoneme before it, so that it is shown."""
     out = list(timeline)

@@ -14,7 +14,9 @@ ROOT = Path(__file__).resolve().parents[1] / "snhc_gl"
 #: snhc_gl; a package name covers its __init__).
 LAYERS = [
     # vocabulary: the paper's tables and the plain data every stage passes on
-    ["errors", "paths", "limits", "phonetics"],
+    ["errors", "paths", "limits"],
+    ["ipa"],
+    ["phonetics"],
     ["fap"],
     ["expression"],
     ["ttp.types"],
@@ -23,9 +25,9 @@ LAYERS = [
     ["_espeak", "sequences", "affine", "meshfit", "fapfile", "exporters", "video", "stream",
      "stream.arith", "stream.packets", "ttp.normalise", "ttp.lexicon", "ttp.rules",
      "ttp.score"],
-    ["ttp", "face", "landmarks", "stream.audio"],
+    ["ttp", "ttp.scripts", "face", "landmarks", "stream.audio", "languages"],
     ["speech", "recognise", "fit", "idle", "mouth", "stream.codec"],
-    ["stream.session", "animate", "render", "overlay", "alignment"],
+    ["stream.session", "animate", "render", "overlay", "alignment", "speech_in"],
     ["stream.link", "render.gl", "render.cpu", "fapframes"],
     ["render.registry", "sheet"],
     # the app: preparing performances, playing them into sinks, the commands

@@ -65,6 +65,19 @@ def headless(faps):
         r.close()
 
 
+def test_a_lang_line_switches_the_language_of_what_is_typed_next(app):
+    app.speak("/lang de")
+    app.speak("Guten Morgen, mein Freund.")
+    assert app.utterance.performance.language == "de"
+    assert all(p.symbol.startswith("/") for p in app.utterance.performance.timeline
+               if p.symbol != "_")
+    app.speak("/lang klingonese")  # unknown: one line, the language kept
+    assert "no language" in app.out.getvalue() and app.language == "de"
+    app.speak("/lang en-us")
+    app.speak("Good morning.")
+    assert app.utterance.performance.language == "en-us"
+
+
 def test_the_window_shows_the_same_face_as_the_headless_render(app):
     app.speak("Hello there, how are you today?")
     for _ in range(8):

@@ -22,7 +22,7 @@ from ..limits import (MAX_EVENT_MS, MAX_EVENTS, MAX_UTTERANCE_SECONDS, MAX_WORD_
                       MAX_WORD_PHONEMES)
 from ..paths import asset_path
 from ..performance import Blink, BrowRaise, Gestures, Performance, Timed
-from ..phonetics import PHONEMES, SILENCE
+from ..phonetics import PHONEMES, SILENCE, ipa_of, ipa_symbol, is_ipa, is_vowel
 from ..ttp import Pause, Sound, Token, Word
 from .arith import CodingError, Decoder, Encoder, Model, lengths_model
 
@@ -30,6 +30,7 @@ MAGIC = b"SNHC"
 #: The header's voice of a stream of recorded speech: there is no voice to speak with, each
 #: utterance's own audio travels before it in AUDIO packets (stream/audio.py).
 RECORDED = ""
+US_ENGLISH = "en-us"  # the voice whose phonemes are Table 1's
 FORMAT_VERSION = 1
 #: Table 1 order; a phoneme is sent as its index here (changing it needs a new version).
 SYMBOLS = tuple(s for s in PHONEMES if s != SILENCE)
@@ -38,6 +39,7 @@ WORD, PHONE, SILENCE_EVENT, EXPRESSION, BLINK, BROW, END = range(7)
 EVENT_NAMES = ("word", "phoneme", "silence", "expression", "blink", "brow", "end")
 PAUSES = (None, False, True)  # the pauses before a word: no more, short (comma), long (stop)
 END_OF_WORD = 256  # the text alphabet: bytes 0-255 (UTF-8), then this
+MAX_IPA_BYTES = 32  # one phoneme's IPA, UTF-8
 #: Which part of the stream each coded symbol belongs to (the bitrate bench's split).
 PART_PHONEMES, PART_TEXT, PART_ANIMATION = "phonemes", "text", "animation"
 
@@ -56,6 +58,11 @@ class Header:
     @property
     def recorded(self) -> bool:
         return self.voice == RECORDED
+
+    @property
+    def ipa(self) -> bool:
+        """Whether its phonemes are IPA (a language other than US English)."""
+        return self.voice not in (RECORDED, US_ENGLISH)
 
     def pack(self) -> bytes:
         voice = self.voice.encode("ascii")
@@ -96,6 +103,7 @@ class _Models:
         self.stress = {v: Model(len(STRESSES)) for v in (False, True)}
         self.duration = {k: lengths_model() for k in range(4)}
         self.letters: dict[str, Model] = {}
+        self.ipa: dict[int | None, Model] = {}  # an IPA phoneme's bytes, after the last
         self.pause = Model(len(PAUSES))
         self.select = Model(len(NAMES))
         self.intensity = Model(MAX_INTENSITY + 1)
@@ -124,10 +132,16 @@ class _Models:
         return self.letters[key]
 
 
+    def ipa_after(self, prev: int | None) -> Model:
+        if prev not in self.ipa:
+            self.ipa[prev] = Model(END_OF_WORD + 1)
+        return self.ipa[prev]
+
+
 def _duration_class(symbol: str, stress: int | None) -> int:
     if symbol == SILENCE:
         return 0
-    if not PHONEMES[symbol].is_vowel:
+    if not is_vowel(symbol):
         return 1
     return 3 if stress in (1, 2) else 2
 
@@ -157,8 +171,10 @@ def _timed_events(life: Gestures) -> list[tuple[int, int, tuple]]:
     return sorted(events, key=lambda e: (e[0], e[1]))
 
 
-def encode_utterance(u: Performance, sample_rate: int) -> tuple[bytes, dict[str, float]]:
-    """The coded utterance, and the bits of information each part took."""
+def encode_utterance(u: Performance, sample_rate: int,
+                     ipa: bool = False) -> tuple[bytes, dict[str, float]]:
+    """The coded utterance, and the bits of information each part took; with `ipa` (a
+    language other than US English: Header.ipa) each phoneme as its IPA's bytes."""
     if len(u.timeline) + len(u.gestures.blinks) + len(u.gestures.brows) > MAX_EVENTS or \
             u.duration > MAX_UTTERANCE_SECONDS:
         raise SnhcError(f"the utterance is longer than a stream's {MAX_EVENTS} events or "
@@ -214,9 +230,12 @@ def encode_utterance(u: Performance, sample_rate: int) -> tuple[bytes, dict[str,
                 enc.symbol(m.letter_after(prev), END_OF_WORD, PART_TEXT)
                 prev_phone = "^"
             event(PHONE, PART_PHONEMES)
-            enc.symbol(m.phone_after(prev_phone), SYMBOLS.index(seg.symbol), PART_PHONEMES)
-            is_vowel = PHONEMES[seg.symbol].is_vowel
-            enc.symbol(m.stress[is_vowel], STRESSES.index(seg.stress), PART_PHONEMES)
+            if ipa:
+                _encode_ipa(enc, m, seg.symbol)
+            else:
+                enc.symbol(m.phone_after(prev_phone), SYMBOLS.index(seg.symbol), PART_PHONEMES)
+            enc.symbol(m.stress[is_vowel(seg.symbol)], STRESSES.index(seg.stress),
+                       PART_PHONEMES)
             prev_phone = seg.symbol
         if start != clock:
             raise ValueError(f"the timeline has a gap or overlap at {seg.start}")
@@ -228,6 +247,30 @@ def encode_utterance(u: Performance, sample_rate: int) -> tuple[bytes, dict[str,
     for long in pauses[-1] + [None]:  # after the last word
         enc.symbol(m.pause, PAUSES.index(long), PART_TEXT)
     return enc.finish(), dict(enc.cost)
+
+
+def _encode_ipa(enc: Encoder, m: _Models, symbol: str) -> None:
+    data = ipa_of(symbol).encode("utf-8")
+    if not is_ipa(symbol) or not 0 < len(data) <= MAX_IPA_BYTES:
+        raise SnhcError(f"the phoneme {symbol!r} cannot be sent as IPA")
+    prev = None
+    for byte in data:
+        enc.symbol(m.ipa_after(prev), byte, PART_PHONEMES)
+        prev = byte
+    enc.symbol(m.ipa_after(prev), END_OF_WORD, PART_PHONEMES)
+
+
+def _decode_ipa(dec: Decoder, m: _Models) -> str:
+    data, prev = bytearray(), None
+    while (byte := dec.symbol(m.ipa_after(prev))) != END_OF_WORD:
+        if len(data) >= MAX_IPA_BYTES:
+            raise CodingError(f"a phoneme longer than {MAX_IPA_BYTES} bytes")
+        data.append(byte)
+        prev = byte
+    try:
+        return ipa_symbol(data.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise CodingError("a phoneme that is not UTF-8") from None
 
 
 def _pauses_before_words(tokens: tuple[Token, ...]) -> list[list[bool]]:
@@ -244,8 +287,9 @@ def _pauses_before_words(tokens: tuple[Token, ...]) -> list[list[bool]]:
 
 # ---- decoding ----------------------------------------------------------------------------
 
-def decode_utterance(data: bytes, sample_rate: int) -> Performance:
-    """The utterance coded in `data`; CodingError if it is not one."""
+def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Performance:
+    """The utterance coded in `data` (`ipa`: as encode_utterance); CodingError if it is
+    not one."""
     dec, m = Decoder(data), _Models()
     seed = dec.uint(m.lengths["seed"])
     start = _expression(dec.symbol(m.select), dec.symbol(m.intensity))
@@ -299,8 +343,8 @@ def decode_utterance(data: bytes, sample_rate: int) -> Performance:
         else:  # PHONE
             if not words:
                 raise CodingError("a phoneme before the first word")
-            symbol = SYMBOLS[dec.symbol(m.phone_after(prev_phone))]
-            stress = STRESSES[dec.symbol(m.stress[PHONEMES[symbol].is_vowel])]
+            symbol = _decode_ipa(dec, m) if ipa else SYMBOLS[dec.symbol(m.phone_after(prev_phone))]
+            stress = STRESSES[dec.symbol(m.stress[is_vowel(symbol)])]
             word, index = words[-1][0], len(words) - 1
             if len(words[-1][1]) >= MAX_WORD_PHONEMES:
                 raise CodingError(f"a word of more than {MAX_WORD_PHONEMES} phonemes")

@@ -50,7 +50,7 @@ class StreamWriter:
             out += self.header_packet()
         if self.header.recorded:
             out += self._audio(u)
-        payload, cost = encode_utterance(u, self.header.sample_rate)
+        payload, cost = encode_utterance(u, self.header.sample_rate, self.header.ipa)
         for part, bits in cost.items():
             self.cost[part] = self.cost.get(part, 0.0) + bits
         self.since_header = (self.since_header or 0.0) + u.samples / self.header.sample_rate
@@ -137,7 +137,7 @@ class StreamReader:
 
     def _utterance(self, payload: bytes) -> Performance:
         """The utterance, with its recorded audio when the stream carries it."""
-        u = decode_utterance(payload, self.header.sample_rate)
+        u = decode_utterance(payload, self.header.sample_rate, self.header.ipa)
         if not self.header.recorded:
             return u
         coded, self._audio = self._audio, None
