@@ -269,6 +269,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     sub.add_parser("languages", help="list the languages (espeak-ng's codes and names)")
 
+    bt = sub.add_parser("batch", help="render many jobs (JOBS.jsonl or .csv) on Dask: a local "
+                                      "cluster of worker processes, or an existing one")
+    bt.add_argument("jobs", type=Path, help="one JSON object a line (or CSV with a header): "
+                                            '{"id": "intro", "text": "...", say options...}')
+    bt.add_argument("-o", "--output", type=Path, required=True,
+                    help="the folder for ID.mp4 (and ID.json, ...) and batch.json")
+    engine = bt.add_mutually_exclusive_group()
+    engine.add_argument("--workers", type=int, help="worker processes of the local cluster "
+                                                    "(default: one per core)")
+    engine.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                        help="submit to an existing Dask cluster's scheduler instead")
+    bt.add_argument("--dashboard", action="store_true", help="print the Dask dashboard's URL")
     return parser
 
 

@@ -204,6 +204,20 @@ def cmd_preview(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_batch(args: argparse.Namespace) -> int:
+    """Exit 0 only when every job succeeded (1: some failed; batch.json says which)."""
+    from . import batch
+    if args.workers is not None and args.workers < 1:
+        raise SnhcError(f"--workers {args.workers} must be at least 1")
+    jobs = batch.read_jobs(args.jobs)
+    summary = batch.run(jobs, args.output, args.workers, args.scheduler, args.dashboard,
+                        announce=_say)
+    _say(f"{summary.done} rendered, {summary.skipped} unchanged, {summary.failed} failed; "
+         f"{summary.video_seconds:.1f} s of video in {summary.seconds:.1f} s "
+         f"({args.output / batch.RECORD})")
+    return 1 if summary.failed else 0
+
+
 def cmd_languages(args: argparse.Namespace) -> int:
     """Every language: code, scripts, name; the default first."""
     table = languages.languages()
@@ -309,7 +323,7 @@ def main(argv: list[str] | None = None) -> int:
                     "send": cmd_send, "receive": cmd_receive, "relay": cmd_relay,
                     "render": cmd_render, "fit": cmd_fit, "sheet": cmd_sheet,
                     "preview": cmd_preview, "phonemes": cmd_phonemes,
-                    "languages": cmd_languages}
+                    "languages": cmd_languages, "batch": cmd_batch}
         return commands[args.command](args)
     except SnhcError as exc:
         print(f"snhc-gl: {exc}", file=sys.stderr)

@@ -35,7 +35,7 @@ LAYERS = [
     ["parts", "play"],
     ["options"],
     ["arguments", "pipeline"],
-    ["preview"],
+    ["preview", "batch"],
     ["cli"],
 ]
 RANK = {name: rank for rank, names in enumerate(LAYERS) for name in names}
@@ -92,7 +92,7 @@ def test_the_stream_codes_performances_without_animation_or_rendering():
 
 
 def test_only_the_app_knows_the_whole_chain():
-    app = {"pipeline", "preview", "cli"}
+    app = {"pipeline", "preview", "batch", "cli"}
     for name, path in MODULES.items():
         if name not in app:
             assert not imports_of(path) & app, name

@@ -1,0 +1,216 @@
+"""Batch rendering on Dask: a LocalCluster batch equals the same `say` calls, a bad job
+fails alone, a rerun skips what is done and redoes what changed, a scheduler and two
+workers started as their own processes render without the client's files, a killed
+worker's job is retried, and malformed job lines are one line naming the line."""
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("distributed")
+
+from snhc_gl import batch  # noqa: E402
+from snhc_gl.cli import main  # noqa: E402
+
+ASSETS = Path(__file__).resolve().parents[1] / "assets"
+SMALL = "128x150"
+
+
+def _jobs(path: Path, rows) -> Path:
+    path.write_text("".join(json.dumps(r, ensure_ascii=False) + "\n" for r in rows),
+                    encoding="utf-8")
+    return path
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory):
+    """A job folder with a face model and its photo beside the jobs."""
+    d = tmp_path_factory.mktemp("jobs")
+    for name in ("grace_hopper.face.json", "grace_hopper.jpg"):
+        shutil.copy(ASSETS / name, d / name)
+    return d
+
+
+ROWS = [
+    {"id": "hello", "text": "Hello there, my friend.", "trace": True, "size": SMALL},
+    {"id": "guten", "text": "Guten Morgen.", "lang": "de", "trace": True, "wav": True,
+     "size": SMALL, "seed": 3},
+    {"id": "face", "text": "[joy] Bob put my map on the car.", "face": "grace_hopper.face.json",
+     "trace": True, "cues": "json", "size": SMALL, "no_blinks": True},
+    {"id": "mute", "text": "!!! ???", "trace": True, "size": SMALL},  # nothing to speak
+]
+
+
+@pytest.fixture(scope="module")
+def local_batch(folder, tmp_path_factory):
+    out = tmp_path_factory.mktemp("out")
+    code = main(["batch", str(_jobs(folder / "jobs.jsonl", ROWS)), "-o", str(out),
+                 "--workers", "2"])
+    return code, out
+
+
+def test_a_local_cluster_batch_equals_say_and_a_bad_job_fails_alone(local_batch, folder,
+                                                                    tmp_path):
+    code, out = local_batch
+    assert code == 1  # one job failed
+    record = json.loads((out / "batch.json").read_text())["jobs"]
+    assert {k: v["status"] for k, v in record.items()} == {
+        "hello": "ok", "guten": "ok", "face": "ok", "mute": "failed"}
+    assert "no words to speak" in record["mute"]["error"] and record["mute"]["line"] == 4
+    assert sorted(record["guten"]["files"]) == ["guten.json", "guten.mp4", "guten.wav"]
+    for row in ROWS[:3]:
+        argv = ["say", row["text"], "--size", SMALL, "--trace", str(tmp_path / "t.json")]
+        argv += ["--lang", row["lang"], "--seed", "3", "--wav", str(tmp_path / "s.wav")] \
+            if "lang" in row else []
+        argv += ["--face", str(folder / row["face"]), "--no-blinks"] if "face" in row else []
+        assert main(argv) == 0
+        assert (out / f"{row['id']}.json").read_bytes() == (tmp_path / "t.json").read_bytes()
+    assert (out / "guten.wav").read_bytes() == (tmp_path / "s.wav").read_bytes()
+    assert not list(out.glob(".*.part")) and not (out / "mute.mp4").exists()
+
+
+def test_a_rerun_skips_finished_jobs_and_redoes_a_changed_one(local_batch, folder, capsys):
+    _, out = local_batch
+    before = {p.name: p.stat().st_mtime_ns for p in out.glob("*.mp4")}
+    rows = [dict(r) for r in ROWS[:3]]
+    rows[0]["text"] = "Hello again, my friend."
+    assert main(["batch", str(_jobs(folder / "jobs2.jsonl", rows)), "-o", str(out),
+                 "--workers", "1"]) == 0
+    after = {p.name: p.stat().st_mtime_ns for p in out.glob("*.mp4")}
+    assert after["hello.mp4"] != before["hello.mp4"]  # changed: rendered again
+    assert after["guten.mp4"] == before["guten.mp4"] and after["face.mp4"] == before["face.mp4"]
+    assert "1 rendered, 2 unchanged, 0 failed" in capsys.readouterr().err
+    # the face's photo changed: its job is made again
+    (folder / "grace_hopper.jpg").write_bytes((folder / "grace_hopper.jpg").read_bytes()
+                                              + b"\0")
+    jobs = batch.read_jobs(folder / "jobs2.jsonl")
+    record = json.loads((out / "batch.json").read_text())["jobs"]
+    assert [j.id for j in jobs if j.digest != record[j.id]["digest"]] == ["face"]
+
+
+@pytest.mark.parametrize("lines,message", [
+    (['{"id": "a", "text": "Hi."}', '{"id": "b", "text": "Hi."'], "line 2: not JSON"),
+    (['["a", "Hi."]'], "line 1: a job is a JSON object"),
+    (['{"text": "Hi."}'], "line 1: every job needs an id"),
+    (['{"id": "a/../b", "text": "Hi."}'], "line 1: every job needs an id"),
+    (['{"id": "a", "text": "Hi."}', "", '{"id": "a", "text": "Ho."}'], "line 3: the id 'a'"),
+    (['{"id": "a", "text": "Hi.", "colour": "red"}'], "line 1: unknown option 'colour'"),
+    (['{"id": "a"}'], "line 1: the job a has no text"),
+])
+def test_malformed_job_lines_give_their_line_number(tmp_path, lines, message):
+    jobs = tmp_path / "jobs.jsonl"
+    jobs.write_text("\n".join(lines) + "\n")
+    r = subprocess.run([sys.executable, "-m", "snhc_gl.cli", "batch", str(jobs), "-o",
+                        str(tmp_path / "out")], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and message in r.stderr, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and not (tmp_path / "out").exists()
+
+
+def test_a_csv_with_a_header_row_is_read_as_jobs(tmp_path):
+    (tmp_path / "jobs.csv").write_text('id,text,lang,trace,seed\nintro,"Hello, world.",,true,'
+                                       '4\nbonjour,Bonjour.,fr,,\n', encoding="utf-8")
+    jobs = batch.read_jobs(tmp_path / "jobs.csv")
+    assert [(j.id, j.line, j.text) for j in jobs] == [("intro", 2, "Hello, world."),
+                                                      ("bonjour", 3, "Bonjour.")]
+    assert jobs[0].options == ["--seed", "4"] and jobs[0].outputs == {"--trace": "intro.json"}
+    assert jobs[1].options == ["--lang", "fr"] and not jobs[0].error and not jobs[1].error
+
+
+def _start(*args, env=None):
+    return subprocess.Popen([sys.executable, "-m", *args], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, env=env)
+
+
+@pytest.fixture
+def cluster(tmp_path):
+    """A scheduler and two workers, each its own process with its own scratch folder."""
+    info = tmp_path / "scheduler.json"
+    procs = [_start("distributed.cli.dask_scheduler", "--scheduler-file", str(info),
+                    "--port", "0", "--host", "127.0.0.1", "--no-dashboard")]
+    deadline = time.time() + 60
+    while not info.exists():
+        assert time.time() < deadline and procs[0].poll() is None, "no scheduler"
+        time.sleep(0.1)
+    address = json.loads(info.read_text())["address"]
+    scratch = []
+    for k in range(2):
+        own = tmp_path / f"worker{k}"
+        own.mkdir()
+        scratch.append(own)
+        env = {**os.environ, "TMPDIR": str(own), "HOME": str(own)}
+        procs.append(_start("distributed.cli.dask_worker", address, "--nthreads", "1",
+                            "--no-nanny", "--no-dashboard", "--local-directory", str(own),
+                            env=env))
+    from distributed import Client
+    with Client(address, timeout=60) as c:
+        c.wait_for_workers(2, timeout=60)
+    yield address, procs, scratch
+    for p in procs:
+        p.kill()
+        p.wait()
+
+
+def test_a_scheduler_and_two_workers_render_without_the_clients_files(cluster, folder,
+                                                                      tmp_path):
+    address, _, scratch = cluster
+    own = tmp_path / "client"
+    own.mkdir()
+    for name in ("grace_hopper.face.json", "grace_hopper.jpg"):
+        shutil.copy(ASSETS / name, own / name)
+    rows = [dict(ROWS[2], id=f"clip{k}", seed=k) for k in range(3)]
+    jobs = batch.read_jobs(_jobs(own / "jobs.jsonl", rows))
+    for name in ("grace_hopper.face.json", "grace_hopper.jpg"):
+        (own / name).unlink()  # the workers can only have the face from the jobs
+    summary = batch.run(jobs, tmp_path / "out", scheduler=address, announce=lambda m: None)
+    assert (summary.done, summary.failed) == (3, 0)
+    assert all((tmp_path / "out" / f"clip{k}.mp4").stat().st_size > 1000 for k in range(3))
+    # the face travelled once to each worker that used it, into its own scratch folder
+    assert any(list(s.glob("snhc-gl-batch-*/*/grace_hopper.jpg")) for s in scratch)
+
+
+def test_a_killed_workers_job_is_retried_on_another(cluster, tmp_path):
+    address, procs, scratch = cluster
+    rows = [{"id": f"long{k}", "text": "This sentence is long enough to be killed in the "
+             "middle of being rendered, which is the point of it.", "size": SMALL,
+             "seed": k} for k in range(4)]
+    jobs = batch.read_jobs(_jobs(tmp_path / "jobs.jsonl", rows))
+    import threading
+    result = {}
+    t = threading.Thread(target=lambda: result.setdefault("s", batch.run(
+        jobs, tmp_path / "out", scheduler=address, announce=lambda m: None)))
+    t.start()
+    deadline = time.time() + 60
+    while not list(scratch[0].glob("snhc-gl-job-*")):  # worker 0 is rendering a job
+        assert time.time() < deadline, "worker 0 never started a job"
+        time.sleep(0.02)
+    procs[1].send_signal(signal.SIGKILL)  # procs[1] is worker 0
+    t.join(180)
+    summary = result["s"]
+    assert (summary.done, summary.failed) == (4, 0)
+    record = json.loads((tmp_path / "out" / "batch.json").read_text())["jobs"]
+    assert all(v["status"] == "ok" for v in record.values()) and len(record) == 4
+
+
+def test_ctrl_c_stops_cleanly_with_nothing_half_written(tmp_path):
+    rows = [{"id": f"c{k}", "text": "A sentence that takes a moment to render.", "seed": k,
+             "size": SMALL} for k in range(8)]
+    jobs = _jobs(tmp_path / "jobs.jsonl", rows)
+    p = subprocess.Popen([sys.executable, "-m", "snhc_gl.cli", "batch", str(jobs), "-o",
+                          str(tmp_path / "out"), "--workers", "1"], stderr=subprocess.PIPE,
+                         text=True)
+    assert ": ok" in p.stderr.readline()  # one job done, then Ctrl+C
+    p.send_signal(signal.SIGINT)
+    err = p.communicate(timeout=60)[1]
+    assert p.returncode == 130 and "Traceback" not in err
+    out = tmp_path / "out"
+    record = json.loads((out / "batch.json").read_text())["jobs"]
+    assert 1 <= len(record) < 8 and all(v["status"] == "ok" for v in record.values())
+    assert sorted(p.name for p in out.glob("*.mp4")) == sorted(f"{k}.mp4" for k in record)
+    assert not list(out.glob(".*.part"))
