@@ -35,6 +35,11 @@ from pathlib import Path
 from . import __version__
 from .errors import SnhcError
 
+try:
+    from distributed import WorkerPlugin
+except ImportError:  # no batch extra: run() says so in one line
+    WorkerPlugin = object
+
 log = logging.getLogger("snhc_gl")
 
 #: Outputs besides the MP4: job key -> (say option, the file it makes, from the job's id).
@@ -273,6 +278,8 @@ def run(jobs: list[Job], folder: Path, workers: int | None = None,
                                processes=True, dashboard_address=":0" if dashboard else None,
                                silence_logs=logging.ERROR)
     client = Client(cluster or scheduler)
+    if cluster is not None:
+        client.register_plugin(OneCoreEach())
     summary.startup = time.perf_counter() - started
     try:
         if dashboard:
@@ -302,6 +309,24 @@ def run(jobs: list[Job], folder: Path, workers: int | None = None,
             cluster.close()
     summary.seconds = time.perf_counter() - started
     return summary
+
+
+class OneCoreEach(WorkerPlugin):
+    """A local worker pinned to a core of its own (worker k: the k-th CPU this process may
+    use, round robin): libx264 and Mesa's rasteriser draw on one thread per CPU they see,
+    so unpinned, one worker already keeps most cores busy and a second has little left; the
+    pixels and frames are the same either way."""
+
+    name = "snhc-gl-one-core-each"
+
+    def setup(self, worker) -> None:
+        cpus = sorted(os.sched_getaffinity(0))
+        try:
+            k = int(worker.name)
+        except (TypeError, ValueError):
+            return
+        for thread in os.listdir("/proc/self/task"):  # every thread; new ones inherit it
+            os.sched_setaffinity(int(thread), {cpus[k % len(cpus)]})
 
 
 def _finish(record: dict, folder: Path, job: Job, result: dict, summary: Summary,

@@ -23,6 +23,13 @@ ASSETS = Path(__file__).resolve().parents[1] / "assets"
 SMALL = "128x150"
 
 
+def _frames(mp4: Path) -> bytes:
+    """The video's frames, decoded."""
+    import imageio_ffmpeg
+    return subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-v", "error", "-i", str(mp4),
+                           "-f", "rawvideo", "-"], capture_output=True, check=True).stdout
+
+
 def _jobs(path: Path, rows) -> Path:
     path.write_text("".join(json.dumps(r, ensure_ascii=False) + "\n" for r in rows),
                     encoding="utf-8")
@@ -66,12 +73,14 @@ def test_a_local_cluster_batch_equals_say_and_a_bad_job_fails_alone(local_batch,
     assert "no words to speak" in record["mute"]["error"] and record["mute"]["line"] == 4
     assert sorted(record["guten"]["files"]) == ["guten.json", "guten.mp4", "guten.wav"]
     for row in ROWS[:3]:
-        argv = ["say", row["text"], "--size", SMALL, "--trace", str(tmp_path / "t.json")]
+        argv = ["say", row["text"], "--size", SMALL, "--trace", str(tmp_path / "t.json"),
+                "-o", str(tmp_path / "v.mp4")]
         argv += ["--lang", row["lang"], "--seed", "3", "--wav", str(tmp_path / "s.wav")] \
             if "lang" in row else []
         argv += ["--face", str(folder / row["face"]), "--no-blinks"] if "face" in row else []
         assert main(argv) == 0
         assert (out / f"{row['id']}.json").read_bytes() == (tmp_path / "t.json").read_bytes()
+        assert _frames(out / f"{row['id']}.mp4") == _frames(tmp_path / "v.mp4")
     assert (out / "guten.wav").read_bytes() == (tmp_path / "s.wav").read_bytes()
     assert not list(out.glob(".*.part")) and not (out / "mute.mp4").exists()
 
