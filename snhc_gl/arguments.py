@@ -286,11 +286,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def language_of(args: argparse.Namespace) -> str:
     """The language code a command names (checked: one line naming the nearest codes)."""
-    code = languages.find(getattr(args, "lang", languages.DEFAULT)).code
-    if getattr(args, "audio", None) is not None and code != languages.DEFAULT:
-        raise SnhcError("recorded speech is aligned in US English only (pocketsphinx's "
-                        "model); leave out --lang, or speak the text with --lang and no --audio")
-    return code
+    return languages.find(getattr(args, "lang", languages.DEFAULT)).code
 
 
 def options_of(args: argparse.Namespace, with_outputs: bool = True) -> SayOptions:

@@ -230,7 +230,7 @@ def cmd_languages(args: argparse.Namespace) -> int:
 def cmd_phonemes(args: argparse.Namespace) -> int:
     code = language_of(args)
     if args.audio is not None:
-        return _aligned_phonemes(args)
+        return _aligned_phonemes(args, code)
     if code == languages.DEFAULT:
         tokens = ttp.transcribe(read_text(args), use_lexicon=not args.no_lexicon)
     else:  # the words' sounds are what espeak-ng speaks
@@ -268,17 +268,17 @@ def cmd_phonemes(args: argparse.Namespace) -> int:
     return 0
 
 
-def _aligned_phonemes(args: argparse.Namespace) -> int:
+def _aligned_phonemes(args: argparse.Namespace, language: str) -> int:
     """`phonemes --audio`: the words and phonemes of a recording with their times."""
-    from .prepare import prepare
-    perf = prepare(source_of(args))
+    from .prepare import Voice, prepare
+    perf = prepare(source_of(args), voice=Voice(language=language))
     words: dict[int, dict] = {}
     for p in perf.timeline:
         if p.word_index < 0:
             continue
         w = words.setdefault(p.word_index, {"word": p.word, "start": p.start, "phonemes": []})
         w["end"] = p.end
-        w["phonemes"].append({"symbol": p.symbol, "start": p.start, "end": p.end,
+        w["phonemes"].append({"symbol": shown(p.symbol), "start": p.start, "end": p.end,
                               "stress": p.stress})
     rows = list(words.values())
     if args.json:

@@ -65,15 +65,19 @@ def prepare(source: str | Recording | tuple[Header, Performance], seed: int = 0,
     if isinstance(source, str):
         return _from_text(source, seed, voice, gestures)
     if isinstance(source, Recording):
-        return _from_recording(source, seed, gestures)
+        return _from_recording(source, seed, voice, gestures)
     return _from_stream(*source)
 
 
-def _from_recording(rec: Recording, seed: int, options: GestureOptions) -> Performance:
+def _from_recording(rec: Recording, seed: int, voice: Voice,
+                    options: GestureOptions) -> Performance:
     """Nothing is synthesised: the recording is the audio, and the face follows the
     phonemes aligned to it (timing "alignment"), or recognised from it ("recognition")."""
     from . import alignment, recognise
     _check_seed(seed)
+    lang = languages.find(voice.language)
+    if not lang.own_front_end:
+        return _warped_recording(rec, seed, voice, lang, options)
     tokens = ttp.transcribe(rec.transcript) if rec.transcript is not None else None
     samples, rate, audio16k = recognise.read_audio(rec.audio)
     duration = len(samples) / rate
@@ -93,6 +97,25 @@ def _from_recording(rec: Recording, seed: int, options: GestureOptions) -> Perfo
     return Performance(seed, tokens, timeline,
                        plan_gestures(tokens, timeline, duration, seed, options),
                        len(samples), rate, timing, samples)
+
+
+def _warped_recording(rec: Recording, seed: int, voice: Voice, lang: languages.Language,
+                      options: GestureOptions) -> Performance:
+    """A recording in a language with no recogniser model: its transcript spoken by
+    espeak-ng, and that rendering's phoneme times warped onto the recording (dtw.py)."""
+    from . import dtw, recognise
+    if rec.transcript is None:
+        raise SnhcError(f"a recording in {lang.name} needs its transcript (phones are "
+                        "recognised from the audio alone in US English only)")
+    tokens, spoken = speak(transcribe(rec.transcript, lang.code), lang, voice.rate_wpm,
+                           voice.pitch)
+    samples, rate, audio16k = recognise.read_audio(rec.audio)
+    duration = len(samples) / rate
+    timeline = recognise.timeline(dtw.align(spoken.phonemes, spoken.samples,
+                                            spoken.sample_rate, audio16k), duration)
+    return Performance(seed, tokens, timeline,
+                       plan_gestures(tokens, timeline, duration, seed, options),
+                       len(samples), rate, "alignment", samples, lang.code)
 
 
 #: A text is spoken in parts of about this many words (a minute of speech), each cut at the

@@ -7,6 +7,7 @@ import difflib
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -199,7 +200,73 @@ def test_tags_work_and_other_scripts_are_dropped_with_one_warning(caplog):
     assert caplog.text.count("dropped") == 1
 
 
+@pytest.fixture(scope="module")
+def variant_recordings(tmp_path_factory):
+    """"Recordings" in German and Russian by another voice (espeak-ng's f4 variant, slower,
+    higher), each with its own phoneme times: ground truth for the warp."""
+    import wave
+    from dataclasses import replace
+    from snhc_gl import speech_in
+    from snhc_gl.ttp import scripts
+    out = {}
+    for code in ("de", "ru"):
+        lang = languages.find(code)
+        text = TEN[code][0]
+        _, said = speech_in.speak_in(scripts.transcribe_in(text, lang.scripts),
+                                     replace(lang, voice=lang.voice + "+f4"), 140, 70)
+        path = tmp_path_factory.mktemp("rec") / f"{code}.wav"
+        with wave.open(str(path), "wb") as w:
+            w.setnchannels(1)
+            w.setsampwidth(2)
+            w.setframerate(said.sample_rate)
+            w.writeframes(said.samples.tobytes())
+        out[code] = (path, text, [p for p in said.phonemes if p.symbol != SILENCE])
+    return out
+
+
+@pytest.mark.parametrize("code", ["de", "ru"])
+def test_a_recording_in_another_language_is_warped_onto_its_transcript(variant_recordings,
+                                                                       code):
+    """No recogniser model: espeak-ng's rendering of the transcript is warped onto the
+    recording (DTW of MFCCs and their deltas); measured 83% (de), 90% (ru) within 40 ms."""
+    from snhc_gl.prepare import Recording
+    path, text, truth = variant_recordings[code]
+    perf = prepare(Recording(path, text), voice=Voice(language=code))
+    assert perf.timing == "alignment" and perf.language == code
+    got = [p for p in perf.timeline if p.symbol != SILENCE]
+    blocks = difflib.SequenceMatcher(None, [p.symbol for p in truth],
+                                     [p.symbol for p in got], autojunk=False)
+    pairs = [(truth[a + k], got[b + k]) for a, b, n in blocks.get_matching_blocks()
+             for k in range(n)]
+    assert len(pairs) >= 0.9 * len(truth)  # a phoneme squeezed to nothing is not drawn
+    near = sum(abs(g.start - t.start) <= 0.040 for t, g in pairs)
+    assert near / len(truth) >= 0.75, near / len(truth)
+
+
+def test_a_human_reader_warped_as_british_english_agrees_with_forced_alignment():
+    """The LibriVox reader, aligned by the warp (--lang en-gb) and by pocketsphinx (en-us):
+    their word onsets agree (median 28 and 45 ms on the two clips)."""
+    pytest.importorskip("pocketsphinx")
+    from pathlib import Path
+    from snhc_gl.prepare import Recording
+    for clip in ("sense_and_sensibility_0880", "sense_and_sensibility_0930"):
+        wav = Path(__file__).parent / "fixtures" / f"{clip}.wav"
+        text = wav.with_suffix(".txt").read_text().strip()
+        starts = []
+        for lang in ("en-us", "en-gb"):
+            perf = prepare(Recording(wav, text), voice=Voice(language=lang))
+            first = {}
+            for p in perf.timeline:
+                if p.word_index >= 0:
+                    first.setdefault(p.word_index, p.start)
+            starts.append(first)
+        gaps = sorted(abs(starts[0][i] - starts[1][i]) for i in starts[1] if i in starts[0])
+        assert len(gaps) >= 6 and gaps[len(gaps) // 2] < 0.060, (clip, gaps)
+
+
 @pytest.mark.parametrize("args,message", [
+    (["say", "--audio", str(Path(__file__).parent / "fixtures" / "sense_and_sensibility_0880.wav"),
+      "--lang", "de", "--trace", "x.json"], "needs its transcript"),
     (["say", "--lang", "deu", "Hallo", "--trace", "x.json"], "nearest: "),
     (["say", "--lang", "ru", "Hello there", "--trace", "x.json"], "no words to speak"),
     (["phonemes", "--lang", "klingon", "qapla"], "no language"),

@@ -27,7 +27,7 @@ LAYERS = [
      "ttp.score"],
     ["ttp", "ttp.scripts", "face", "landmarks", "stream.audio", "languages"],
     ["speech", "recognise", "fit", "idle", "mouth", "stream.codec"],
-    ["stream.session", "animate", "render", "overlay", "alignment", "speech_in"],
+    ["stream.session", "animate", "render", "overlay", "alignment", "speech_in", "dtw"],
     ["stream.link", "render.gl", "render.cpu", "fapframes"],
     ["render.registry", "sheet"],
     # the app: preparing performances, playing them into sinks, the commands

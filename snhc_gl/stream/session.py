@@ -14,7 +14,7 @@ from ..errors import SnhcError
 from ..limits import MAX_AUDIO_BYTES, MAX_STREAM_BYTES, MAX_STREAM_SECONDS
 from ..performance import Performance
 from .arith import CodingError
-from .codec import Header, decode_utterance, encode_utterance
+from .codec import US_ENGLISH, Header, decode_utterance, encode_utterance
 from . import audio
 from .packets import AUDIO, END, HEADER, MAX_PAYLOAD, UTTERANCE, Packet, PacketReader
 
@@ -60,6 +60,9 @@ class StreamWriter:
         if u.timing not in TIMINGS or u.audio is None or u.sample_rate != self.header.sample_rate:
             raise SnhcError("a stream of recorded speech carries only recorded utterances "
                             f"at {self.header.sample_rate} Hz")
+        if u.language != US_ENGLISH:  # its phonemes are coded as Table 1's
+            raise SnhcError("a recording in another language than US English cannot be "
+                            "streamed yet; render it with say --audio --lang")
         coded = audio.encode(u.audio, u.sample_rate)
         self.cost[PART_AUDIO] = self.cost.get(PART_AUDIO, 0.0) + 8 * len(coded)
         step = MAX_PAYLOAD - 2
