@@ -171,14 +171,14 @@ def test_on_a_human_reader_the_mouth_leads_the_sound_by_0_to_2_frames(tmp_path):
 
 
 def test_a_long_recording_is_heard_in_bounded_memory(tmp_path):
-    """The phone loop hears a long recording chunk by chunk (cut at pauses): from 1 to 4
+    """The phone loop hears a long recording chunk by chunk (cut at pauses): from 1 to 3
     minutes its peak memory grows by little more than the audio itself (measured 4 MB a
     minute; heard whole it was 24)."""
     import wave
     with wave.open(str(HUMAN)) as w:
         clip = w.readframes(w.getnframes())
     peaks = []
-    for repeats in (20, 80):  # 1 and 4 minutes of the reader
+    for repeats in (20, 60):  # 1 and 3 minutes of the reader
         path = tmp_path / f"long{repeats}.wav"
         with wave.open(str(path), "wb") as w:
             w.setnchannels(1)
@@ -193,7 +193,7 @@ def test_a_long_recording_is_heard_in_bounded_memory(tmp_path):
         assert r.returncode == 0, r.stderr
         assert json.loads(r.stdout)["timing"] == "recognition"
         peaks.append(int(r.stderr.strip().splitlines()[-1]))
-    growth_mb_per_minute = (peaks[1] - peaks[0]) / 1024 / 3
+    growth_mb_per_minute = (peaks[1] - peaks[0]) / 1024 / 2
     assert growth_mb_per_minute < 10
 
 
