@@ -170,6 +170,18 @@ def test_on_a_human_reader_the_mouth_leads_the_sound_by_0_to_2_frames(tmp_path):
     assert 0 <= lag <= 2 and corr(lag) > 0.3
 
 
+def _peak_of(*args):
+    """A CLI run in a fresh process: (its result, its peak memory in kB, printed last on
+    its stderr from /proc/self/status)."""
+    measured = ("import re, sys; from snhc_gl.cli import main; code = main(sys.argv[1:]); "
+                "print(re.search(r'VmHWM:\\s+(\\d+)', open('/proc/self/status').read())[1], "
+                "file=sys.stderr); sys.exit(code)")
+    r = subprocess.run([sys.executable, "-c", measured, *args], capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    return r, int(r.stderr.strip().splitlines()[-1])
+
+
 def test_a_long_recording_is_heard_in_bounded_memory(tmp_path):
     """The phone loop hears a long recording chunk by chunk (cut at pauses): from 1 to 3
     minutes its peak memory grows by little more than the audio itself (measured 4 MB a
@@ -185,14 +197,9 @@ def test_a_long_recording_is_heard_in_bounded_memory(tmp_path):
             w.setsampwidth(2)
             w.setframerate(16000)
             w.writeframes(clip * repeats)
-        measured = ("import re, sys; from snhc_gl.cli import main; code = main(sys.argv[1:]); "
-                    "print(re.search(r'VmHWM:\\s+(\\d+)', open('/proc/self/status').read())[1],"
-                    " file=sys.stderr); sys.exit(code)")
-        r = subprocess.run([sys.executable, "-c", measured, "phonemes", "--audio", str(path),
-                            "--json"], capture_output=True, text=True, timeout=300)
-        assert r.returncode == 0, r.stderr
+        r, peak = _peak_of("phonemes", "--audio", str(path), "--json")
         assert json.loads(r.stdout)["timing"] == "recognition"
-        peaks.append(int(r.stderr.strip().splitlines()[-1]))
+        peaks.append(peak)
     growth_mb_per_minute = (peaks[1] - peaks[0]) / 1024 / 2
     assert growth_mb_per_minute < 10
 
@@ -207,15 +214,9 @@ def test_a_long_recording_with_its_transcript_is_aligned_span_by_span(tmp_path):
     wav = tmp_path / "story.wav"
     ref = bench.flite_sentences([("slt", s) for s in bench.sentences_of(
         bench.STORY.read_text())], wav)
-    measured = ("import re, sys; from snhc_gl.cli import main; code = main(sys.argv[1:]); "
-                "print(re.search(r'VmHWM:\\s+(\\d+)', open('/proc/self/status').read())[1], "
-                "file=sys.stderr); sys.exit(code)")
-    r = subprocess.run([sys.executable, "-c", measured, "phonemes", "--audio", str(wav), "-f",
-                        str(bench.STORY), "--json"], capture_output=True, text=True,
-                       timeout=300)
-    assert r.returncode == 0, r.stderr
+    r, peak = _peak_of("phonemes", "--audio", str(wav), "-f", str(bench.STORY), "--json")
     assert r.stderr.strip().isdigit(), r.stderr  # no warning: every span aligned
-    assert int(r.stderr) < 200 * 1024
+    assert peak < 200 * 1024
     out = json.loads(r.stdout)
     assert out["timing"] == "alignment" and out["audio_seconds"] > 100
     got = [(p["symbol"], p["start"]) for w in out["words"] for p in w["phonemes"]]
