@@ -137,8 +137,7 @@ def _job(row, n: int, path: Path) -> Job:
         if _true(row.get(key)):
             job.outputs[option] = name.format(id=ident)
     if row.get("cues") not in (None, False, "", "false", "0", "no"):
-        fmt = "tsv" if _true(row["cues"]) and str(row["cues"]).lower() not in CUE_FORMATS \
-            else str(row["cues"]).lower()
+        fmt = "tsv" if _true(row["cues"]) else str(row["cues"]).lower()
         if fmt not in CUE_FORMATS:
             raise SnhcError(f"{where}: cues is one of {', '.join(CUE_FORMATS)} (or true)")
         job.outputs["--cues"] = f"{ident}.cues.{fmt}"

@@ -8,7 +8,11 @@ recorded one, and so each phoneme's onset.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
+
+from .phonetics import SILENCE
 
 RATE = 16000
 HOP = 160  # 10 ms
@@ -113,8 +117,6 @@ def voiced(feats: np.ndarray, margin: int = 5) -> tuple[int, int]:
 def align(timeline, synthetic: np.ndarray, rate: int, audio16k: np.ndarray):
     """The phonemes of a synthetic timeline (its audio at `rate`) with their times moved to
     where the recording says them."""
-    from dataclasses import replace
-    from .phonetics import SILENCE
     a, b = features(resample(synthetic, rate)), features(audio16k)
     (sa, ea), (sb, eb) = voiced(a), voiced(b)
     path = warp(a[sa:ea], b[sb:eb]) + sb

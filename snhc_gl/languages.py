@@ -80,9 +80,9 @@ def _aliases() -> dict[str, str]:
     out: dict[str, str] = {}
     for lang in table.values():
         out.setdefault(lang.voice.rsplit("/", 1)[-1].lower(), lang.code)
-    for name, codes, identifier in _espeak.voices():
-        for code in codes[1:]:
-            if codes and codes[0].lower() in table:
+    for _, codes, _ in _espeak.voices():
+        if codes and codes[0].lower() in table:
+            for code in codes[1:]:
                 out.setdefault(code.lower(), codes[0].lower())
     return {k: v for k, v in out.items() if k not in table}
 

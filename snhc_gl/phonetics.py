@@ -182,11 +182,11 @@ def ipa_of(symbol: str) -> str:
 
 def shown(symbol: str) -> str:
     """The symbol as outputs show it: Table 1's, or the IPA itself."""
-    return symbol[1:-1] if is_ipa(symbol) else symbol
+    return ipa_of(symbol) if is_ipa(symbol) else symbol
 
 
 def is_vowel(symbol: str) -> bool:
-    return ipa.is_vowel(symbol[1:-1]) if is_ipa(symbol) else PHONEMES[symbol].is_vowel
+    return ipa.is_vowel(ipa_of(symbol)) if is_ipa(symbol) else PHONEMES[symbol].is_vowel
 
 
 def viseme_of(symbol: str) -> Viseme:
@@ -195,7 +195,7 @@ def viseme_of(symbol: str) -> Viseme:
     if symbol == SILENCE:
         return Viseme.SILENCE
     if is_ipa(symbol):
-        shown_as = ipa.parts(symbol[1:-1])
+        shown_as = ipa.parts(ipa_of(symbol))
         return Viseme(ipa.viseme(shown_as[0])) if shown_as else Viseme.SILENCE
     try:
         return Viseme(_VISEME_OF[symbol])
@@ -208,7 +208,7 @@ def split_diphthong(symbol: str, start: float, end: float) -> list[tuple[str, fl
     """The parts of a phoneme as (symbol, start, end); a diphthong gives two, shorter first
     (an IPA diphthong of three vowels: the first part as long, the others sharing the rest)."""
     if is_ipa(symbol):
-        shown_as = ipa.parts(symbol[1:-1])
+        shown_as = ipa.parts(ipa_of(symbol))
         if len(shown_as) < 2:
             return [(symbol, start, end)]
         mid = start + (end - start) * DIPHTHONG_FIRST_SHARE

@@ -4,7 +4,6 @@ loop into its sinks (play.py, sinks.py). docs/architecture.md has the map."""
 
 from __future__ import annotations
 
-import functools
 import logging
 import tempfile
 from collections.abc import Callable, Iterable, Iterator
@@ -176,24 +175,24 @@ def send(address: tuple[str, int], texts: Iterable[str] | Recording, opts: SayOp
     if isinstance(texts, Recording):
         recorded = prepare(texts, opts.seed, opts.voice, opts.gestures)
         writer = StreamWriter(stream_header(face, opts, recorded))
-        spoken: Iterable[Callable[[], Iterable[Performance]]] = [lambda: [recorded]]
+        spoken: Iterable[tuple[str, Iterable[Performance]]] = [("", [recorded])]
     else:
         writer = StreamWriter(stream_header(face, opts))
-        spoken = (functools.partial(performances, text, replace(
-            opts, seed=(opts.seed + i) % (MAX_SEED + 1))) for i, text in enumerate(texts))
+        spoken = ((text, performances(text, replace(opts, seed=(opts.seed + i) % (MAX_SEED + 1))))
+                  for i, text in enumerate(texts))  # each text prepared as it is reached
     count = 0
 
     def packets():
         nonlocal count
-        for made in spoken:
+        for text, made in spoken:
             try:
-                for perf in made():
+                for perf in made:
                     count += 1
                     yield writer.utterance(perf)
             except SnhcError as exc:
                 if not skip_bad:
                     raise
-                log.warning("skipped %r: %s", made.args[0][:40], exc)
+                log.warning("skipped %r: %s", text[:40], exc)
         yield writer.end()
     sent = link.send(address, writer.header_packet(), packets())
     return count, sent

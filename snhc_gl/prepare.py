@@ -185,11 +185,12 @@ def _from_text(text: str, seed: int, voice: Voice, options: GestureOptions) -> P
 
 def _from_tokens(tokens: tuple[ttp.Token, ...], seed: int, voice: Voice,
                  options: GestureOptions) -> Performance:
-    tokens, spoken = speak(tokens, languages.find(voice.language), voice.rate_wpm, voice.pitch)
+    lang = languages.find(voice.language)
+    tokens, spoken = speak(tokens, lang, voice.rate_wpm, voice.pitch)
     return Performance(seed, tokens, spoken.phonemes,
                        plan_gestures(tokens, spoken.phonemes, spoken.duration, seed, options),
                        len(spoken.samples), spoken.sample_rate, "synthesis", spoken.samples,
-                       languages.find(voice.language).code)
+                       lang.code)
 
 
 def speak(tokens: tuple[ttp.Token, ...], lang: languages.Language, rate_wpm: int,

@@ -22,7 +22,7 @@ from . import _espeak, ipa
 from .errors import SnhcError
 from .languages import Language
 from .performance import Timed
-from .phonetics import SILENCE, ipa_symbol
+from .phonetics import SILENCE, ipa_of, ipa_symbol
 from .speech import LEAD_IN, SAMPLE_RATE, Speech, check_voice, share_zero_length, \
     whole_milliseconds
 from .ttp import Pause, Sound, Token, Word
@@ -104,22 +104,14 @@ def _phonemes(events, spans: list[tuple[int, int]], lead: int):
         elif not ipa.base(name):  # a diacritic on its own (ʲ, ː, a tone): the last one's
             if sounds[word]:
                 last = sounds[word][-1]
-                sounds[word][-1] = Sound(ipa_symbol(_bare(last.symbol) + name), last.stress)
+                sounds[word][-1] = Sound(ipa_symbol(ipa_of(last.symbol) + name), last.stress)
         else:
-            stress = ipa.STRESS.get(name[0])
             bare = name.lstrip("ˈˌ")
-            if ipa.is_vowel(bare) and stress is None:
-                stress = 0
-            elif not ipa.is_vowel(bare):
-                stress = None
+            stress = ipa.STRESS.get(name[0], 0) if ipa.is_vowel(bare) else None
             sounds[word].append(Sound(ipa_symbol(bare), stress))
             onsets[word].append(t)
             bounds.append(t)
     return sounds, onsets, sorted(bounds)
-
-
-def _bare(symbol: str) -> str:
-    return symbol[1:-1]
 
 
 def _timeline(phonemes, bounds: list[float], duration: float) -> tuple[Timed, ...]:
