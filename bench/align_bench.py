@@ -31,9 +31,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from snhc_gl import alignment, animate, recognise, ttp  # noqa: E402
-from snhc_gl.phonetics import SILENCE, split_diphthong, viseme_of  # noqa: E402
-from snhc_gl.prepare import Recording, prepare  # noqa: E402
+from snhc_gl import ttp  # noqa: E402
+from snhc_gl.animation import animate
+from snhc_gl.core.phonetics import SILENCE, split_diphthong, viseme_of  # noqa: E402
+from snhc_gl.engine.performances import Recording, prepare  # noqa: E402
+from snhc_gl.recorded import alignment, recognise
 
 SENTENCES = [
     "Bob put my map on the car.",
@@ -179,7 +181,7 @@ def run_long(voices=VOICES) -> dict:
         _add(totals, "aligned", ref, onsets(perf), _base)
         (Path(d) / "text.txt").write_text(text)
         t = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "snhc_gl.cli", "say", "--audio", str(wav), "-f",
+        subprocess.run([sys.executable, "-m", "snhc_gl.app.cli", "say", "--audio", str(wav), "-f",
                         str(Path(d) / "text.txt"), "-o", str(Path(d) / "long.mp4")],
                        check=True, capture_output=True)
         totals["say_s"] = time.perf_counter() - t

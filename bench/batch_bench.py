@@ -22,8 +22,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from snhc_gl import batch, pipeline  # noqa: E402
-from snhc_gl.jobs import Job, read_jobs  # noqa: E402
+from snhc_gl import pipeline  # noqa: E402
+from snhc_gl.app import batch
+from snhc_gl.app.jobs import Job, read_jobs  # noqa: E402
 
 TEXTS = [
     ("Good morning, everyone, and welcome to the evening news.", "en-us"),

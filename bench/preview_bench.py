@@ -23,8 +23,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from snhc_gl.animate import REST  # noqa: E402
-from snhc_gl.face import default_face  # noqa: E402
+from snhc_gl.animation.animate import REST  # noqa: E402
+from snhc_gl.face.model import default_face  # noqa: E402
 from snhc_gl.render import FrameGeometry  # noqa: E402
 from snhc_gl.render.gl import GlRenderer  # noqa: E402
 
@@ -63,7 +63,7 @@ def main() -> None:
     a = ap.parse_args()
     screen = display()
     try:
-        from snhc_gl.preview import Preview
+        from snhc_gl.app.preview import Preview
         face = default_face()
         app = Preview(face, seed=1, out=io.StringIO())
         try:

@@ -31,10 +31,9 @@ from PIL import Image
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from snhc_gl import expression as E  # noqa: E402
-from snhc_gl.face import default_face  # noqa: E402
-from snhc_gl.fap import constrain  # noqa: E402
-from snhc_gl.fap import viseme_faps  # noqa: E402
+from snhc_gl.core import expression as E  # noqa: E402
+from snhc_gl.core.fap import constrain, viseme_faps  # noqa: E402
+from snhc_gl.face.model import default_face  # noqa: E402
 from snhc_gl.render import FrameGeometry  # noqa: E402
 from snhc_gl.render.cpu import CpuRenderer  # noqa: E402
 from snhc_gl.render.gl import GlRenderer  # noqa: E402
@@ -57,7 +56,7 @@ def smiling(n: int) -> None:
     """The same comparison on a smiling photo (the astronaut, fitted; its own teeth drawn
     as the interior), where the opening shows on most frames."""
     try:
-        from snhc_gl.fit import fit_photo
+        from snhc_gl.face.fit import fit_photo
         face = fit_photo(ROOT / "tests" / "fixtures" / "astronaut.jpg").face
     except Exception as exc:  # noqa: BLE001 - no fit extra: say so and go on
         print(f"smiling photo: skipped ({exc})")

@@ -21,8 +21,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from snhc_gl import animate, pipeline, speech, ttp  # noqa: E402
-from snhc_gl.options import Targets
+from snhc_gl import pipeline, ttp
+from snhc_gl.animation import animate
+from snhc_gl.engine import SayOptions
+from snhc_gl.engine.request import Targets
+from snhc_gl.speech import synth  # noqa: E402
 
 PASSAGE = ("The quick brown fox jumps over the lazy dog, and five wizards box quickly. "
            "Bob put my map on the car, so who knew the old blue boat would float? ")
@@ -37,22 +40,22 @@ def main() -> None:
     text = PASSAGE * a.repeat
     with tempfile.TemporaryDirectory() as d:
         t = time.perf_counter()
-        spoken = speech.synthesize(ttp.transcribe(text))
+        spoken = synth.synthesize(ttp.transcribe(text))
         frames = animate.animate(spoken.phonemes, spoken.duration, 30)
         front = time.perf_counter() - t
         audio = spoken.duration
 
         t = time.perf_counter()
-        pipeline.say(text, pipeline.SayOptions(targets=Targets(trace=Path(d) / "t.json")))
+        pipeline.say(text, SayOptions(targets=Targets(trace=Path(d) / "t.json")))
         no_video = time.perf_counter() - t
 
         t = time.perf_counter()
-        pipeline.say(text, pipeline.SayOptions(targets=Targets(output=Path(d) / "o.mp4")))
+        pipeline.say(text, SayOptions(targets=Targets(output=Path(d) / "o.mp4")))
         whole = time.perf_counter() - t
 
         with one_sample_a_pixel():
             t = time.perf_counter()
-            pipeline.say(text, pipeline.SayOptions(targets=Targets(output=Path(d) / "p.mp4")))
+            pipeline.say(text, SayOptions(targets=Targets(output=Path(d) / "p.mp4")))
             sharp = time.perf_counter() - t
     print(f"{os.cpu_count()} cores; {audio:.1f} s of speech, {len(frames)} frames at 30 fps, "
           "512x600")

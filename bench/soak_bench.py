@@ -26,7 +26,7 @@ WORDS_PER_MINUTE = 150  # about espeak-ng's rate at the default 175 wpm with pau
 RUN = """
 import json, re, sys, time
 sys.path.insert(0, {root!r})
-from snhc_gl.cli import main
+from snhc_gl.app.cli import main
 t = time.perf_counter()
 code = main({args!r})
 print(json.dumps({{"code": code, "seconds": time.perf_counter() - t,

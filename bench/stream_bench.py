@@ -25,9 +25,11 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from snhc_gl import pipeline  # noqa: E402
-from snhc_gl.errors import SnhcError  # noqa: E402
+from snhc_gl.core.errors import SnhcError  # noqa: E402
+from snhc_gl.engine import SayOptions  # noqa: E402
+from snhc_gl.engine.request import Targets
+from snhc_gl.face.sources import load_face  # noqa: E402
 from snhc_gl.stream.session import StreamWriter, read_all  # noqa: E402
-from snhc_gl.options import Targets
 
 PAPER_BPS = 4000  # the paper: 2 kbit/s of FAPs + 2 kbit/s of phonemic parameters
 MODEM_BPS = 56000
@@ -61,8 +63,8 @@ PASSAGES = {
 
 
 def measure(lines: list[str], video: bool) -> dict:
-    opts = pipeline.SayOptions()
-    face = pipeline.load_face(None)
+    opts = SayOptions()
+    face = load_face(None)
     writer = StreamWriter(pipeline.stream_header(face, opts))
     data, seconds, utterances = b"", 0.0, []
     for i, line in enumerate(lines):
@@ -90,12 +92,12 @@ RECORDINGS = sorted((Path(__file__).resolve().parents[1] / "tests" / "fixtures")
 
 def measure_recorded() -> dict:
     """Bit/s of speech of the recordings' streams: events (and header, end), Opus audio."""
-    from snhc_gl.prepare import Recording
+    from snhc_gl.engine.performances import Recording
     from snhc_gl.stream.packets import AUDIO, PacketReader
     sizes, seconds = {"events": 0, "audio": 0}, 0.0
     for wav in RECORDINGS:
         data, result = pipeline.encode(Recording(wav, wav.with_suffix(".txt").read_text()),
-                                       pipeline.SayOptions(), None)
+                                       SayOptions(), None)
         seconds += result.audio_seconds
         for p in PacketReader().feed(data):
             sizes["audio" if p.type == AUDIO else "events"] += len(p.pack())
@@ -112,7 +114,7 @@ def _video_bps(text: str) -> float:
     import imageio_ffmpeg
     with tempfile.TemporaryDirectory() as tmp:
         mp4 = Path(tmp) / "talk.mp4"
-        pipeline.say(text, pipeline.SayOptions(targets=Targets(output=mp4)))
+        pipeline.say(text, SayOptions(targets=Targets(output=mp4)))
         probe = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-i", str(mp4)],
                                capture_output=True, text=True).stderr
         seconds = _duration(probe)

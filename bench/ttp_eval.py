@@ -26,8 +26,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from snhc_gl import _espeak  # noqa: E402
-from snhc_gl.paths import asset_path  # noqa: E402
+from snhc_gl.core.paths import asset_path  # noqa: E402
+from snhc_gl.speech import espeak as espeak_ng  # noqa: E402
 from snhc_gl.ttp import transcribe, words_of  # noqa: E402
 from snhc_gl.ttp.rules import letters_to_sounds  # noqa: E402
 from snhc_gl.ttp.score import espeak_to_arpabet, paper_to_arpabet, score  # noqa: E402
@@ -60,7 +60,7 @@ def ours(word: str) -> tuple[str, ...]:
 
 
 def espeak(word: str) -> tuple[str, ...]:
-    return espeak_to_arpabet(_espeak.text_to_phonemes(word, "en-us"))
+    return espeak_to_arpabet(espeak_ng.text_to_phonemes(word, "en-us"))
 
 
 _PARAGRAPH = ("On 3 May 2024 at 7:30 pm, Dr. Ada Quill paid $12.50 (45% off) for 3 books "

@@ -10,7 +10,7 @@ triangles change with any change of the landmarks, so a change of the fitting co
 the default face only (--face-only).
 
 1. 68 landmarks of assets/grace_hopper.jpg from dlib's shape predictor.
-2. The generic model's vertices, built by rule from them (snhc_gl.fit.construct_from_landmarks:
+2. The generic model's vertices, built by rule from them (snhc_gl.face.fit.construct_from_landmarks:
    feature points from the landmarks, cheeks and chin by rule, a super-ellipse ring),
    normalised (pupil midpoint at the origin, pupils one unit apart) and made left/right
    symmetric (each vertex averaged with its mirror partner's reflection).
@@ -32,15 +32,15 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from snhc_gl import fit  # noqa: E402
-from snhc_gl.face import LIP_PAIRS, MOUTH_LOOP, Face  # noqa: E402
+from snhc_gl.face import fit  # noqa: E402
+from snhc_gl.face.model import Face, LIP_PAIRS, MOUTH_LOOP  # noqa: E402
 
 PHOTO = ROOT / "assets" / "grace_hopper.jpg"
 
 
 def landmarks(photo: Path) -> np.ndarray:
-    from snhc_gl.face import load_photo
-    from snhc_gl.landmarks import find_faces
+    from snhc_gl.face.model import load_photo
+    from snhc_gl.face.landmarks import find_faces
     faces = find_faces(load_photo(photo))
     if not faces:
         raise SystemExit(f"no face found in {photo}")
@@ -127,7 +127,7 @@ def main() -> None:
                            fitted.face.triangles,
                            about="Default face: the 1984 U.S. Navy portrait of Grace Hopper "
                                  "(public domain). Fitted by scripts/build_face_model.py "
-                                 "with snhc_gl.fit.fit_photo, as `snhc-gl fit` fits any photo.",
+                                 "with snhc_gl.face.fit.fit_photo, as `snhc-gl fit` fits any photo.",
                            landmarks=fitted.face.landmarks)
     face.save(ROOT / "assets" / "grace_hopper.face.json")
     print(f"FAPU {face.fapu}")

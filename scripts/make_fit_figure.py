@@ -23,9 +23,9 @@ from PIL import Image, ImageDraw, ImageFont
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from snhc_gl import fit  # noqa: E402
-from snhc_gl.landmarks import find_faces  # noqa: E402
-from snhc_gl.overlay import draw_fit  # noqa: E402
+from snhc_gl.face import fit  # noqa: E402
+from snhc_gl.face.landmarks import find_faces  # noqa: E402
+from snhc_gl.face.overlay import draw_fit  # noqa: E402
 
 
 def remap(image: Image.Image, source_x) -> Image.Image:

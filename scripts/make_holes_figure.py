@@ -17,10 +17,9 @@ from PIL import Image, ImageDraw, ImageFont
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from snhc_gl import expression as E  # noqa: E402
-from snhc_gl.face import default_face  # noqa: E402
-from snhc_gl.fap import constrain  # noqa: E402
-from snhc_gl.fap import viseme_faps  # noqa: E402
+from snhc_gl.core import expression as E  # noqa: E402
+from snhc_gl.core.fap import constrain, viseme_faps  # noqa: E402
+from snhc_gl.face.model import default_face  # noqa: E402
 from snhc_gl.render import FrameGeometry  # noqa: E402
 from snhc_gl.render.cpu import CpuRenderer  # noqa: E402
 from snhc_gl.render.gl import GlRenderer  # noqa: E402

@@ -17,9 +17,11 @@ from PIL import Image, ImageDraw, ImageFont
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from snhc_gl import languages, pipeline  # noqa: E402
-from snhc_gl.options import Targets  # noqa: E402
-from snhc_gl.prepare import GestureOptions, Voice  # noqa: E402
+from snhc_gl import pipeline  # noqa: E402
+from snhc_gl.engine import SayOptions  # noqa: E402
+from snhc_gl.engine.performances import GestureOptions, Voice  # noqa: E402
+from snhc_gl.engine.request import Targets  # noqa: E402
+from snhc_gl.speech import languages
 
 SENTENCES = {
     "en-us": "Good morning, my friend.",
@@ -45,7 +47,7 @@ def main() -> None:
     names = {code: languages.find(code).name.split(" (")[0] for code in SENTENCES}
     for r, (code, text) in enumerate(SENTENCES.items()):
         with tempfile.TemporaryDirectory() as d:
-            opts = pipeline.SayOptions(voice=Voice(language=code),
+            opts = SayOptions(voice=Voice(language=code),
                                        gestures=GestureOptions(blinks=False),
                                        targets=Targets(frames=Path(d) / "f",
                                                        trace=Path(d) / "t.json"))

@@ -17,7 +17,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from snhc_gl import pipeline  # noqa: E402
-from snhc_gl.options import Targets
+from snhc_gl.engine import SayOptions  # noqa: E402
+from snhc_gl.engine.request import Targets
 
 CROP = (150, 130, 380, 360)  # head and shoulders of the default face
 COLS, CELL = 7, 180
@@ -25,7 +26,7 @@ COLS, CELL = 7, 180
 
 def main() -> None:
     with tempfile.TemporaryDirectory() as d:
-        pipeline.say("Welcome to here", pipeline.SayOptions(targets=Targets(frames=Path(d) / "f", trace=Path(d) / "t.json")))
+        pipeline.say("Welcome to here", SayOptions(targets=Targets(frames=Path(d) / "f", trace=Path(d) / "t.json")))
         trace = json.loads((Path(d) / "t.json").read_text())
         files = sorted((Path(d) / "f").glob("frame_*.png"))
         rows = (len(files) + COLS - 1) // COLS

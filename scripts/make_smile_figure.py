@@ -29,10 +29,11 @@ ZOOM = 3
 
 def strip(out: Path) -> None:
     from snhc_gl import pipeline
-    from snhc_gl.options import Look, Targets
+    from snhc_gl.engine import SayOptions
+    from snhc_gl.engine.request import Look, Targets
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        pipeline.say(TEXT, pipeline.SayOptions(seed=1, look=Look(face=PHOTO), targets=Targets(
+        pipeline.say(TEXT, SayOptions(seed=1, look=Look(face=PHOTO), targets=Targets(
             frames=tmp / "f", trace=tmp / "t.json")))
         trace = json.loads((tmp / "t.json").read_text())
         frames = sorted((tmp / "f").glob("frame_*.png"))

@@ -1,6 +1,7 @@
 """The one place that wires the stages together. Every command is: a performance prepared
-from its source (prepare.py), its frames sampled (animate.py), played through the one frame
-loop into its sinks (play.py, sinks.py). docs/architecture.md has the map."""
+from its source (engine/performances.py), its frames sampled (animation/animate.py), played
+through the one frame loop into its sinks (engine/frame_loop.py, outputs/sinks.py).
+docs/architecture.md has the map."""
 
 from __future__ import annotations
 
@@ -10,23 +11,23 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from . import languages, speech
-from .errors import SnhcError
-from .face import Face
-from .faces import load_face
-from .options import SayOptions, check_fps, check_targets, stage_of
-from .performance import Performance
-from .play import Played, Stage, play
-from .parts import frames as frames_of
-from .parts import take_of
-from .prepare import MAX_SEED, Recording, parts, prepare
-from .sinks import Take, Targets
-from .stream.codec import RECORDED, Header
+from .animation import sampling
+from .core.errors import SnhcError
+from .core.files import check_writable, claim_numbered, write_bytes
+from .core.performance import Performance
+from .engine.frame_loop import Played, Stage, play
+from .engine.performances import MAX_SEED, Recording, parts, prepare
+from .engine.request import SayOptions, check_fps, check_targets, stage_of
+from .engine.take import frames as frames_of, take_of
+from .face.model import Face
+from .face.sources import load_face
+from .outputs.sinks import Take, Targets
+from .outputs.video import read_wav
+from .speech import languages, synth
+from .stream.codec import Header, RECORDED
 from .stream.session import StreamWriter, read_all
-from .video import check_writable, claim_numbered, read_wav, write_bytes
 
 log = logging.getLogger("snhc_gl")
-SayResult = Played
 
 
 def perform(text: str, opts: SayOptions) -> Performance:
@@ -35,7 +36,7 @@ def perform(text: str, opts: SayOptions) -> Performance:
 
 
 def performances(source: str | Recording, opts: SayOptions) -> Iterator[Performance]:
-    """The performances of a text's parts (prepare.parts), as `say` and `encode` speak it;
+    """The performances of a text's parts (performances.parts), as `say` and `encode` speak it;
     a recording is one."""
     if isinstance(source, Recording):
         return iter([prepare(source, opts.seed, opts.voice, opts.gestures)])
@@ -73,7 +74,7 @@ def stream_header(face: Face, opts: SayOptions, recorded: Performance | None = N
         return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch,
                       RECORDED, recorded.sample_rate)
     return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch,
-                  languages.find(opts.voice.language).code, speech.SAMPLE_RATE)
+                  languages.find(opts.voice.language).code, synth.SAMPLE_RATE)
 
 
 @dataclass(frozen=True)
@@ -229,8 +230,8 @@ def receive(sock, folder: Path, opts: SayOptions, trace: bool = False, wav: bool
 def render_fap(path: Path, opts: SayOptions, audio_path: Path | None = None,
                progress=None) -> Played:
     """Animate the face from a .fap file (with its audio, if given)."""
-    from . import fapfile, fapframes
-    from .fap import fap_table
+    from .outputs import fapfile, fapframes
+    from .core.fap import fap_table
     stream = fapfile.read(path)
     if not stream.frames:
         raise SnhcError(f"{path} has no frames to render")
@@ -244,5 +245,6 @@ def render_fap(path: Path, opts: SayOptions, audio_path: Path | None = None,
         names = ", ".join(f"{n} {fap_table()[n].name}" for n in ignored)
         log.warning("ignored FAPs a 2-D head cannot show: %s", names)
     audio = Path(audio_path) if audio_path is not None else None
-    return play(frames, stage, Take(stream.fps, len(frames) / stream.fps, opts.seed, audio,
+    duration = sampling.time_of(len(frames), stream.fps)
+    return play(frames, stage, Take(stream.fps, duration, opts.seed, audio,
                                     frame_count=len(frames)), opts.targets, progress)

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from snhc_gl import pipeline
-from snhc_gl.options import Targets
+from snhc_gl.engine import SayOptions
+from snhc_gl.engine.request import Targets
 
 SENTENCE = "Bob put my map on the car, so who knew the old blue boat?"
 
@@ -16,7 +17,7 @@ SENTENCE = "Bob put my map on the car, so who knew the old blue boat?"
 @pytest.fixture(scope="session")
 def said(tmp_path_factory):
     out = tmp_path_factory.mktemp("say")
-    opts = pipeline.SayOptions(seed=7, targets=Targets(output=out / "talk.mp4", trace=out / "trace.json", frames=out / "frames", wav=out / "talk.wav"))
+    opts = SayOptions(seed=7, targets=Targets(output=out / "talk.mp4", trace=out / "trace.json", frames=out / "frames", wav=out / "talk.wav"))
     result = pipeline.say(SENTENCE, opts)
     trace = json.loads((out / "trace.json").read_text())
     return {"dir": out, "result": result, "trace": trace, "opts": opts}

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from snhc_gl import affine
+from snhc_gl.face import affine
 
 
 def test_eq4_recovers_a_known_affine_exactly():

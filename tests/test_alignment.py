@@ -7,7 +7,7 @@ import random
 import numpy as np
 import pytest
 
-from snhc_gl import alignment, sequences
+from snhc_gl.recorded import alignment, sequences
 from snhc_gl.ttp import Sound, Word
 
 

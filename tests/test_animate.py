@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from snhc_gl import animate
-from snhc_gl.fap import viseme_faps
-from snhc_gl.speech import Timed
+from snhc_gl.animation import animate, sampling
+from snhc_gl.core.fap import viseme_faps
+from snhc_gl.core.performance import Timed
 
 FPS = 30.0
 
@@ -78,5 +78,15 @@ def test_diphthong_keys_both_parts_shorter_first():
 
 def test_frame_count_matches_duration_within_half_a_frame():
     for d in (0.5, 1.01, 2.37, 10.0):
-        n = animate.frame_count(d, FPS)
+        n = sampling.frame_count(d, FPS)
         assert abs(n / FPS - d) <= 0.5 / FPS + 1e-9
+
+
+def test_the_frame_grid():
+    assert sampling.frames_holding(1.0, 30) == 30 and sampling.frames_holding(1.01, 30) == 31
+    assert sampling.frames_holding(0.1 + 0.2, 10) == 3  # 3.0000000000000004 frames: on a frame
+    assert sampling.frame_showing(0.1 + 0.2, 10) == 3 and sampling.frame_showing(0.29, 10) == 2
+    assert sampling.samples_until(3, 30, 22050) == 2205
+    assert sampling.on_a_frame(0.11, 0.3, 10) == pytest.approx(0.2)  # the first frame inside
+    assert sampling.on_a_frame(0.21, 0.26, 10) == pytest.approx(0.2)  # shorter: nearest middle
+    assert sampling.whole_frame(25) > 1 / 25 and sampling.half_frame(25) == 0.02

@@ -16,9 +16,9 @@ import pytest
 
 pytest.importorskip("distributed")
 
-from snhc_gl import batch  # noqa: E402
-from snhc_gl.jobs import read_jobs  # noqa: E402
-from snhc_gl.cli import main  # noqa: E402
+from snhc_gl.app import batch  # noqa: E402
+from snhc_gl.app.cli import main  # noqa: E402
+from snhc_gl.app.jobs import read_jobs  # noqa: E402
 
 ASSETS = Path(__file__).resolve().parents[1] / "assets"
 SMALL = "128x150"
@@ -117,7 +117,7 @@ def test_a_rerun_skips_finished_jobs_and_redoes_a_changed_one(local_batch, folde
 def test_malformed_job_lines_give_their_line_number(tmp_path, lines, message):
     jobs = tmp_path / "jobs.jsonl"
     jobs.write_text("\n".join(lines) + "\n")
-    r = subprocess.run([sys.executable, "-m", "snhc_gl.cli", "batch", str(jobs), "-o",
+    r = subprocess.run([sys.executable, "-m", "snhc_gl.app.cli", "batch", str(jobs), "-o",
                         str(tmp_path / "out")], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and message in r.stderr, r.stderr
     assert len(r.stderr.strip().splitlines()) == 1 and not (tmp_path / "out").exists()
@@ -218,7 +218,7 @@ def test_a_stopped_batch_says_what_it_wrote_and_leaves_nothing_behind(tmp_path, 
     jobs = _jobs(tmp_path / "jobs.jsonl", rows)
     scratch = tmp_path / "tmp"
     scratch.mkdir()
-    p = subprocess.Popen([sys.executable, "-m", "snhc_gl.cli", "batch", str(jobs), "-o",
+    p = subprocess.Popen([sys.executable, "-m", "snhc_gl.app.cli", "batch", str(jobs), "-o",
                           str(tmp_path / "out"), "--workers", "1"], stderr=subprocess.PIPE,
                          text=True, env={**os.environ, "TMPDIR": str(scratch)})
     first = p.stderr.readline()

@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from snhc_gl.cli import main
+from snhc_gl.app.cli import main
 
 
 def run(capsys, *args):
@@ -62,7 +62,7 @@ def test_a_failed_run_keeps_the_users_file(tmp_path, capsys):
 
 
 def test_console_script_reports_without_traceback(tmp_path):
-    r = subprocess.run([sys.executable, "-m", "snhc_gl.cli", "say", "", "-o",
+    r = subprocess.run([sys.executable, "-m", "snhc_gl.app.cli", "say", "", "-o",
                         str(tmp_path / "x.mp4")], capture_output=True, text=True)
     assert r.returncode == 2
     assert r.stderr.strip().splitlines() == ["snhc-gl: the text has no words to speak; give "

@@ -4,15 +4,15 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from snhc_gl import expression as E
 from snhc_gl import pipeline
-from snhc_gl.face import default_face
-from snhc_gl.fap import constrain
-from snhc_gl.fap import viseme_faps
+from snhc_gl.core import expression as E
+from snhc_gl.core.fap import constrain, viseme_faps
+from snhc_gl.engine import SayOptions
+from snhc_gl.engine.request import Look, Targets
+from snhc_gl.face.model import default_face
 from snhc_gl.render import FrameGeometry
 from snhc_gl.render.cpu import CpuRenderer, nsat
 from snhc_gl.render.gl import GlRenderer
-from snhc_gl.options import Look, Targets
 
 FACE = default_face()
 PHOTO = np.asarray(Image.open(FACE.photo).convert("RGB"))
@@ -149,5 +149,5 @@ def test_nsat_stays_inside_its_region():
 
 
 def test_say_with_the_cpu_renderer(tmp_path):
-    res = pipeline.say("Hi Bob", pipeline.SayOptions(targets=Targets(frames=tmp_path / "f"), look=Look(renderer="cpu")))
+    res = pipeline.say("Hi Bob", SayOptions(targets=Targets(frames=tmp_path / "f"), look=Look(renderer="cpu")))
     assert res.frame_count == len(list((tmp_path / "f").glob("*.png")))

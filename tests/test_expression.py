@@ -5,18 +5,20 @@ import json
 import numpy as np
 import pytest
 
-from snhc_gl import expression as E
-from snhc_gl import idle, pipeline
-from snhc_gl.errors import SnhcError
-from snhc_gl.face import default_face
+from snhc_gl import pipeline
+from snhc_gl.animation import idle
+from snhc_gl.core import expression as E
+from snhc_gl.core.errors import SnhcError
+from snhc_gl.engine import SayOptions
+from snhc_gl.engine.request import GestureOptions, Targets
+from snhc_gl.face.model import default_face
 from snhc_gl.ttp import Mark, transcribe
-from snhc_gl.options import GestureOptions, Targets
 
 FACE = default_face()
 
 
 def say_trace(tmp_path, text, name="t.json", seed=0, **gestures):
-    opts = pipeline.SayOptions(seed, targets=Targets(trace=tmp_path / name),
+    opts = SayOptions(seed, targets=Targets(trace=tmp_path / name),
                                gestures=GestureOptions(**gestures))
     pipeline.say(text, opts)
     return json.loads((tmp_path / name).read_text())

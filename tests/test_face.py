@@ -5,9 +5,9 @@ import json
 import numpy as np
 import pytest
 
-from snhc_gl.errors import SnhcError
-from snhc_gl.face import Face, default_face, signed_areas, validate_mesh
-from snhc_gl.fap import fap_vector, viseme_faps
+from snhc_gl.core.errors import SnhcError
+from snhc_gl.core.fap import fap_vector, viseme_faps
+from snhc_gl.face.model import Face, default_face, signed_areas, validate_mesh
 
 
 @pytest.fixture(scope="module")

@@ -9,12 +9,14 @@ from PIL import Image, ImageOps
 
 pytest.importorskip("dlib")
 
-from snhc_gl import faces, fit, pipeline  # noqa: E402
-from snhc_gl.cli import main  # noqa: E402
-from snhc_gl.errors import SnhcError  # noqa: E402
-from snhc_gl.face import Face, default_face  # noqa: E402
-from snhc_gl.landmarks import find_faces  # noqa: E402
-from snhc_gl.options import Look, Targets
+from snhc_gl import pipeline  # noqa: E402
+from snhc_gl.app.cli import main  # noqa: E402
+from snhc_gl.core.errors import SnhcError  # noqa: E402
+from snhc_gl.engine import SayOptions  # noqa: E402
+from snhc_gl.engine.request import Look, Targets
+from snhc_gl.face import fit, sources
+from snhc_gl.face.landmarks import find_faces  # noqa: E402
+from snhc_gl.face.model import Face, default_face  # noqa: E402
 
 PHOTO = default_face().photo
 
@@ -175,31 +177,31 @@ def test_say_with_a_photo_fits_it_once_and_caches_it(tmp_path, monkeypatch):
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     photo = tmp_path / "someone.jpg"
     Image.open(PHOTO).resize((384, 450)).save(photo)
-    pipeline.say("Hi.", pipeline.SayOptions(targets=Targets(trace=tmp_path / "t.json"), look=Look(face=photo)))
+    pipeline.say("Hi.", SayOptions(targets=Targets(trace=tmp_path / "t.json"), look=Look(face=photo)))
     cached = list((tmp_path / "cache" / "snhc-gl" / "faces").glob("*.face.json"))
     assert len(cached) == 1
     assert cached[0].name.endswith(f"-v{fit.FIT_VERSION}.face.json")  # refit when fit changes
     assert json.loads((tmp_path / "t.json").read_text())["size"] == [384, 450]
     stamp = cached[0].stat().st_mtime
-    pipeline.say("Hi.", pipeline.SayOptions(targets=Targets(trace=tmp_path / "t.json"), look=Look(face=photo)))
+    pipeline.say("Hi.", SayOptions(targets=Targets(trace=tmp_path / "t.json"), look=Look(face=photo)))
     assert cached[0].stat().st_mtime == stamp  # used, not refitted
     # the entry is the photo's bytes: a copy draws itself, whatever became of the first
     copy = tmp_path / "copy.jpg"
     copy.write_bytes(photo.read_bytes())
     Image.open(PHOTO).resize((384, 450)).transpose(Image.FLIP_LEFT_RIGHT).save(photo)
-    assert faces.load_face(copy).photo == copy
+    assert sources.load_face(copy).photo == copy
 
 
 def test_composed_frames_leave_the_scene_untouched_outside_the_head(tmp_path):
     y, x = np.mgrid[0:360, 0:640]
     scene = np.stack([60 + x / 6, 80 + y / 4, 150 + 0 * x], -1).astype(np.uint8)
     Image.fromarray(scene).save(tmp_path / "scene.png")
-    opts = pipeline.SayOptions(targets=Targets(frames=tmp_path / "f", trace=tmp_path / "t.json"), look=Look(background=tmp_path / "scene.png", place=(420, 180, 0.55)))
+    opts = SayOptions(targets=Targets(frames=tmp_path / "f", trace=tmp_path / "t.json"), look=Look(background=tmp_path / "scene.png", place=(420, 180, 0.55)))
     res = pipeline.say("Hello from the meeting room.", opts)
     assert res.size == (640, 360)
     trace = json.loads((tmp_path / "t.json").read_text())
     face = default_face()
-    from snhc_gl.affine import polygon_mask
+    from snhc_gl.face.affine import polygon_mask
     from snhc_gl.render import Placement
     ring = np.array([face.point(n) for n in face.names if n.startswith("ring.")])
     centre = ring.mean(0)

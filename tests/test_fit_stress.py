@@ -7,11 +7,12 @@ import json
 import numpy as np
 import pytest
 
-from snhc_gl import expression as E
-from snhc_gl import fit, idle, meshfit
-from snhc_gl.errors import SnhcError
-from snhc_gl.face import Face, default_face, signed_areas
-from snhc_gl.fap import N_FAPS, constrain, model_limits, viseme_faps
+from snhc_gl.animation import idle
+from snhc_gl.core import expression as E
+from snhc_gl.core.errors import SnhcError
+from snhc_gl.core.fap import N_FAPS, constrain, model_limits, viseme_faps
+from snhc_gl.face import fit, meshfit
+from snhc_gl.face.model import Face, default_face, signed_areas
 
 #: The smallest angle any stressed fit may have (measured over the 270 cases: 2.5 degrees,
 #: a lid middle between noisy lid and brow landmarks; 1% of the cases under 3.8, 5% under
@@ -30,7 +31,7 @@ def landmark_sets():
     try:
         from PIL import Image
 
-        from snhc_gl.landmarks import find_faces
+        from snhc_gl.face.landmarks import find_faces
         from pathlib import Path
         photo = Image.open(Path(__file__).parent / "fixtures" / "astronaut.jpg")
         out.append(("astronaut", find_faces(photo)[0], photo.size))

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from snhc_gl.cli import main
+from snhc_gl.app.cli import main
 
 GOLDEN = Path(__file__).parent / "golden.json"
 FIXTURES = Path(__file__).parent / "fixtures"

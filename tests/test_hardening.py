@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-CLI = [sys.executable, "-m", "snhc_gl.cli"]
+CLI = [sys.executable, "-m", "snhc_gl.app.cli"]
 LINE = "Bob put my map on the car."
 
 
@@ -161,7 +161,7 @@ def _stream(performances, fps=30.0):
     sender's would be."""
     from unittest import mock
 
-    from snhc_gl.face import default_face
+    from snhc_gl.face.model import default_face
     from snhc_gl.stream import codec
     from snhc_gl.stream.session import StreamWriter
     w = StreamWriter(codec.Header(fps, default_face().identity, 175, 50, "en-us", 22050))
@@ -170,8 +170,8 @@ def _stream(performances, fps=30.0):
 
 
 def _performance(symbols_by_word, silences_ms=()):
-    from snhc_gl.performance import Gestures, Performance, Timed
-    from snhc_gl.phonetics import PHONEMES, SILENCE
+    from snhc_gl.core.performance import Gestures, Performance, Timed
+    from snhc_gl.core.phonetics import PHONEMES, SILENCE
     from snhc_gl.ttp import Sound, Word
 
     def stress(s):
@@ -196,7 +196,7 @@ def test_a_word_longer_than_espeak_can_take_is_read_in_parts(tmp_path):
 
 
 def test_a_stream_word_of_too_many_phonemes_is_refused_not_a_crash(tmp_path):
-    from snhc_gl.limits import MAX_WORD_PHONEMES
+    from snhc_gl.core.limits import MAX_WORD_PHONEMES
     stream = tmp_path / "w.snhc"
     stream.write_bytes(_stream([_performance([["b", "AA", "d", "IY", "k"] * 30])]))
     assert len(["b", "AA", "d", "IY", "k"] * 30) > MAX_WORD_PHONEMES
@@ -245,7 +245,7 @@ def test_an_image_out_of_bounds_is_one_line_before_decoding(tmp_path, hostile_im
 @pytest.mark.parametrize("damage", ["names", "index", "nesting"])
 def test_a_hostile_face_model_is_one_line(tmp_path, damage):
     import json
-    from snhc_gl.paths import asset_path
+    from snhc_gl.core.paths import asset_path
     data = json.loads(asset_path("grace_hopper.face.json").read_text())
     data["photo"] = str(asset_path("grace_hopper.jpg"))
     if damage == "names":
@@ -271,7 +271,7 @@ def test_a_head_placed_nowhere_is_one_line(tmp_path, place):
 
 
 def test_text_that_is_not_utf8_or_too_long_is_one_line(tmp_path):
-    from snhc_gl.limits import MAX_TEXT_CHARS
+    from snhc_gl.core.limits import MAX_TEXT_CHARS
     r = subprocess.run([*CLI, "say", "-", "--wav", str(tmp_path / "o.wav")],
                        input=b"\xff\xfe hello", capture_output=True, timeout=60,
                        env={**os.environ, "LC_ALL": "C.UTF-8"})
@@ -284,8 +284,8 @@ def test_text_that_is_not_utf8_or_too_long_is_one_line(tmp_path):
 def test_a_fap_file_with_more_frames_than_it_says_stops_at_the_first_extra(tmp_path):
     import tracemalloc
 
-    from snhc_gl import fapfile
-    from snhc_gl.errors import SnhcError
+    from snhc_gl.outputs import fapfile
+    from snhc_gl.core.errors import SnhcError
     frame = " ".join(["0"] * 68) + "\n0\n"
     path = tmp_path / "big.fap"
     with open(path, "w") as f:
@@ -330,11 +330,11 @@ def test_stdout_on_a_full_device_is_one_line():
 
 
 def test_a_huge_stream_file_is_refused_without_reading_it_all(tmp_path):
-    from snhc_gl.limits import MAX_STREAM_BYTES
+    from snhc_gl.core.limits import MAX_STREAM_BYTES
     big = tmp_path / "big.snhc"
     with open(big, "wb") as f:
         f.truncate(MAX_STREAM_BYTES * 4)
-    measured = ("import re, sys; from snhc_gl.cli import main; code = main(sys.argv[1:]); "
+    measured = ("import re, sys; from snhc_gl.app.cli import main; code = main(sys.argv[1:]); "
                 "print(re.search(r'VmHWM:\\s+(\\d+)', open('/proc/self/status').read())[1]); "
                 "sys.exit(code)")  # the peak since exec (ru_maxrss counts the forked parent)
     r = subprocess.run([sys.executable, "-c", measured, "decode", str(big), "--wav",

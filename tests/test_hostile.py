@@ -17,12 +17,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from snhc_gl import batch, dtw, jobs, recognise, video
-from snhc_gl.errors import SnhcError
-from snhc_gl.jobs import read_jobs
+from snhc_gl.app import batch, jobs
+from snhc_gl.app.jobs import read_jobs
+from snhc_gl.core import files
+from snhc_gl.core.errors import SnhcError
+from snhc_gl.recorded import dtw, recognise
 from snhc_gl.stream import audio, codec
 
-CLI = [sys.executable, "-m", "snhc_gl.cli"]
+CLI = [sys.executable, "-m", "snhc_gl.app.cli"]
 SMALL = "128x150"
 HUMAN = Path(__file__).parent / "fixtures" / "sense_and_sensibility_0880.wav"
 
@@ -210,23 +212,23 @@ def test_odd_rates_and_channel_counts_are_read_as_mono_within_8_to_48_khz(tmp_pa
 
 def test_a_recording_longer_than_an_utterance_is_refused_before_any_work(tmp_path,
                                                                          monkeypatch):
-    from snhc_gl import pipeline, prepare
-    from snhc_gl.prepare import Recording
-    monkeypatch.setattr(prepare, "MAX_UTTERANCE_SECONDS", 2)
+    from snhc_gl import pipeline
+    from snhc_gl.engine import Recording, SayOptions, performances
+    monkeypatch.setattr(performances, "MAX_UTTERANCE_SECONDS", 2)
     started = time.monotonic()
     with pytest.raises(SnhcError, match="at most 2 s"):
-        pipeline.encode(Recording(HUMAN, None), pipeline.SayOptions(), tmp_path / "x.snhc")
+        pipeline.encode(Recording(HUMAN, None), SayOptions(), tmp_path / "x.snhc")
     assert time.monotonic() - started < 5 and not (tmp_path / "x.snhc").exists()
 
 
 def test_a_low_rate_recording_encodes_to_a_stream_that_decodes(tmp_path):
     from snhc_gl import pipeline
-    from snhc_gl.prepare import Recording
+    from snhc_gl.engine import Recording, SayOptions
     with wave.open(str(HUMAN)) as w:
         pcm = np.frombuffer(w.readframes(w.getnframes()), "<i2")
         rate = w.getframerate()
     low = _wav(tmp_path / "low.wav", 4000, pcm[::rate // 4000][:4000 * 3])
-    pipeline.encode(Recording(low, None), pipeline.SayOptions(), tmp_path / "x.snhc")
+    pipeline.encode(Recording(low, None), SayOptions(), tmp_path / "x.snhc")
     r = cli("decode", tmp_path / "x.snhc", "--wav", tmp_path / "back.wav", "--size", SMALL)
     assert r.returncode == 0, r.stderr
     with wave.open(str(tmp_path / "back.wav")) as w:
@@ -306,13 +308,13 @@ def test_a_header_out_of_range_says_what_is():
 # ---- outputs that collide ------------------------------------------------------------------
 
 def test_two_receivers_numbering_into_one_folder_each_claim_their_own(tmp_path):
-    with video.claim_numbered(tmp_path, 0, ".mp4") as (a, path_a), \
-            video.claim_numbered(tmp_path, 0, ".mp4") as (b, path_b):
+    with files.claim_numbered(tmp_path, 0, ".mp4") as (a, path_a), \
+            files.claim_numbered(tmp_path, 0, ".mp4") as (b, path_b):
         assert (a, b) == (1, 2) and path_a != path_b
         path_a.write_bytes(b"clip")
         path_b.write_bytes(b"clip")
     with pytest.raises(RuntimeError):
-        with video.claim_numbered(tmp_path, 0, ".mp4") as (n, path):
+        with files.claim_numbered(tmp_path, 0, ".mp4") as (n, path):
             raise RuntimeError("the render failed")
     assert n == 3 and sorted(p.name for p in tmp_path.iterdir()) == ["0001.mp4", "0002.mp4"]
 

@@ -9,13 +9,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from snhc_gl import fapfile, pipeline
-from snhc_gl.cli import main
-from snhc_gl.errors import SnhcError
-from snhc_gl.expression import Expression
-from snhc_gl.face import default_face
-from snhc_gl.phonetics import MPEG4_VISEMES
-from snhc_gl.options import GestureOptions, Targets
+from snhc_gl import pipeline
+from snhc_gl.app.cli import main
+from snhc_gl.core.errors import SnhcError
+from snhc_gl.core.expression import Expression
+from snhc_gl.core.phonetics import MPEG4_VISEMES
+from snhc_gl.engine import SayOptions
+from snhc_gl.engine.request import GestureOptions, Targets
+from snhc_gl.face.model import default_face
+from snhc_gl.outputs import fapfile
 
 FIXTURES = Path(__file__).parent / "fixtures"
 TEXT = "Bob put my map on the car, so who knew the old blue boat?"
@@ -25,10 +27,10 @@ FACE = default_face()
 @pytest.fixture(scope="module")
 def spoken(tmp_path_factory):
     d = tmp_path_factory.mktemp("interop")
-    opts = pipeline.SayOptions(seed=3, targets=Targets(trace=d / "say.json", fap=d / "say.fap", cues=d / "cues.tsv", speech_marks=d / "marks.jsonl", visemes=d / "vis.csv"), gestures=GestureOptions(expression=Expression(1, 9)))
+    opts = SayOptions(seed=3, targets=Targets(trace=d / "say.json", fap=d / "say.fap", cues=d / "cues.tsv", speech_marks=d / "marks.jsonl", visemes=d / "vis.csv"), gestures=GestureOptions(expression=Expression(1, 9)))
     pipeline.say("[joy 9] " + TEXT, opts)
     for extra in ("cues.json", "cues.dat"):
-        pipeline.say("[joy 9] " + TEXT, pipeline.SayOptions(seed=3, targets=Targets(cues=d / extra)))
+        pipeline.say("[joy 9] " + TEXT, SayOptions(seed=3, targets=Targets(cues=d / extra)))
     return d
 
 
@@ -52,7 +54,7 @@ def test_export_is_a_version_2_1_fap_file(spoken):
 
 
 def test_round_trip_reproduces_the_frames(spoken, tmp_path):
-    opts = pipeline.SayOptions(targets=Targets(trace=tmp_path / "back.json"))
+    opts = SayOptions(targets=Targets(trace=tmp_path / "back.json"))
     pipeline.render_fap(spoken / "say.fap", opts)
     a, b = trace(spoken / "say.json"), trace(tmp_path / "back.json")
     assert a["frame_count"] == b["frame_count"]
@@ -65,7 +67,7 @@ def test_round_trip_reproduces_the_frames(spoken, tmp_path):
 
 
 def test_fap_fps_resamples(tmp_path):
-    pipeline.say("Hello there.", pipeline.SayOptions(targets=Targets(fap=tmp_path / "a.fap", fap_fps=25, trace=tmp_path / "t.json")))
+    pipeline.say("Hello there.", SayOptions(targets=Targets(fap=tmp_path / "a.fap", fap_fps=25, trace=tmp_path / "t.json")))
     stream = fapfile.read(tmp_path / "a.fap")
     t = trace(tmp_path / "t.json")
     assert stream.fps == 25
@@ -73,7 +75,7 @@ def test_fap_fps_resamples(tmp_path):
 
 
 def test_xface_style_file_is_imported(tmp_path, caplog):
-    opts = pipeline.SayOptions(targets=Targets(trace=tmp_path / "x.json"))
+    opts = SayOptions(targets=Targets(trace=tmp_path / "x.json"))
     with caplog.at_level("WARNING", logger="snhc_gl"):
         pipeline.render_fap(FIXTURES / "xface_style.fap", opts)
     t = trace(tmp_path / "x.json")
@@ -89,7 +91,7 @@ def test_xface_style_file_is_imported(tmp_path, caplog):
 
 
 def test_greta_style_file_is_imported(tmp_path):
-    opts = pipeline.SayOptions(targets=Targets(trace=tmp_path / "g.json"))
+    opts = SayOptions(targets=Targets(trace=tmp_path / "g.json"))
     pipeline.render_fap(FIXTURES / "greta_style.fap", opts)
     f0, f1, f2 = trace(tmp_path / "g.json")["frames"]
     assert (f0["viseme_select1"], f0["viseme_blend"]) == (1, 63)
@@ -103,7 +105,7 @@ def test_greta_style_file_is_imported(tmp_path):
     assert abs(turn) == pytest.approx(np.degrees(0.08), abs=0.3)
     # The top of the head goes toward the face's right (image left), the chin the other way.
     assert f2["points"]["2.1"][0] > f0["points"]["2.1"][0]
-    from snhc_gl.fap import fap_vector
+    from snhc_gl.core.fap import fap_vector
     v = FACE.deform(fap_vector({50: 8000}))
     ring = [FACE.index[n] for n in FACE.names if n.startswith("ring.")]
     assert np.array_equal(v[ring], FACE.neutral[ring])
@@ -111,7 +113,7 @@ def test_greta_style_file_is_imported(tmp_path):
 
 def test_render_cli_with_audio(spoken, tmp_path):
     import imageio_ffmpeg
-    pipeline.say("Hi.", pipeline.SayOptions(targets=Targets(wav=tmp_path / "a.wav", fap=tmp_path / "a.fap")))
+    pipeline.say("Hi.", SayOptions(targets=Targets(wav=tmp_path / "a.wav", fap=tmp_path / "a.fap")))
     out = tmp_path / "r.mp4"
     assert main(["render", str(tmp_path / "a.fap"), "--audio", str(tmp_path / "a.wav"),
                  "-o", str(out)]) == 0
@@ -187,7 +189,7 @@ def test_rhubarb_tsv(spoken):
 
 def test_rhubarb_tsv_writes_one_line_per_time():
     """A closing silence shorter than the TSV's 10 ms resolution once gave its time twice."""
-    from snhc_gl.exporters import Cues, rhubarb_tsv
+    from snhc_gl.outputs.exporters import Cues, rhubarb_tsv
     cues = Cues(text="a", words=[], phonemes=[("_", 0.0, 0.1), ("AA", 0.1, 0.5),
                                               ("_", 0.5, 0.504)], frames=[], fps=30,
                 duration=0.504)

@@ -11,12 +11,16 @@ from pathlib import Path
 
 import pytest
 
-from snhc_gl import _espeak, animate, ipa, languages, pipeline
-from snhc_gl.cli import main
-from snhc_gl.options import SayOptions
-from snhc_gl.phonetics import (PHONEMES, SILENCE, TABLE1_IPA, ipa_symbol, is_ipa,
-                               split_diphthong, viseme_of)
-from snhc_gl.prepare import Voice, prepare
+from snhc_gl import pipeline
+from snhc_gl.animation import animate
+from snhc_gl.app.cli import main
+from snhc_gl.core import ipa
+from snhc_gl.core.phonetics import (PHONEMES, SILENCE, TABLE1_IPA, ipa_symbol, is_ipa,
+                                    split_diphthong, viseme_of)
+from snhc_gl.engine.performances import Voice, prepare
+from snhc_gl.engine.request import SayOptions
+from snhc_gl.speech import espeak, languages
+from snhc_gl.stream.session import read_all
 
 #: A sample text in each script (pangrams, letters of the alphabet, digits), for the
 #: coverage test: each language speaks the samples of its scripts.
@@ -112,9 +116,9 @@ def test_every_phoneme_of_every_language_has_a_viseme():
     assert len(table) > 100
     for code, lang in table.items():
         text = OWN_SAMPLES.get(code) or " ".join(SAMPLES[s] for s in lang.scripts)
-        _, _, events = _espeak.synthesize(text, lang.voice, 175, 50, ipa=True)
+        _, _, events = espeak.synthesize(text, lang.voice, 175, 50, ipa=True)
         for kind, name, _, _ in events:
-            if kind == _espeak.EVENT_PHONEME and name and not name.startswith("("):
+            if kind == espeak.EVENT_PHONEME and name and not name.startswith("("):
                 seen.add(name)
                 if ipa.base(name) and (ipa.unmapped(name) or not ipa.parts(name)):
                     unmapped.setdefault(name, code)
@@ -175,7 +179,7 @@ def test_numbers_are_read_in_the_language(code):
 def test_the_stream_carries_a_language_losslessly(code, ten):
     opts = SayOptions(voice=Voice(language=code))
     data, _ = pipeline.encode(TEN[code][0], opts, None)
-    (header, got), = pipeline.read_all(data)[0]
+    (header, got), = read_all(data)[0]
     assert header.voice == ten[code].language and header.ipa
     back = prepare((header, got))
     assert back.timeline == ten[code].timeline and back.language == ten[code].language
@@ -206,13 +210,13 @@ def variant_recordings(tmp_path_factory):
     higher), each with its own phoneme times: ground truth for the warp."""
     import wave
     from dataclasses import replace
-    from snhc_gl import speech_in
+    from snhc_gl.speech import espeak_reads
     from snhc_gl.ttp import scripts
     out = {}
     for code in ("de", "ru"):
         lang = languages.find(code)
         text = TEN[code][0]
-        _, said = speech_in.speak_in(scripts.transcribe_in(text, lang.scripts),
+        _, said = espeak_reads.speak_in(scripts.transcribe_in(text, lang.scripts),
                                      replace(lang, voice=lang.voice + "+f4"), 140, 70)
         path = tmp_path_factory.mktemp("rec") / f"{code}.wav"
         with wave.open(str(path), "wb") as w:
@@ -229,7 +233,7 @@ def test_a_recording_in_another_language_is_warped_onto_its_transcript(variant_r
                                                                        code):
     """No recogniser model: espeak-ng's rendering of the transcript is warped onto the
     recording (DTW of MFCCs and their deltas); measured 83% (de), 90% (ru) within 40 ms."""
-    from snhc_gl.prepare import Recording
+    from snhc_gl.engine.performances import Recording
     path, text, truth = variant_recordings[code]
     perf = prepare(Recording(path, text), voice=Voice(language=code))
     assert perf.timing == "alignment" and perf.language == code
@@ -248,7 +252,7 @@ def test_a_human_reader_warped_as_british_english_agrees_with_forced_alignment()
     their word onsets agree (median 28 and 45 ms on the two clips)."""
     pytest.importorskip("pocketsphinx")
     from pathlib import Path
-    from snhc_gl.prepare import Recording
+    from snhc_gl.engine.performances import Recording
     for clip in ("sense_and_sensibility_0880", "sense_and_sensibility_0930"):
         wav = Path(__file__).parent / "fixtures" / f"{clip}.wav"
         text = wav.with_suffix(".txt").read_text().strip()
@@ -272,7 +276,7 @@ def test_a_human_reader_warped_as_british_english_agrees_with_forced_alignment()
     (["phonemes", "--lang", "martian", "qapla"], "no language"),
 ])
 def test_bad_language_input_is_one_line_and_exit_2(tmp_path, args, message):
-    r = subprocess.run([sys.executable, "-m", "snhc_gl.cli", *args], capture_output=True,
+    r = subprocess.run([sys.executable, "-m", "snhc_gl.app.cli", *args], capture_output=True,
                        text=True, cwd=tmp_path, timeout=60)
     assert r.returncode == 2 and message in r.stderr.strip().splitlines()[-1], r.stderr
     assert "Traceback" not in r.stderr and not (tmp_path / "x.json").exists()

@@ -1,49 +1,21 @@
-"""The layer rules of docs/architecture.md, checked on the source: every module of snhc_gl
-imports (at any depth of its code, TYPE_CHECKING included) only modules of lower layers, so
-there are no import cycles; the vocabulary imports no stage; the stream codec imports
-neither animation nor rendering; only the app layer knows the whole chain."""
+"""The layer rules of docs/architecture.md, checked on the source. snhc_gl is a stack of
+packages (PACKAGES, lowest first); each package's docstring says which packages it may
+import ("May import: ..."), and every module imports (at any depth of its code,
+TYPE_CHECKING included) only from those and its own package; no module imports another in
+a cycle. Importing `a.b` runs package `a`'s `__init__` first, so a parent package counts as
+imported too."""
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1] / "snhc_gl"
 
-#: Lowest first. A module may import modules of lower layers only (names are relative to
-#: snhc_gl; a package name covers its __init__).
-LAYERS = [
-    # vocabulary: the paper's tables and the plain data every stage passes on
-    ["errors", "paths", "limits"],
-    ["ipa"],
-    ["phonetics"],
-    ["fap"],
-    ["expression"],
-    ["tokens"],
-    ["performance"],
-    # stages, each layer built on the ones below
-    ["_espeak", "pcm", "shape", "sequences", "affine", "meshfit", "fapfile", "exporters", "video", "stream",
-     "stream.arith", "stream.packets", "ttp.normalise", "ttp.lexicon", "ttp.rules",
-     "ttp.score"],
-    ["ttp", "ttp.scripts", "face", "landmarks", "stream.audio", "languages"],
-    ["lips"],
-    ["speech", "recognise", "fit", "idle", "mouth", "stream.codec"],
-    ["stream.session", "animate", "render", "overlay", "alignment", "speech_in", "dtw"],
-    ["stream.link", "render.gl", "render.cpu", "fapframes", "front_ends"],
-    ["render.registry", "stream.relay"],
-    ["sheet"],
-    # the app: preparing performances, playing them into sinks, the commands
-    ["sinks", "prepare", "faces", "progress", "preview_window", "preview_clock"],
-    ["parts", "play"],
-    ["options"],
-    ["arguments", "pipeline"],
-    ["preview", "jobs"],
-    ["batch"],
-    ["cli"],
-]
-RANK = {name: rank for rank, names in enumerate(LAYERS) for name in names}
-ANIMATION_AND_RENDERING = {"animate", "idle", "mouth", "fapframes", "render", "render.gl",
-                           "render.cpu", "face", "sheet"}
+#: Lowest first: a package may import only packages below it (its docstring names which).
+PACKAGES = ["core", "ttp", "recorded", "speech", "face", "animation", "render", "outputs",
+            "stream", "engine", "pipeline", "app"]
 
 
 def module_name(path: Path) -> str:
@@ -53,55 +25,101 @@ def module_name(path: Path) -> str:
     return ".".join(parts)
 
 
-def imports_of(path: Path) -> set[str]:
-    """The project modules `path` imports, relative to snhc_gl."""
-    name = module_name(path)
+MODULES = {module_name(p): p for p in ROOT.rglob("*.py")
+           if module_name(p) not in ("", "shaders", "assets")}
+
+
+def imports_of(name: str) -> set[str]:
+    """The project modules module `name` imports, relative to snhc_gl: those it names, and
+    the packages above them (but not its own packages: they are loaded already)."""
+    path = MODULES[name]
     package = name.split(".") if path.name == "__init__.py" else name.split(".")[:-1]
-    out = set()
+    named = set()
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
         if isinstance(node, ast.ImportFrom) and node.level:
             base = package[:len(package) - node.level + 1] if node.level > 1 else package
             target = base + (node.module.split(".") if node.module else [])
             for alias in node.names:
                 sub = ".".join(target + [alias.name])
-                out.add(sub if sub in RANK else ".".join(target))
+                named.add(sub if sub in MODULES else ".".join(target))
         elif isinstance(node, (ast.Import, ast.ImportFrom)):
             mod = node.module if isinstance(node, ast.ImportFrom) else None
             names = [mod] if mod else [a.name for a in node.names]
-            out |= {n[len("snhc_gl."):] for n in names if n and n.startswith("snhc_gl.")}
-    # importing a.b runs a's __init__ first, so a parent package counts too (but not the
-    # module's own packages: they are loaded already when it is)
+            named |= {n[len("snhc_gl."):] for n in names if n and n.startswith("snhc_gl.")}
     own = {".".join(name.split(".")[:k]) for k in range(1, name.count(".") + 1)}
-    out |= {".".join(m.split(".")[:k]) for m in out for k in range(1, m.count(".") + 1)}
-    out -= own | {"", name}
-    return out
+    parents = {".".join(m.split(".")[:k]) for m in named for k in range(1, m.count(".") + 1)}
+    return (named | parents - own) - {"", name}
 
 
-MODULES = {module_name(p): p for p in ROOT.rglob("*.py")
-           if module_name(p) not in ("", "shaders", "assets")}
+def package_of(name: str) -> str:
+    return name.split(".")[0]
 
 
-def test_every_module_has_a_layer():
-    assert sorted(set(MODULES) - set(RANK)) == []
-    assert sorted(set(RANK) - set(MODULES)) == []
+def allowed(package: str) -> set[str]:
+    """The packages a package's docstring says it may import, and itself."""
+    doc = ast.get_docstring(ast.parse(MODULES[package].read_text(encoding="utf-8"))) or ""
+    said = re.search(r"May import: ([^.(]*)", doc)
+    assert said, f"{package}/__init__.py does not say what it may import"
+    names = {n.strip() for n in re.split(r"[,;]", said.group(1).replace("\n", " "))}
+    return {n for n in names if n and n != "nothing of snhc_gl outside core"} | {package}
+
+
+def test_every_module_is_in_a_package_of_the_stack():
+    assert sorted({package_of(m) for m in MODULES} - set(PACKAGES)) == []
+    assert sorted(set(PACKAGES) - {package_of(m) for m in MODULES}) == []
+    assert [m for m in MODULES if "." not in m and MODULES[m].name != "__init__.py"] == \
+        ["pipeline"]  # the one top-level module: the commands' wiring
+
+
+@pytest.mark.parametrize("package", [p for p in PACKAGES if p != "pipeline"])
+def test_each_package_says_what_it_may_import_and_only_lower_ones(package):
+    below = set(PACKAGES[:PACKAGES.index(package) + 1])
+    assert allowed(package) <= below, f"{package} says it may import {allowed(package) - below}"
 
 
 @pytest.mark.parametrize("name", sorted(MODULES))
-def test_modules_import_only_lower_layers(name):
-    upward = sorted(m for m in imports_of(MODULES[name]) if RANK.get(m, -1) >= RANK[name])
-    assert upward == [], f"{name} (layer {RANK[name]}) imports {upward}"
+def test_modules_import_only_what_their_package_may(name):
+    package = package_of(name)
+    may = allowed(package) if package != "pipeline" else set(PACKAGES[:PACKAGES.index("pipeline")])
+    wrong = sorted(m for m in imports_of(name) if package_of(m) not in may)
+    assert wrong == [], f"{name} imports {wrong}, outside what {package} may import"
+
+
+def test_no_import_cycles():
+    done, path = set(), []
+
+    def visit(name):
+        if name in path:
+            raise AssertionError("import cycle: " + " -> ".join(path[path.index(name):] + [name]))
+        if name in done:
+            return
+        path.append(name)
+        for m in sorted(imports_of(name)):
+            visit(m)
+        path.pop()
+        done.add(name)
+    for name in sorted(MODULES):
+        visit(name)
+
+
+def test_a_cycle_or_an_upward_import_would_be_seen():
+    """The checks themselves: a package's parent counts (importing speech.synth runs
+    speech/__init__), and the docstrings refuse what lies above."""
+    assert "ttp" in imports_of("speech.front_ends")  # via ttp.scripts: its parent counts
+    assert "engine" in imports_of("pipeline")
+    assert "app" not in allowed("engine") and "render" not in allowed("stream")
 
 
 def test_the_stream_codes_performances_without_animation_or_rendering():
-    for name in ("stream.codec", "stream.session", "stream.packets", "stream.arith"):
-        assert not imports_of(MODULES[name]) & ANIMATION_AND_RENDERING, name
+    for name in (m for m in MODULES if package_of(m) == "stream"):
+        assert not {package_of(m) for m in imports_of(name)} & {"animation", "render", "face",
+                                                                  "outputs"}, name
 
 
-def test_only_the_app_knows_the_whole_chain():
-    app = {"pipeline", "preview", "batch", "cli"}
-    for name, path in MODULES.items():
-        if name not in app:
-            assert not imports_of(path) & app, name
+def test_only_the_app_and_the_pipeline_know_the_whole_chain():
+    for name in MODULES:
+        if package_of(name) not in ("app", "pipeline"):
+            assert not {package_of(m) for m in imports_of(name)} & {"app", "pipeline"}, name
 
 
 def test_modules_stay_small():

@@ -13,9 +13,10 @@ import time
 import pytest
 
 from snhc_gl import pipeline
-from snhc_gl.cli import main
-from snhc_gl.stream import link, session
-from snhc_gl.stream import relay as relay_module
+from snhc_gl.app.cli import main
+from snhc_gl.engine import SayOptions
+from snhc_gl.face.sources import load_face
+from snhc_gl.stream import link, relay as relay_module, session
 from snhc_gl.stream.packets import PacketReader
 
 LINES = ["Hello everyone.", "[joy] It is good to see you.", "Let us begin."]
@@ -24,11 +25,11 @@ LINES = ["Hello everyone.", "[joy] It is good to see you.", "Let us begin."]
 @pytest.fixture(scope="module")
 def stream():
     """A short stream as the packets a sender writes: header, three utterances, end."""
-    writer = session.StreamWriter(pipeline.stream_header(pipeline.load_face(None),
-                                                         pipeline.SayOptions()))
+    writer = session.StreamWriter(pipeline.stream_header(load_face(None),
+                                                         SayOptions()))
     chunks = [writer.header_packet()]
     for i, line in enumerate(LINES):
-        chunks.append(writer.utterance(pipeline.perform(line, pipeline.SayOptions(seed=i))))
+        chunks.append(writer.utterance(pipeline.perform(line, SayOptions(seed=i))))
     chunks.append(writer.end())
     return chunks
 
@@ -177,7 +178,7 @@ def test_a_second_publisher_is_refused_while_one_is_sending(stream, caplog):
 # ---- the commands, as separate processes ------------------------------------------------
 
 def spawn(*args, **kw):
-    return subprocess.Popen([sys.executable, "-m", "snhc_gl.cli", *args],
+    return subprocess.Popen([sys.executable, "-m", "snhc_gl.app.cli", *args],
                             stderr=subprocess.PIPE, text=True, **kw)
 
 
@@ -377,12 +378,12 @@ def test_an_utterance_for_another_face_is_skipped_not_fatal(stream, tmp_path, ca
     writer = session.StreamWriter(Header(header.fps, b"\x00" * 8, header.rate_wpm,
                                          header.pitch, header.voice, header.sample_rate))
     foreign = writer.header_packet() + writer.utterance(
-        pipeline.perform(LINES[0], pipeline.SayOptions()))
+        pipeline.perform(LINES[0], SayOptions()))
     ours, theirs = socket.socketpair()
     theirs.sendall(foreign + stream[0] + stream[1] + stream[-1])
     theirs.close()
-    from snhc_gl.options import Look
-    opts = pipeline.SayOptions(look=Look(size=(128, 150)))
+    from snhc_gl.engine.request import Look
+    opts = SayOptions(look=Look(size=(128, 150)))
     got = pipeline.receive(ours, tmp_path, opts)
     assert got.utterances == 2 and got.reason == link.END_OF_STREAM
     assert [p.name for p in tmp_path.iterdir()] == ["0001.mp4"]
@@ -390,10 +391,10 @@ def test_an_utterance_for_another_face_is_skipped_not_fatal(stream, tmp_path, ca
 
 
 def test_encode_to_stdout_decodes_from_stdin(tmp_path):
-    enc = subprocess.run([sys.executable, "-m", "snhc_gl.cli", "encode", "Hi there.", "-o", "-"],
+    enc = subprocess.run([sys.executable, "-m", "snhc_gl.app.cli", "encode", "Hi there.", "-o", "-"],
                          capture_output=True, timeout=60)
     assert enc.returncode == 0 and enc.stdout[:2] == b"\xa5\x5a"
-    dec = subprocess.run([sys.executable, "-m", "snhc_gl.cli", "decode", "-", "--wav",
+    dec = subprocess.run([sys.executable, "-m", "snhc_gl.app.cli", "decode", "-", "--wav",
                           str(tmp_path / "x.wav")], input=enc.stdout, capture_output=True,
                          timeout=60)
     assert dec.returncode == 0 and (tmp_path / "x.wav").stat().st_size > 10000

@@ -1,4 +1,4 @@
-"""Long texts are spoken in parts (prepare.parts) and played as one take (parts.py): memory
+"""Long texts are spoken in parts (performances.parts) and played as one take (engine/take.py): memory
 per part, not per text; one video; decode of the stream equals say exactly."""
 
 import json
@@ -6,8 +6,9 @@ import wave
 
 import pytest
 
-from snhc_gl import prepare, ttp
-from snhc_gl.cli import main
+from snhc_gl import ttp
+from snhc_gl.app.cli import main
+from snhc_gl.engine import performances
 
 TEXT = ("[joy] The quick brown fox jumps over the lazy dog. Bob put my map on the car, so who "
         "knew the old blue boat would float? Five wizards box quickly in the warm night. "
@@ -16,29 +17,29 @@ TEXT = ("[joy] The quick brown fox jumps over the lazy dog. Bob put my map on th
 
 @pytest.fixture
 def small_parts(monkeypatch):
-    monkeypatch.setattr(prepare, "PART_WORDS", 8)
+    monkeypatch.setattr(performances, "PART_WORDS", 8)
 
 
 def test_parts_are_cut_at_sentence_ends_and_keep_every_word(small_parts):
     tokens = ttp.transcribe(TEXT)
-    parts = prepare.split_parts(tokens)
+    parts = performances.split_parts(tokens)
     assert len(parts) == 4
     words = [w.text for p in parts for w in ttp.words_of(p)]
     assert words == [w.text for w in ttp.words_of(tokens)]
     for p in parts[:-1]:
         assert isinstance(p[-1], ttp.Word) and not isinstance(p[0], ttp.Pause)
-        assert len(ttp.words_of(p)) >= prepare.PART_WORDS
+        assert len(ttp.words_of(p)) >= performances.PART_WORDS
     assert isinstance(parts[-1][0], ttp.Mark)  # a tag goes with the word after it
 
 
 def test_a_short_text_is_one_part_exactly_as_before():
     text = "Bob put my map on the car."
-    (perf,) = list(prepare.parts(text, 3))
-    assert perf == prepare.prepare(text, 3)
+    (perf,) = list(performances.parts(text, 3))
+    assert perf == performances.prepare(text, 3)
 
 
 def test_each_part_starts_with_the_expression_the_last_ended_with(small_parts):
-    perfs = list(prepare.parts(TEXT, 0))
+    perfs = list(performances.parts(TEXT, 0))
     assert [p.seed for p in perfs] == [0, 1, 2, 3]
     assert perfs[0].gestures.changes[0].expression.name == "joy"
     assert all(p.gestures.start.name == "joy" for p in perfs[1:3])

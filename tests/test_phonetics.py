@@ -2,8 +2,8 @@
 
 import pytest
 
-from snhc_gl.phonetics import (PHONEMES, TABLE1, VISEMES, PhonemeClass, split_diphthong,
-                               viseme_of)
+from snhc_gl.core.phonetics import (PHONEMES, PhonemeClass, TABLE1, VISEMES, split_diphthong,
+                                    viseme_of)
 
 # The paper's Table 1, transcribed independently of the module: (class, symbol, example).
 PAPER_TABLE1 = """
@@ -92,14 +92,14 @@ def test_monophthongs_are_not_split():
 
 
 def test_the_viseme_enum_names_table_2s_phonemes():
-    from snhc_gl.phonetics import Viseme
+    from snhc_gl.core.phonetics import Viseme
     assert [v.value for v in Viseme] == list(VISEMES)
     for v, symbols in VISEMES.items():
         assert Viseme(v).name == ("_".join(symbols).upper() or "SILENCE")
 
 
 def test_the_fap_enum_is_the_fap_table():
-    from snhc_gl.fap import Fap, fap_table
+    from snhc_gl.core.fap import Fap, fap_table
     assert {f.value: f.name.lower() for f in Fap if f.value >= 3} == \
         {n: spec.name for n, spec in fap_table().items()}
     assert Fap.VISEME == 1 and Fap.EXPRESSION == 2

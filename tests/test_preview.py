@@ -12,7 +12,7 @@ import pytest
 
 pyglet = pytest.importorskip("pyglet")
 
-from snhc_gl.face import default_face  # noqa: E402
+from snhc_gl.face.model import default_face  # noqa: E402
 from snhc_gl.render import FrameGeometry  # noqa: E402
 from snhc_gl.render.gl import GlRenderer  # noqa: E402
 
@@ -43,7 +43,7 @@ def display():
 
 @pytest.fixture
 def app(display):
-    from snhc_gl.preview import Preview
+    from snhc_gl.app.preview import Preview
     a = Preview(FACE, seed=1, out=io.StringIO())
     yield a
     a.close()
@@ -156,7 +156,7 @@ def test_a_spoken_sentence_is_drawn_at_the_next_frame(app):
 
 def test_screenshot_mode_from_the_command_line(display, tmp_path):
     shot = tmp_path / "shot.png"
-    r = subprocess.run([sys.executable, "-m", "snhc_gl.cli", "preview", "Hello", "--frames",
+    r = subprocess.run([sys.executable, "-m", "snhc_gl.app.cli", "preview", "Hello", "--frames",
                         "10", "--screenshot", str(shot)], capture_output=True, text=True,
                        timeout=120)
     assert r.returncode == 0, r.stderr
@@ -169,7 +169,7 @@ def test_screenshot_mode_from_the_command_line(display, tmp_path):
 def test_no_display_is_one_line_and_exit_2(tmp_path, display, said):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     env.update({"DISPLAY": display} if display else {})
-    r = subprocess.run([sys.executable, "-m", "snhc_gl.cli", "preview", "--frames", "2"],
+    r = subprocess.run([sys.executable, "-m", "snhc_gl.app.cli", "preview", "--frames", "2"],
                        capture_output=True, text=True, env=env, timeout=60)
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
@@ -192,12 +192,13 @@ def test_a_received_stream_plays_through_and_the_window_closes(app, tmp_path):
     import queue
 
     from snhc_gl import pipeline
-    from snhc_gl.preview import _prepared
+    from snhc_gl.engine import SayOptions
+    from snhc_gl.app.preview import _prepared
     from snhc_gl.stream.session import read_all
-    data, _ = pipeline.encode("[joy] Hello there.", pipeline.SayOptions(), None)
+    data, _ = pipeline.encode("[joy] Hello there.", SayOptions(), None)
     (header, u), = read_all(data)[0]
     inbox = queue.Queue()
-    played = _prepared(header, u, pipeline.SayOptions())
+    played = _prepared(header, u, SayOptions())
     inbox.put(played)
     inbox.put(None)
     started = time.perf_counter()
@@ -210,8 +211,9 @@ def test_a_received_stream_plays_through_and_the_window_closes(app, tmp_path):
 
 def test_decode_preview_runs_in_a_window(display, tmp_path):
     from snhc_gl import pipeline
-    pipeline.encode("Hi.", pipeline.SayOptions(), tmp_path / "hi.snhc")
-    r = subprocess.run([sys.executable, "-m", "snhc_gl.cli", "decode", str(tmp_path / "hi.snhc"),
+    from snhc_gl.engine import SayOptions
+    pipeline.encode("Hi.", SayOptions(), tmp_path / "hi.snhc")
+    r = subprocess.run([sys.executable, "-m", "snhc_gl.app.cli", "decode", str(tmp_path / "hi.snhc"),
                         "--preview"], capture_output=True, text=True, timeout=60,
                        env={**os.environ, "DISPLAY": display})
     assert r.returncode == 0 and "Traceback" not in r.stderr
@@ -220,11 +222,11 @@ def test_decode_preview_runs_in_a_window(display, tmp_path):
 def test_receive_preview_plays_what_a_sender_sends(display):
     import re
     env = {**os.environ, "DISPLAY": display}
-    rcv = subprocess.Popen([sys.executable, "-m", "snhc_gl.cli", "receive", "--listen",
+    rcv = subprocess.Popen([sys.executable, "-m", "snhc_gl.app.cli", "receive", "--listen",
                             "127.0.0.1:0", "--preview"], stderr=subprocess.PIPE, text=True,
                            env=env)
     port = re.search(r"listening on [\d.]+:(\d+)", rcv.stderr.readline()).group(1)
-    snd = subprocess.run([sys.executable, "-m", "snhc_gl.cli", "send", "--to",
+    snd = subprocess.run([sys.executable, "-m", "snhc_gl.app.cli", "send", "--to",
                           f"127.0.0.1:{port}", "Hello there."], capture_output=True, text=True,
                          timeout=60)
     assert snd.returncode == 0, snd.stderr

@@ -15,14 +15,14 @@ import pytest
 pytest.importorskip("pocketsphinx")
 
 from conftest import envelope_match  # noqa: E402
-from snhc_gl.cli import main  # noqa: E402
+from snhc_gl.app.cli import main  # noqa: E402
 
 HERE = Path(__file__).parent
 HUMAN = HERE / "fixtures" / "sense_and_sensibility_0880.wav"
 HUMAN_TEXT = (HERE / "fixtures" / "sense_and_sensibility_0880.txt").read_text().strip()
 HUMAN2 = HERE / "fixtures" / "sense_and_sensibility_0930.wav"
 SMALL = ["--size", "128x150"]
-CLI = [sys.executable, "-m", "snhc_gl.cli"]
+CLI = [sys.executable, "-m", "snhc_gl.app.cli"]
 needs_flite = pytest.mark.skipif(shutil.which("flite") is None,
                                  reason="flite is the ground truth (.ci/run installs it)")
 
@@ -173,7 +173,7 @@ def test_on_a_human_reader_the_mouth_leads_the_sound_by_0_to_2_frames(tmp_path):
 def _peak_of(*args):
     """A CLI run in a fresh process: (its result, its peak memory in kB, printed last on
     its stderr from /proc/self/status)."""
-    measured = ("import re, sys; from snhc_gl.cli import main; code = main(sys.argv[1:]); "
+    measured = ("import re, sys; from snhc_gl.app.cli import main; code = main(sys.argv[1:]); "
                 "print(re.search(r'VmHWM:\\s+(\\d+)', open('/proc/self/status').read())[1], "
                 "file=sys.stderr); sys.exit(code)")
     r = subprocess.run([sys.executable, "-c", measured, *args], capture_output=True,

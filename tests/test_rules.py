@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from snhc_gl.cli import main
-from snhc_gl.paths import asset_path
+from snhc_gl.app.cli import main
+from snhc_gl.core.paths import asset_path
 from snhc_gl.ttp import transcribe, words_of
 from snhc_gl.ttp.rules import ORDER, letters_to_sounds, rule_table
 from snhc_gl.ttp.score import edit_distance, espeak_to_arpabet, paper_to_arpabet, score

@@ -10,11 +10,12 @@ from PIL import Image
 
 from conftest import SENTENCE, frames_of
 from snhc_gl import pipeline
-from snhc_gl.face import default_face
-from snhc_gl.mouth import mouth_quads
+from snhc_gl.engine import SayOptions
+from snhc_gl.engine.request import Look, Targets
+from snhc_gl.face.model import default_face
 from snhc_gl.render import FrameGeometry
 from snhc_gl.render.gl import GlRenderer
-from snhc_gl.options import Look, Targets
+from snhc_gl.render.mouth import mouth_quads
 
 VOWELS = {"IH", "EH", "AE", "OW", "AH", "UH", "AX", "IY", "EY", "AY", "OY", "UW", "AW", "ER",
           "AA", "AO"}
@@ -147,7 +148,7 @@ def test_the_mouth_opening_shows_the_dark_interior_not_stretched_lips(said):
 
 
 def test_same_text_and_seed_give_identical_frames(said, tmp_path):
-    opts = pipeline.SayOptions(seed=said["opts"].seed, targets=Targets(frames=tmp_path / "again"))
+    opts = SayOptions(seed=said["opts"].seed, targets=Targets(frames=tmp_path / "again"))
     pipeline.say(SENTENCE, opts)
     first, again = frames_of(said["dir"] / "frames"), frames_of(tmp_path / "again")
     assert len(first) == len(again)
@@ -157,7 +158,7 @@ def test_same_text_and_seed_give_identical_frames(said, tmp_path):
 @pytest.mark.parametrize("size", [(256, 300), (640, 480)])
 def test_size_option(tmp_path, size):
     out = tmp_path / "s.mp4"
-    res = pipeline.say("Hi", pipeline.SayOptions(targets=Targets(output=out), look=Look(size=size)))
+    res = pipeline.say("Hi", SayOptions(targets=Targets(output=out), look=Look(size=size)))
     meta = next(imageio_ffmpeg.read_frames(str(out)))
     assert meta["size"] == size == res.size
 
@@ -167,7 +168,7 @@ def test_size_option(tmp_path, size):
 def test_the_outputs_ending_names_its_format(tmp_path, ending, codec, audio, least_psnr):
     """-o x.webm once wrote MP4 bytes under that name; each ending is its own format."""
     out = tmp_path / f"talk{ending}"
-    opts = pipeline.SayOptions(seed=1, look=Look(size=(256, 300)), targets=Targets(
+    opts = SayOptions(seed=1, look=Look(size=(256, 300)), targets=Targets(
         output=out, frames=tmp_path / "frames"))
     pipeline.say("Hi there.", opts)
     rendered = frames_of(tmp_path / "frames")
@@ -183,9 +184,9 @@ def test_the_outputs_ending_names_its_format(tmp_path, ending, codec, audio, lea
 
 def test_a_transparent_head_is_the_same_face_matted_onto_nothing(tmp_path):
     small = Look(size=(256, 300))
-    pipeline.say("Hi there.", pipeline.SayOptions(seed=1, look=small, targets=Targets(
+    pipeline.say("Hi there.", SayOptions(seed=1, look=small, targets=Targets(
         frames=tmp_path / "opaque")))
-    pipeline.say("Hi there.", pipeline.SayOptions(
+    pipeline.say("Hi there.", SayOptions(
         seed=1, look=Look(size=(256, 300), transparent=True),
         targets=Targets(output=tmp_path / "head.webm", frames=tmp_path / "matted")))
     opaque, matted = frames_of(tmp_path / "opaque"), frames_of(tmp_path / "matted")

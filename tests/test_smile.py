@@ -14,13 +14,15 @@ from PIL import Image
 
 pytest.importorskip("dlib")
 
-from snhc_gl import fit, lips, mouth, pipeline  # noqa: E402
-from snhc_gl.errors import SnhcError  # noqa: E402
-from snhc_gl.face import LIP_PAIRS, MOUTH_LOOP, Face, default_face, load_photo  # noqa: E402
-from snhc_gl.shape import MAX_STRETCH, stretch  # noqa: E402
-from snhc_gl.fap import Fap, constrain, viseme_faps  # noqa: E402
-from snhc_gl.options import Look, Targets  # noqa: E402
-from snhc_gl.render import FrameGeometry  # noqa: E402
+from snhc_gl import pipeline  # noqa: E402
+from snhc_gl.core.errors import SnhcError  # noqa: E402
+from snhc_gl.core.fap import Fap, constrain, viseme_faps  # noqa: E402
+from snhc_gl.engine import SayOptions  # noqa: E402
+from snhc_gl.engine.request import Look, Targets  # noqa: E402
+from snhc_gl.face import fit, lips
+from snhc_gl.face.model import Face, LIP_PAIRS, MOUTH_LOOP, default_face, load_photo  # noqa: E402
+from snhc_gl.face.shape import MAX_STRETCH, stretch  # noqa: E402
+from snhc_gl.render import FrameGeometry, mouth  # noqa: E402
 from snhc_gl.render.gl import GlRenderer  # noqa: E402
 
 ASTRONAUT = Path(__file__).parent / "fixtures" / "astronaut.jpg"
@@ -70,7 +72,7 @@ def marked(face: Face, folder: Path, name: str) -> Path:
 
 def spoken(model: Path, folder: Path, renderer="gl"):
     out = Path(tempfile.mkdtemp(prefix=f"said-{renderer}-", dir=folder)) / "frames"
-    pipeline.say(TEXT, pipeline.SayOptions(seed=1, look=Look(face=model, renderer=renderer),
+    pipeline.say(TEXT, SayOptions(seed=1, look=Look(face=model, renderer=renderer),
                                            targets=Targets(frames=out, trace=out.with_suffix(
                                                ".json"))))
     trace = json.loads(out.with_suffix(".json").read_text())
@@ -224,7 +226,7 @@ def erode(mask):
 
 
 def test_no_triangle_beside_the_mouth_streaks(smiling):
-    from snhc_gl import expression as E
+    from snhc_gl.core import expression as E
     for face in (default_face(), smiling[1].face):
         for v, faps in viseme_faps().items():
             for ex in (None, E.Expression(1, 15), E.Expression(6, 15)):

@@ -3,14 +3,14 @@
 import numpy as np
 import pytest
 
-from snhc_gl import speech
-from snhc_gl.errors import SnhcError
+from snhc_gl.core.errors import SnhcError
+from snhc_gl.speech import synth
 from snhc_gl.ttp import transcribe, words_of
 
 
 @pytest.fixture(scope="module")
 def spoken():
-    return speech.synthesize(transcribe("Welcome to here. My boy likes apples, and pie!"))
+    return synth.synthesize(transcribe("Welcome to here. My boy likes apples, and pie!"))
 
 
 def test_audio_is_22050_hz_mono_int16(spoken):
@@ -47,19 +47,19 @@ def test_punctuation_pauses_are_silence(spoken):
 
 
 def test_stress_marks_reach_espeak():
-    text = speech.phoneme_text(transcribe("Welcome to here"))
+    text = synth.phoneme_text(transcribe("Welcome to here"))
     assert text == "[[w|'E|l|k|@|m t|U h|'i:|r]]"
 
 
 def test_rate_changes_the_duration():
     toks = transcribe("This sentence is spoken at two different rates.")
-    slow, fast = speech.synthesize(toks, rate_wpm=120), speech.synthesize(toks, rate_wpm=260)
+    slow, fast = synth.synthesize(toks, rate_wpm=120), synth.synthesize(toks, rate_wpm=260)
     assert slow.duration > 1.5 * fast.duration
 
 
 def test_pitch_changes_the_voice_not_the_words():
     toks = transcribe("Pitch test")
-    low, high = speech.synthesize(toks, pitch=10), speech.synthesize(toks, pitch=90)
+    low, high = synth.synthesize(toks, pitch=10), synth.synthesize(toks, pitch=90)
     assert [p.symbol for p in low.phonemes] == [p.symbol for p in high.phonemes]
     assert not np.array_equal(low.samples[:len(high.samples)], high.samples[:len(low.samples)])
 
@@ -68,25 +68,25 @@ def test_pitch_changes_the_voice_not_the_words():
                                 {"pitch": 101}])
 def test_out_of_range_settings_are_bad_input(kw):
     with pytest.raises(SnhcError):
-        speech.synthesize(transcribe("hello"), **kw)
+        synth.synthesize(transcribe("hello"), **kw)
 
 
 def test_every_synthesis_of_a_process_gives_the_same_samples():
     """espeak's statics drift within a process; later syntheses run in forked children."""
-    from snhc_gl import _espeak
-    runs = [_espeak.synthesize("Bob put my map on the car.", "en-us", 175, 50) for _ in range(3)]
+    from snhc_gl.speech import espeak
+    runs = [espeak.synthesize("Bob put my map on the car.", "en-us", 175, 50) for _ in range(3)]
     for samples, rate, events in runs[1:]:
         assert np.array_equal(samples, runs[0][0]) and events == runs[0][2]
 
 
 def test_the_synthesis_server_reports_errors_and_survives_its_own_death():
-    from snhc_gl import _espeak
-    _espeak.synthesize("Hi.", "en-us", 175, 50)  # so that what follows runs in the server
+    from snhc_gl.speech import espeak
+    espeak.synthesize("Hi.", "en-us", 175, 50)  # so that what follows runs in the server
     with pytest.raises(ValueError, match="no voice"):
-        _espeak.synthesize("Hi.", "xx-nonesuch", 175, 50)
-    server = _espeak._zygote().proc
+        espeak.synthesize("Hi.", "xx-nonesuch", 175, 50)
+    server = espeak._zygote().proc
     server.kill()
     server.wait()
-    samples, _, _ = _espeak.synthesize("Hi.", "en-us", 175, 50)  # by a new server
-    assert _espeak._zygote().proc.pid != server.pid
+    samples, _, _ = espeak.synthesize("Hi.", "en-us", 175, 50)  # by a new server
+    assert espeak._zygote().proc.pid != server.pid
     assert len(samples) > 1000

@@ -12,16 +12,18 @@ from hypothesis import strategies as st
 
 from conftest import envelope_match
 from snhc_gl import pipeline
-from snhc_gl.cli import main
-from snhc_gl.performance import Performance
+from snhc_gl.app.cli import main
+from snhc_gl.core.expression import parse
+from snhc_gl.core.performance import Performance
+from snhc_gl.engine import SayOptions
+from snhc_gl.engine.request import GestureOptions, Look, Targets, Voice
+from snhc_gl.face.sources import load_face
 from snhc_gl.stream import session
 from snhc_gl.stream.arith import CodingError, Decoder, Encoder, Model, lengths_model
-from snhc_gl.stream.codec import (FORMAT_VERSION, RECORDED, Header, decode_utterance,
+from snhc_gl.stream.codec import (FORMAT_VERSION, Header, RECORDED, decode_utterance,
                                   encode_utterance)
-from snhc_gl.stream.packets import OVERHEAD, SYNC, Packet, PacketReader
+from snhc_gl.stream.packets import OVERHEAD, Packet, PacketReader, SYNC
 from snhc_gl.ttp import Pause, Word
-from snhc_gl.expression import parse
-from snhc_gl.options import GestureOptions, Look, Targets, Voice
 
 RATE = 22050
 FUZZ = settings(max_examples=150, deadline=None)
@@ -158,11 +160,11 @@ def same(a, b):
 
 @pytest.mark.parametrize("text,kw", TEXTS)
 def test_utterances_decode_to_exactly_what_was_coded(text, kw):
-    u = pipeline.perform(text, pipeline.SayOptions(**kw))
+    u = pipeline.perform(text, SayOptions(**kw))
     data, cost = encode_utterance(u, RATE)
     back = decode_utterance(data, RATE)
     assert same(back, u) and back.samples == len(u.audio)
-    from snhc_gl.speech import phoneme_text
+    from snhc_gl.speech.synth import phoneme_text
     assert phoneme_text(back.tokens) == phoneme_text(u.tokens)  # what espeak-ng speaks
     assert set(cost) <= {"phonemes", "text", "animation"}
     assert abs(8 * len(data) - sum(cost.values())) <= 10
@@ -180,7 +182,7 @@ def test_undecodable_payloads_are_a_clean_error(junk):
 
 @pytest.fixture(scope="module")
 def coded():
-    u = pipeline.perform(TEXTS[2][0], pipeline.SayOptions(**TEXTS[2][1]))
+    u = pipeline.perform(TEXTS[2][0], SayOptions(**TEXTS[2][1]))
     return u, encode_utterance(u, RATE)[0]
 
 
@@ -219,8 +221,8 @@ def conference():
              "We have three items on the agenda.", "First, the budget for next year.",
              "Second, the new office in Boston.", "Third, the schedule for the launch.",
              "Let's start with the budget.", "Sales grew by twelve percent last quarter."]
-    face = pipeline.load_face(None)
-    opts = pipeline.SayOptions()
+    face = load_face(None)
+    opts = SayOptions()
     writer = session.StreamWriter(pipeline.stream_header(face, opts))
     utterances, chunks = [], []
     for i, line in enumerate(lines):
@@ -295,7 +297,7 @@ def test_decode_equals_say_frame_for_frame_and_sample_for_sample(tmp_path, capsy
 def test_decode_joins_several_utterances_on_frame_boundaries(conference, tmp_path):
     utterances, chunks = conference
     data = b"".join(chunks[:3]) + chunks[-1]
-    opts = pipeline.SayOptions(targets=Targets(trace=tmp_path / "t.json"), look=Look(size=(128, 150)))
+    opts = SayOptions(targets=Targets(trace=tmp_path / "t.json"), look=Look(size=(128, 150)))
     result = pipeline.decode(data, opts)
     trace = json.loads((tmp_path / "t.json").read_text())
     frames = [math.ceil(u.samples / RATE * 30) for u in utterances[:3]]
@@ -309,7 +311,7 @@ def test_decode_joins_several_utterances_on_frame_boundaries(conference, tmp_pat
 
 def test_decode_refuses_a_stream_for_another_face(tmp_path, capsys):
     h = Header(30, b"\0" * 8, 175, 50, "en-us", 22050)
-    u = pipeline.perform("hello", pipeline.SayOptions())
+    u = pipeline.perform("hello", SayOptions())
     w = session.StreamWriter(h)
     (tmp_path / "x.snhc").write_bytes(w.utterance(u) + w.end())
     code = main(["decode", str(tmp_path / "x.snhc"), "-o", str(tmp_path / "x.mp4")])
@@ -365,7 +367,7 @@ def recorded():
     25 s of espeak-ng's speech stands in for the recording, so the Opus audio takes two
     packets."""
     text = " ".join(["The keeper climbed the narrow stairs and lit the lamp."] * 8)
-    perf = replace(pipeline.perform(text, pipeline.SayOptions()), timing="alignment")
+    perf = replace(pipeline.perform(text, SayOptions()), timing="alignment")
     header = Header(30.0, b"\x00" * 8, 175, 50, RECORDED, perf.sample_rate)
     writer = session.StreamWriter(header)
     return perf, writer.utterance(perf) + writer.end(), writer.cost

@@ -2,7 +2,7 @@
 
 import pytest
 
-from snhc_gl.errors import SnhcError
+from snhc_gl.core.errors import SnhcError
 from snhc_gl.ttp import Pause, Word, transcribe, words_of
 from snhc_gl.ttp.lexicon import sound_from_arpabet
 

@@ -2,6 +2,10 @@
 
 The pipeline builds a `FrameGeometry` per frame (the 85 face vertices and the mouth
 interior quads, in photo pixels) and hands it to whichever renderer it was given.
+`mouth.py` is the mouth interior layer drawn beneath the lips; `registry.py` lists the
+renderers and makes every renderer a caller gets.
+
+May import: core, face.
 """
 
 from __future__ import annotations
@@ -11,7 +15,7 @@ from typing import Protocol
 
 import numpy as np
 
-from ..mouth import MouthQuads, mouth_quads
+from .mouth import MouthQuads, mouth_quads
 
 
 @dataclass(frozen=True)

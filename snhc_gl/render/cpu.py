@@ -23,10 +23,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import affine
-from ..face import MOUTH_LOOP, Face, load_photo
-from ..mouth import BANDS, TEXTURE_HEIGHT, interior_texture
+from ..face import affine
+from ..face.model import Face, MOUTH_LOOP, load_photo
 from . import FrameGeometry, Placement
+from .mouth import BANDS, TEXTURE_HEIGHT, interior_texture
 
 QUAD_TRIANGLES = ((0, 1, 2), (0, 2, 3))
 

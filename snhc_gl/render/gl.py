@@ -14,11 +14,11 @@ import ctypes
 import moderngl
 import numpy as np
 
-from ..errors import SnhcError
-from ..face import LIP_PAIRS, MOUTH_LOOP, Face, load_photo
-from ..mouth import ROW_TRIANGLES, interior_texture
-from ..paths import shader_source
+from ..core.errors import SnhcError
+from ..core.paths import shader_source
+from ..face.model import Face, LIP_PAIRS, MOUTH_LOOP, load_photo
 from . import FrameGeometry, Placement
+from .mouth import ROW_TRIANGLES, interior_texture
 
 _QUAD_INDEX = np.array([0, 1, 2, 0, 2, 3], np.int32)
 # The mouth opening's edge, anti-aliased: a pixel centred on the edge is half lip, one half a

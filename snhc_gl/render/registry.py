@@ -7,8 +7,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..errors import SnhcError
-
+from ..core.errors import SnhcError
 from . import Placement, Renderer
 
 

@@ -14,7 +14,7 @@ import subprocess
 import imageio_ffmpeg
 import numpy as np
 
-from ..pcm import DecodeFailed, decode as pcm_decode
+from ..recorded.pcm import DecodeFailed, decode as pcm_decode
 from .arith import CodingError
 
 BITRATE = 24_000  # bit/s: wideband speech, transparent for lip sync and easy listening

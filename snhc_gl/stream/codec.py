@@ -16,14 +16,14 @@ import json
 import struct
 from dataclasses import dataclass
 
-from ..errors import SnhcError
-from ..expression import MAX_INTENSITY, NAMES, Change, Expression
-from ..limits import (MAX_EVENT_MS, MAX_EVENTS, MAX_UTTERANCE_SECONDS, MAX_WORD_BYTES,
-                      MAX_WORD_PHONEMES)
-from ..paths import asset_path
-from ..performance import Blink, BrowRaise, Gestures, Performance, Timed, in_ms
-from ..phonetics import PHONEMES, SILENCE, ipa_of, ipa_symbol, is_ipa, is_vowel
-from ..tokens import Pause, Sound, Token, Word
+from ..core.errors import SnhcError
+from ..core.expression import Change, Expression, MAX_INTENSITY, NAMES
+from ..core.limits import (MAX_EVENTS, MAX_EVENT_MS, MAX_UTTERANCE_SECONDS, MAX_WORD_BYTES,
+                           MAX_WORD_PHONEMES)
+from ..core.paths import asset_path
+from ..core.performance import Blink, BrowRaise, Gestures, Performance, Timed, in_ms
+from ..core.phonetics import PHONEMES, SILENCE, ipa_of, ipa_symbol, is_ipa, is_vowel
+from ..core.tokens import Pause, Sound, Token, Word
 from .arith import CodingError, Decoder, Encoder, Model, lengths_model
 
 MAGIC = b"SNHC"

@@ -19,8 +19,8 @@ import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
-from ..errors import SnhcError
-from ..performance import Performance
+from ..core.errors import SnhcError
+from ..core.performance import Performance
 from .codec import Header
 from .packets import HEADER, PacketReader
 from .session import StreamReader

@@ -16,10 +16,10 @@ import ipaddress
 import logging
 from collections.abc import Callable
 
-from ..errors import SnhcError
+from ..core.errors import SnhcError
 from . import link
-from .link import PUBLISH, SUBSCRIBE, LinkError, _check, _Deadline, publish_line
-from .packets import END, HEADER, SYNC, Packet, PacketReader
+from .link import LinkError, PUBLISH, SUBSCRIBE, _Deadline, _check, publish_line
+from .packets import END, HEADER, Packet, PacketReader, SYNC
 
 log = logging.getLogger("snhc_gl")
 

@@ -10,13 +10,13 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass, field, replace
 
-from ..errors import SnhcError
-from ..limits import MAX_AUDIO_BYTES, MAX_STREAM_BYTES, MAX_STREAM_SECONDS
-from ..performance import Performance
-from .arith import CodingError
-from .codec import US_ENGLISH, Header, decode_utterance, encode_utterance
+from ..core.errors import SnhcError
+from ..core.limits import MAX_AUDIO_BYTES, MAX_STREAM_BYTES, MAX_STREAM_SECONDS
+from ..core.performance import Performance
 from . import audio
-from .packets import AUDIO, END, HEADER, MAX_PAYLOAD, UTTERANCE, Packet, PacketReader
+from .arith import CodingError
+from .codec import Header, US_ENGLISH, decode_utterance, encode_utterance
+from .packets import AUDIO, END, HEADER, MAX_PAYLOAD, Packet, PacketReader, UTTERANCE
 
 log = logging.getLogger("snhc_gl")
 READ_CHUNK = 2 ** 16

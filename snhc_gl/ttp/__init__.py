@@ -5,7 +5,10 @@ addresses, punctuation as pauses, inline expression tags), then pronounces each 
 function word inside a phrase takes its weak form, a word in the lexicon (CMUdict, with
 possessives and plurals of known words) its dictionary pronunciation, and every other word
 goes through the letter-to-sound rules (`rules.py`). With `use_lexicon=False` the rules
-alone pronounce every word.
+alone pronounce every word. `scripts.py` splits a text in any script into words and
+pauses for the other-language front ends.
+
+May import: core.
 """
 
 from __future__ import annotations
@@ -13,11 +16,11 @@ from __future__ import annotations
 import dataclasses
 import logging
 
-from .. import expression
-from ..errors import SnhcError
-from ..limits import MAX_TEXT_CHARS, MAX_WORD_LETTERS, MAX_WORD_PHONEMES
+from ..core import expression
+from ..core.errors import SnhcError
+from ..core.limits import MAX_TEXT_CHARS, MAX_WORD_LETTERS, MAX_WORD_PHONEMES
+from ..core.tokens import Mark, Pause, Sound, Token, Word
 from . import lexicon, normalise, rules
-from ..tokens import Mark, Pause, Sound, Token, Word
 
 __all__ = ["Mark", "Pause", "Sound", "Token", "Word", "transcribe", "words_of"]
 

@@ -6,9 +6,9 @@ import functools
 import gzip
 import json
 
-from ..paths import asset_path
-from ..phonetics import PHONEMES
-from ..tokens import Sound
+from ..core.paths import asset_path
+from ..core.phonetics import PHONEMES
+from ..core.tokens import Sound
 
 #: CMUdict's ARPAbet -> Table 1. Unstressed AH (AH0) is the schwa AX; NG is `nx`.
 ARPABET_TO_PAPER = {

@@ -27,9 +27,9 @@ import gzip
 import math
 from dataclasses import dataclass
 
-from ..paths import asset_path
-from ..phonetics import PHONEMES
-from ..tokens import Sound
+from ..core.paths import asset_path
+from ..core.phonetics import PHONEMES
+from ..core.tokens import Sound
 
 BOUNDARY = "_"  # the start of a word in a history; `[_]` is its end
 SILENT = "-"  # a letter that makes no sound

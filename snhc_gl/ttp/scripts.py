@@ -7,7 +7,7 @@ Punctuation of any script becomes a pause (long after a full stop, ?, !, 。, �
 after a comma, ;, :, 、, ،). Letters of other scripts are dropped, counted for one warning.
 Scripts written without spaces (Han, kana, Thai, Myanmar) are cut into words of at most
 RUN_LETTERS characters; any other word over MAX_WORD_LETTERS is cut in halves. The words
-have no sounds yet: speech.speak_in gives them the phonemes espeak-ng spoke.
+have no sounds yet: speech.espeak_reads.speak_in gives them the phonemes espeak-ng spoke.
 """
 
 from __future__ import annotations
@@ -15,11 +15,11 @@ from __future__ import annotations
 import logging
 import unicodedata
 
-from .. import expression
-from ..errors import SnhcError
-from ..limits import MAX_TEXT_CHARS, MAX_WORD_LETTERS
+from ..core import expression
+from ..core.errors import SnhcError
+from ..core.limits import MAX_TEXT_CHARS, MAX_WORD_LETTERS
+from ..core.tokens import Mark, Pause, Token, Word
 from . import normalise
-from ..tokens import Mark, Pause, Token, Word
 
 LONG_PAUSES = set(".!?…。！？؟।॥።")
 SHORT_PAUSES = set(",;:、，；：،؛፣")

@@ -1,0 +1,361 @@
+"""Command line: parses arguments, calls the pipeline, reports errors on one line (exit 2)."""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import logging
+import os
+import signal
+import sys
+from pathlib import Path
+
+from .. import pipeline, ttp
+from ..core import expression
+from ..core.errors import SnhcError
+from ..core.limits import MAX_STREAM_BYTES
+from ..core.phonetics import ipa_of, shown, split_diphthong, viseme_of
+from ..engine.performances import Recording, transcribe
+from ..face.sources import fit_face, load_face
+from ..outputs.sinks import OUTPUTS
+from ..speech import languages
+from ..speech.front_ends import front_end
+from .arguments import build_parser, language_of, options_of, read_text, source_of
+from .progress import terminal_progress
+
+
+def cmd_say(args: argparse.Namespace) -> int:
+    source = source_of(args)
+    if all(getattr(args, field) is None for field in OUTPUTS):
+        flags = [kind.flag for kind in OUTPUTS.values()]
+        raise SnhcError(f"say needs an output: {', '.join(flags[:-1])} or {flags[-1]}")
+    result = pipeline.say(source, options_of(args), progress=terminal_progress())
+    print(f"{result.frame_count} frames, {result.audio_seconds:.2f} s of speech, "
+          f"{result.size[0]}x{result.size[1]}, rendered at {result.real_time_factor:.1f}x "
+          f"real time", file=sys.stderr)
+    return 0
+
+
+def cmd_encode(args: argparse.Namespace) -> int:
+    source = source_of(args)
+    to_stdout = args.output == "-"
+    opts = options_of(args, with_outputs=False)
+    data, result = pipeline.encode(source, opts, None if to_stdout else Path(args.output))
+    if to_stdout:
+        sys.stdout.buffer.write(data)
+        sys.stdout.buffer.flush()
+    audio = result.cost.get("audio", 0.0) / max(result.audio_seconds, 1e-9)
+    split = (f" ({result.bits_per_second - audio:.0f} bit/s of events and packets, "
+             f"{audio:.0f} of Opus audio)" if audio else "")
+    print(f"{result.size_bytes} bytes for {result.audio_seconds:.2f} s of speech: "
+          f"{result.bits_per_second:.0f} bit/s{split}", file=sys.stderr)
+    return 0
+
+
+def cmd_decode(args: argparse.Namespace) -> int:
+    if not (args.output or args.frames or args.wav or args.trace or args.preview):
+        raise SnhcError("decode needs an output: -o OUT.mp4, --frames DIR, --wav, --trace "
+                        "or --preview")
+    try:
+        with (open(args.stream, "rb") if args.stream != "-"
+              else contextlib.nullcontext(sys.stdin.buffer)) as f:  # stdin stays open
+            data = f.read(MAX_STREAM_BYTES + 1)  # read_all refuses more; never all of a 2 GB file
+    except OSError as exc:
+        raise SnhcError(f"cannot read the stream {args.stream}: {exc.strerror}") from None
+    opts = options_of(args)
+    if args.preview:
+        from .preview import play_stream
+        play_stream(data, opts)
+        if not (args.output or args.frames or args.wav or args.trace):
+            return 0
+    result = pipeline.decode(data, opts, progress=terminal_progress())
+    print(f"{result.frame_count} frames, {result.audio_seconds:.2f} s of speech, "
+          f"{result.size[0]}x{result.size[1]}, rendered at {result.real_time_factor:.1f}x "
+          f"real time", file=sys.stderr)
+    return 0
+
+
+def _say(message: str) -> None:
+    print(f"snhc-gl: {message}", file=sys.stderr, flush=True)
+
+
+def cmd_send(args: argparse.Namespace) -> int:
+    from ..stream.link import parse_address
+    address = parse_address(args.to)
+    if args.file is not None and args.text:
+        raise SnhcError("give the texts either as arguments or with -f, not both")
+    opts = options_of(args)
+    if args.audio is not None:  # one recording; the texts (or the file), if any, its transcript
+        transcript = (read_text(argparse.Namespace(text=None, file=args.file))
+                      if args.file is not None else " ".join(args.text) or None)
+        count, sent = pipeline.send(address, Recording(args.audio, transcript), opts,
+                                    key=args.key)
+    elif args.file is not None:
+        count, sent = pipeline.send(address, _lines(args.file), opts, skip_bad=True,
+                                    key=args.key)
+    else:
+        if not args.text:
+            raise SnhcError("no text given; pass texts as arguments or -f FILE ('-': stdin)")
+        for text in args.text:  # every argument is checked before anything is sent
+            transcribe(text, opts.voice.language)
+        count, sent = pipeline.send(address, args.text, opts, key=args.key)
+    _say(f"sent {count} utterance(s), {sent} bytes, to {address[0]}:{address[1]}")
+    return 0
+
+
+def _lines(name: str):
+    """The non-blank lines of a file or stdin, each as soon as it is read (the file is
+    opened now, so that a missing one is reported before anything is sent)."""
+    try:
+        fh = sys.stdin if name == "-" else open(name, encoding="utf-8")
+    except OSError as exc:
+        raise SnhcError(f"cannot read -f {name}: {exc.strerror}") from None
+
+    def lines():
+        with fh:
+            for line in fh:
+                if line.strip():
+                    yield line.strip()
+    return lines()
+
+
+def cmd_receive(args: argparse.Namespace) -> int:
+    from ..stream import link
+    if args.output is None and not args.preview:
+        raise SnhcError("receive needs an output: -o FOLDER or --preview")
+    if args.output is not None and not args.output.is_dir():
+        raise SnhcError(f"-o {args.output} is not a folder; give an existing folder")
+    opts = options_of(args, with_outputs=False)
+    first = b""
+    if args.source is not None:
+        sock = link.subscribe(link.parse_address(args.source))
+    else:
+        sock, first = link.accept_stream(link.parse_address(args.listen),
+                                         lambda a: _say(f"listening on {a[0]}:{a[1]}"))
+    follow = args.source is not None and not args.once
+    if args.preview:
+        from .preview import play_link
+        got = play_link(sock, opts, first, follow)
+    else:
+        got = pipeline.receive(sock, args.output, opts, args.trace, args.wav, _say, first,
+                               follow)
+    _say(f"received {got.utterances} utterance(s); {got.reason}")
+    return 0 if got.reason == link.END_OF_STREAM else 1
+
+
+def cmd_relay(args: argparse.Namespace) -> int:
+    from ..stream import link, relay
+    relay.run_relay(link.parse_address(args.listen), args.once, _say, key=args.publish_key)
+    return 0
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    if args.output is None and args.frames is None and args.trace is None:
+        raise SnhcError("render needs an output: -o OUT.mp4, --frames DIR or --trace")
+    opts = options_of(args)
+    result = pipeline.render_fap(args.fapfile, opts, args.audio,
+                                 progress=terminal_progress())
+    print(f"{result.frame_count} frames, {result.size[0]}x{result.size[1]}, rendered at "
+          f"{result.real_time_factor:.1f}x real time", file=sys.stderr)
+    return 0
+
+
+def cmd_fit(args: argparse.Namespace) -> int:
+    if args.output is None and args.preview_png is None:
+        raise SnhcError("fit needs an output: -o FACE.json and/or --preview-png FILE.png")
+    for target in (args.output, args.preview_png):
+        if target is not None:
+            from ..core.files import check_writable
+            check_writable(target)
+    fitted = fit_face(args.photo, args.points, args.face_index)
+    print(fitted.quality.summary(), file=sys.stderr)
+    if args.output is not None:
+        fitted.face.save_atomic(args.output)
+        print(f"wrote {args.output}", file=sys.stderr)
+    if args.preview_png is not None:
+        from ..face.overlay import draw_fit
+        draw_fit(fitted.face, args.preview_png, fitted.quality)
+        print(f"wrote {args.preview_png}", file=sys.stderr)
+    return 0
+
+
+def cmd_sheet(args: argparse.Namespace) -> int:
+    if not args.output.is_dir():
+        raise SnhcError(f"-o {args.output} is not a folder; give an existing folder")
+    from .sheet import write_sheets
+    for path in write_sheets(load_face(args.face), args.output):
+        print(path)
+    return 0
+
+
+def cmd_preview(args: argparse.Namespace) -> int:
+    if args.screenshot is not None and args.frames is None:
+        raise SnhcError("--screenshot needs --frames N (the frame to save)")
+    if args.frames is not None and args.frames < 1:
+        raise SnhcError(f"--frames {args.frames} must be at least 1")
+    if args.screenshot is not None:
+        from ..core.files import check_writable
+        check_writable(args.screenshot)
+    face = load_face(args.face)
+    start = expression.parse(args.expression)
+    from .preview import Preview
+    app = Preview(face, start, args.seed, face_source=args.face, language=language_of(args))
+    try:
+        if args.text:
+            app.speak(args.text)
+        app.run(args.frames, args.screenshot)
+    finally:
+        app.close()
+    return 0
+
+
+def cmd_batch(args: argparse.Namespace) -> int:
+    """Exit 0 only when every job succeeded (1: some failed; batch.json says which)."""
+    from . import batch
+    from .jobs import read_jobs
+    batch.check_workers(args.workers)
+    if args.scheduler is not None:
+        batch.scheduler_address(args.scheduler)
+    jobs = read_jobs(args.jobs)
+    summary = batch.run(jobs, args.output, args.workers, args.scheduler, args.dashboard,
+                        announce=_say)
+    _say(f"{summary.done} rendered, {summary.skipped} unchanged, {summary.failed} failed; "
+         f"{summary.video_seconds:.1f} s of video in {summary.seconds:.1f} s "
+         f"({args.output / batch.RECORD})")
+    return 1 if summary.failed else 0
+
+
+def cmd_languages(args: argparse.Namespace) -> int:
+    """Every language: code, scripts, name; the default first."""
+    table = languages.languages()
+    for lang in sorted(table.values(), key=lambda la: (la.code != languages.DEFAULT, la.code)):
+        print(f"{lang.code}\t{'+'.join(s.title() for s in lang.scripts)}\t{lang.name}"
+              + ("\t(default; snhc-gl's own front end)" if lang.own_front_end else ""))
+    return 0
+
+
+def cmd_phonemes(args: argparse.Namespace) -> int:
+    code = language_of(args)
+    if args.audio is not None:
+        return _aligned_phonemes(args, code)
+    lang = languages.find(code)
+    tokens = front_end(lang).sounded(read_text(args), lang, lexicon=not args.no_lexicon)
+    rows = []
+    for tok in tokens:
+        if isinstance(tok, ttp.Pause):
+            rows.append({"pause": tok.mark})
+            continue
+        if isinstance(tok, ttp.Mark):
+            rows.append({"expression": tok.expression.name,
+                         "intensity": tok.expression.intensity})
+            continue
+        visemes = [viseme_of(part) for s in tok.sounds
+                   for part, _, _ in split_diphthong(s.symbol, 0.0, 1.0)]
+        row = {"word": tok.text, "source": tok.source,
+               "phonemes": [shown(s.symbol) for s in tok.sounds],
+               "ipa": [ipa_of(s.symbol) for s in tok.sounds],
+               "stress": [s.stress for s in tok.sounds], "visemes": visemes}
+        if tok.origin:
+            row["from"] = tok.origin
+        rows.append(row)
+    if args.json:
+        print(json.dumps(rows, indent=1))
+    else:
+        for r in rows:
+            if "pause" in r:
+                print(f"{r['pause']}")
+            elif "expression" in r:
+                print(f"[{r['expression']} {r['intensity']}]")
+            else:
+                print(f"{r['word']}\t{' '.join(r['phonemes'])}\t"
+                      f"visemes {' '.join(map(str, r['visemes']))}")
+    return 0
+
+
+def _aligned_phonemes(args: argparse.Namespace, language: str) -> int:
+    """`phonemes --audio`: the words and phonemes of a recording with their times."""
+    from ..engine.performances import Voice, prepare
+    perf = prepare(source_of(args), voice=Voice(language=language))
+    words: dict[int, dict] = {}
+    for p in perf.timeline:
+        if p.word_index < 0:
+            continue
+        w = words.setdefault(p.word_index, {"word": p.word, "start": p.start, "phonemes": []})
+        w["end"] = p.end
+        w["phonemes"].append({"symbol": shown(p.symbol), "start": p.start, "end": p.end,
+                              "stress": p.stress})
+    rows = list(words.values())
+    if args.json:
+        print(json.dumps({"timing": perf.timing, "audio_seconds": perf.duration,
+                          "words": rows}, indent=1))
+    else:
+        for r in rows:
+            print(f"{r['start']:7.3f} {r['end']:7.3f}  {r['word'] or '?'}\t"
+                  + " ".join(f"{p['symbol']}@{p['start']:.3f}" for p in r["phonemes"]))
+    return 0
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM or SIGHUP, raised where the program is, so that it unwinds as Ctrl+C does:
+    temporary outputs removed, ffmpeg stopped, nothing published."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def _terminate(signum, frame) -> None:
+    raise Terminated(signum)
+
+
+class _WarningFormat(logging.Formatter):
+    def format(self, record: logging.LogRecord) -> str:
+        return f"snhc-gl: warning: {record.getMessage()}"
+
+
+def main(argv: list[str] | None = None) -> int:
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(_WarningFormat())
+    log = logging.getLogger("snhc_gl")
+    log.addHandler(handler)
+    log.propagate = False
+    parser = build_parser()
+    previous = {sig: signal.signal(sig, _terminate) for sig in (signal.SIGTERM, signal.SIGHUP)}
+    try:
+        args = parser.parse_args(argv)
+        commands = {"say": cmd_say, "encode": cmd_encode, "decode": cmd_decode,
+                    "send": cmd_send, "receive": cmd_receive, "relay": cmd_relay,
+                    "render": cmd_render, "fit": cmd_fit, "sheet": cmd_sheet,
+                    "preview": cmd_preview, "phonemes": cmd_phonemes,
+                    "languages": cmd_languages, "batch": cmd_batch}
+        return commands[args.command](args)
+    except SnhcError as exc:
+        print(f"snhc-gl: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # the reader went away (`| head`): stop quietly, as `cat` does
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 128 + signal.SIGPIPE
+    except OSError as exc:  # a full disk, a vanished folder: what failed, on one line
+        where = f" ({exc.filename})" if exc.filename else ""
+        print(f"snhc-gl: cannot go on: {exc.strerror or exc}{where}; nothing was written",
+              file=sys.stderr)
+        return 2
+    except MemoryError:
+        print("snhc-gl: out of memory; give a shorter text or a smaller input", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt as stop:  # Ctrl+C, or a Terminated signal; `written` if any was
+        signum = getattr(stop, "signum", None) or signal.SIGINT
+        what = "interrupted" if signum == signal.SIGINT else \
+            f"stopped by {signal.Signals(signum).name}"
+        print(f"snhc-gl: {what}; {getattr(stop, 'written', 'nothing was written')}",
+              file=sys.stderr)
+        return 128 + signum
+    finally:
+        for sig, handler_before in previous.items():
+            signal.signal(sig, handler_before)
+        log.removeHandler(handler)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,225 @@
+"""The jobs of a batch (`snhc-gl batch`): a line of JOBS.jsonl (or a row of a CSV with a
+header) is an `id`, the `text` (or an `audio` recording, the text its transcript), any `say`
+option by its long name, and the outputs wanted besides the MP4 (`"trace": true`, `"wav"`,
+`"fap"`, `"cues": "tsv"`, ...).
+
+A job is data, never options: its text is handed to `say` as the text (never parsed as an
+argument), its values as `--KEY=VALUE` (bound to that option whatever they hold), and its
+output names come from its id alone, checked against every other job's and the record's.
+Each job's options are checked by `say`'s own parser when it is read, so a bad one fails
+only its job. The files a job reads (face, photo, scene, recording) are read once however
+many jobs name them, and hashed: they travel with the job (batch.py).
+"""
+
+from __future__ import annotations
+
+import csv
+import functools
+import hashlib
+import io
+import json
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .. import __version__
+from ..core.errors import SnhcError
+from ..core.limits import MAX_TEXT_CHARS
+from ..engine.request import SayOptions
+from ..outputs.sinks import OUTPUTS, OUTPUT_KINDS
+
+#: Outputs a job asks for with `"KEY": true` (a Targets field): the file each makes, from
+#: the job's id (sinks.OUTPUT_KINDS). The video is always made (ID.mp4; ID.webm when
+#: transparent); "cues" names its format.
+WANTED = {k.field: k.job for k in OUTPUT_KINDS if k.job and k.field not in ("output", "cues")}
+CUE_FORMATS = ("tsv", "json", "dat")  # "cues": one of these (true: tsv) -> ID.cues.EXT
+#: Job keys whose value is a file the job reads (it travels with the job).
+FILES = ("face", "background", "audio")
+#: Job keys given to `say` as they are: --KEY VALUE (flags: --KEY when true).
+VALUES = ("expression", "seed", "fps", "size", "rate", "pitch", "renderer", "place", "lang",
+          "face_index", "fap_fps")
+FLAGS = ("no_blinks", "no_brows", "transparent")
+ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}")
+RECORD = "batch.json"
+
+
+@dataclass
+class Bundle:
+    """A file a job reads, with what it needs beside it: its content hash and, until it has
+    been sent to the cluster, its files' (name, bytes), the main file first. Jobs that name
+    the same file share one Bundle, so each file is read (and held) once."""
+
+    digest: str
+    files: list[tuple[str, bytes]] | None
+
+
+@dataclass
+class Job:
+    id: str
+    line: int
+    text: str | None
+    options: list[str]  # its values as say's --KEY=VALUE, as written (the digest's)
+    files: dict[str, Bundle] = field(default_factory=dict)  # job key -> what it reads
+    outputs: dict[str, str] = field(default_factory=dict)  # Targets field -> DIR file name,
+    # the video ("output") first
+    error: str = ""  # found before rendering (a missing face, a bad option)
+    request: SayOptions | None = None  # what the worker renders (its files and outputs
+    # placed there), None with an error
+
+    @property
+    def digest(self) -> str:
+        h = hashlib.sha256(json.dumps([self.text, self.options, sorted(self.outputs.items()),
+                                       sorted((k, b.digest) for k, b in self.files.items()),
+                                       __version__]).encode())
+        return h.hexdigest()[:24]
+
+    @property
+    def names(self) -> list[str]:
+        """The files this job writes into DIR."""
+        return list(self.outputs.values())
+
+
+def read_jobs(path: Path) -> list[Job]:
+    """The jobs of a JOBS.jsonl or .csv; SnhcError naming the line of a malformed one, or
+    the lines of two jobs that would write the same file."""
+    path = Path(path)
+    try:
+        raw = path.read_text(encoding="utf-8-sig")  # spreadsheets start a CSV with a BOM
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SnhcError(f"cannot read the jobs {path}: {getattr(exc, 'strerror', exc)}") \
+            from None
+    jobs, ids, writers = [], set(), {RECORD: 0}
+    read = functools.cache(_bundle)  # each file read once, however many jobs name it
+    for n, row in _rows(raw, path):
+        job = _job(row, n, path, read)
+        if job.id in ids:
+            raise SnhcError(f"{path} line {n}: the id {job.id!r} is taken by an earlier job")
+        ids.add(job.id)
+        for name in job.names:  # ids name files: two jobs (or a job and the record) on one
+            other = writers.setdefault(name.casefold(), n)
+            if other != n:
+                whose = f"line {other}'s job" if other else "the batch's record"
+                raise SnhcError(f"{path} line {n}: the job {job.id} would write {name}, "
+                                f"which {whose} writes too; give it another id")
+        jobs.append(job)
+    if not jobs:
+        raise SnhcError(f"{path} has no jobs")
+    return jobs
+
+
+def _rows(raw: str, path: Path):
+    """(line number, the row as read) of each job: a CSV's rows after its header, a JSONL's
+    non-blank lines."""
+    if path.suffix.lower() == ".csv":
+        csv.field_size_limit(max(csv.field_size_limit(), 4 * MAX_TEXT_CHARS))
+        reader = csv.DictReader(io.StringIO(raw))
+        try:
+            for row in reader:
+                yield reader.line_num, {k: v for k, v in row.items() if v not in (None, "")}
+        except csv.Error as exc:
+            raise SnhcError(f"{path} line {reader.line_num}: not CSV ({exc})") from None
+        return
+    for n, line in enumerate(raw.splitlines(), 1):
+        if not line.strip():
+            continue
+        try:
+            yield n, json.loads(line)
+        except ValueError as exc:
+            raise SnhcError(f"{path} line {n}: not JSON ({getattr(exc, 'msg', exc)}); give "
+                            'one object a line, e.g. {"id": "intro", "text": "Hello."}') \
+                from None
+        except RecursionError:
+            raise SnhcError(f"{path} line {n}: nested too deep to be a job; give one flat "
+                            'object a line, e.g. {"id": "intro", "text": "Hello."}') from None
+
+
+def _job(row, n: int, path: Path, read) -> Job:
+    where = f"{path} line {n}"
+    if not isinstance(row, dict):
+        raise SnhcError(f"{where}: a job is a JSON object, not {type(row).__name__}")
+    row = {str(k).replace("-", "_"): v for k, v in row.items()}
+    ident = str(row.pop("id", ""))
+    if not ID.fullmatch(ident):
+        raise SnhcError(f"{where}: every job needs an id of letters, digits, . _ - "
+                        f"(it names its files), not {ident[:40]!r}")
+    text = row.pop("text", None)
+    if text is None and "audio" not in row:
+        raise SnhcError(f"{where}: the job {ident} has no text (or audio) to speak")
+    if text is not None and len(str(text)) > MAX_TEXT_CHARS:
+        raise SnhcError(f"{where}: the text has more than {MAX_TEXT_CHARS:,} characters; "
+                        "split the job")
+    unknown = sorted(set(row) - set(WANTED) - {"cues"} - set(FILES) - set(VALUES) - set(FLAGS))
+    if unknown:
+        raise SnhcError(f"{where}: unknown option {unknown[0][:40]!r}; give say's long names "
+                        f"(face, expression, seed, fps, size, lang, ...; trace, wav, cues)")
+    video = OUTPUTS["output"].job.format(id=ident)
+    if _true(row.get("transparent")):
+        video = video.replace(".mp4", ".webm")  # the one format with alpha
+    job = Job(ident, n, None if text is None else str(text), [], outputs={"output": video})
+    for key in VALUES:  # --KEY=VALUE: the value is the option's, whatever it holds
+        if key in row:
+            job.options.append(f"--{key.replace('_', '-')}={row[key]}")
+    for key in FLAGS:
+        if _true(row.get(key)):
+            job.options.append(f"--{key.replace('_', '-')}")
+    for key, name in WANTED.items():
+        if _true(row.get(key)):
+            job.outputs[key] = name.format(id=ident)
+    if row.get("cues") not in (None, False, "", "false", "0", "no"):
+        fmt = "tsv" if _true(row["cues"]) else str(row["cues"]).lower()
+        if fmt not in CUE_FORMATS:
+            raise SnhcError(f"{where}: cues is one of {', '.join(CUE_FORMATS)} (or true)")
+        job.outputs["cues"] = OUTPUTS["cues"].job.format(id=ident, format=fmt)
+    for key in FILES:
+        if key in row:
+            try:
+                job.files[key] = read((path.parent / str(row[key])).resolve(), key)
+            except SnhcError as exc:
+                job.error = str(exc)
+    if not job.error:  # say's parser reads the values now: a bad one fails only its job
+        from .arguments import options_of
+        try:
+            job.request = options_of(parser().parse_args(["say", *job.options]))
+        except SnhcError as exc:
+            job.error = str(exc)
+    return job
+
+
+@functools.cache
+def parser():
+    from .arguments import build_parser
+    return build_parser()
+
+
+def _true(value) -> bool:
+    return value is True or str(value).lower() in ("true", "1", "yes")
+
+
+def _bundle(path: Path, key: str) -> Bundle:
+    """A file a job reads, with what it needs beside it (a face model's photo, a photo's
+    model)."""
+    if not path.is_file():
+        raise SnhcError(f"the {key} {path} does not exist or is not a file")
+    files = [(path.name, path.read_bytes())]
+    if key == "face" and path.suffix.lower() == ".json":
+        try:
+            model = json.loads(files[0][1])
+            photo = Path(model["photo"])
+        except (ValueError, KeyError, TypeError, RecursionError):
+            raise SnhcError(f"the face {path} is not a face model (FACE.json)") from None
+        photo = photo if photo.is_absolute() else path.parent / photo
+        if not photo.is_file():
+            raise SnhcError(f"the face {path} names the photo {photo}, which is missing")
+        model["photo"] = photo.name
+        files = [(path.name, json.dumps(model).encode()), (photo.name, photo.read_bytes())]
+    elif key == "face" and path.with_suffix(".face.json").is_file():
+        beside = path.with_suffix(".face.json")
+        files.append((beside.name, beside.read_bytes()))
+    return Bundle(digest(files), files)
+
+
+def digest(files: list[tuple[str, bytes]]) -> str:
+    h = hashlib.sha256()
+    for name, data in files:
+        h.update(name.encode() + b"\0" + hashlib.sha256(data).digest())
+    return h.hexdigest()[:24]

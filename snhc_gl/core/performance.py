@@ -1,0 +1,102 @@
+"""What the face does, neutrally: a *performance*. Plain data, made by
+`engine/performances.py` from any source (text, a recording, a stream's events), and read
+by every consumer: the animation (animation/animate.py), the stream codec (stream/codec.py), the sinks.
+
+A performance is its words (tokens), its timed phonemes (timeline: Table 1 symbols in US
+English, IPA between slashes in any other language) and where their timing came from, its
+gestures (the starting expression and its changes, blinks, brow raises), the length of its
+audio and, where it has been made, the audio itself, and its language. Times are seconds,
+every phoneme boundary and gesture on the millisecond grid (`on_ms_grid`, `in_ms`): far finer
+than a frame, and exactly what the parameter stream carries.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .expression import Change, Expression, NEUTRAL
+from .tokens import Token, Word
+
+
+def on_ms_grid(t: float) -> float:
+    """The time `t` on whole milliseconds (the one rounding every timeline is made with)."""
+    return round(t * 1000) / 1000
+
+
+def in_ms(t: float) -> int:
+    """A time on the millisecond grid as whole milliseconds; ValueError if it is off it."""
+    ms = round(t * 1000)
+    if abs(ms / 1000 - t) > 1e-9:
+        raise ValueError(f"time {t!r} is not on the millisecond grid the stream carries")
+    return ms
+
+
+@dataclass(frozen=True)
+class Timed:
+    """A phoneme (or silence, `_`) of the spoken utterance, times in seconds."""
+
+    symbol: str
+    start: float
+    end: float
+    word: str = ""  # the word it belongs to; "" for silence
+    stress: int | None = None
+    word_index: int = -1  # which word of the utterance (0-based); -1 for silence
+
+
+@dataclass(frozen=True)
+class Blink:
+    """Both eyes shut and open again: from `start`, for `length` seconds (animation/idle.py)."""
+
+    start: float
+    length: float
+
+
+@dataclass(frozen=True)
+class BrowRaise:
+    """The brows lifted around a stressed vowel: held from `start` to `end` (animation/idle.py)."""
+
+    start: float  # the stressed vowel's onset
+    end: float
+
+
+@dataclass(frozen=True)
+class Gestures:
+    """The non-speech layers of a performance."""
+
+    start: Expression = NEUTRAL
+    changes: tuple[Change, ...] = ()
+    blinks: tuple[Blink, ...] = ()
+    brows: tuple[BrowRaise, ...] = ()
+
+
+@dataclass(frozen=True)
+class Performance:
+    """One utterance: everything a sink or a receiver needs to reproduce it."""
+
+    seed: int
+    tokens: tuple[Token, ...]  # words and pauses (what is spoken), expression marks
+    timeline: tuple[Timed, ...]  # every phoneme and silence, covering the audio
+    gestures: Gestures
+    samples: int  # length of the audio, in samples
+    sample_rate: int
+    timing: str = "synthesis"  # where the phoneme times came from
+    audio: np.ndarray | None = field(default=None, compare=False, repr=False)  # int16 mono
+    language: str = "en-us"  # its language's code (languages.py)
+
+    @property
+    def duration(self) -> float:
+        return self.samples / self.sample_rate
+
+    @property
+    def text(self) -> str:
+        return " ".join(t.text for t in self.tokens if isinstance(t, Word))
+
+
+def word_starts(timeline: tuple[Timed, ...]) -> dict[int, float]:
+    """Word index -> the start of its first phoneme (silence's index -1 included)."""
+    starts: dict[int, float] = {}
+    for seg in timeline:
+        starts.setdefault(seg.word_index, seg.start)
+    return starts

@@ -1,0 +1,80 @@
+"""The one frame loop: every command that draws frames (say, decode, receive, render) plays
+its frames through here into its sinks (sinks.py).
+
+A `Stage` is what frames are drawn with: the face, the output size, and a maker of the
+renderer (made when playing starts, closed when it ends). `play` deforms the face by each
+frame's FAPs, renders it, and hands every sink the frame, the picture and the feature
+points in output pixels; all outputs are published together when every sink has finished.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+
+from ..animation import animate, sampling
+from ..core.files import Outputs
+from ..face.model import Face
+from ..outputs.sinks import Take, Targets, sinks_for
+from ..render import FrameGeometry, Renderer
+
+#: progress(frames done, frames in all, seconds of video done, seconds spent)
+Progress = Callable[[int, int, float, float], None]
+
+
+@dataclass(frozen=True)
+class Stage:
+    face: Face
+    size: tuple[int, int]
+    make: Callable[[], Renderer]
+    alpha: bool = False  # the frames' alpha is a matte (the head drawn onto nothing)
+
+
+@dataclass(frozen=True)
+class Played:
+    frame_count: int
+    audio_seconds: float
+    render_seconds: float
+    size: tuple[int, int]
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.audio_seconds / max(self.render_seconds, 1e-9)
+
+
+def play(frames: Iterable[animate.Frame], stage: Stage, take: Take, targets: Targets,
+         progress: Progress | None = None) -> Played:
+    """Draw `frames` (take.frame_count of them, sampled as they are drawn) into the sinks
+    `targets` names; nothing is published unless every frame was drawn and every sink
+    finished."""
+    started = time.perf_counter()
+    renderer = stage.make()
+    try:
+        with Outputs((*targets.keep, stage.face.photo)) as outputs:
+            sinks: list = []
+            try:
+                for sink in sinks_for(targets, outputs, stage, take):
+                    sinks.append(sink)  # one at a time: a sink that fails to open aborts the rest
+                for sink in sinks:
+                    sink.start(renderer.placement)
+                for fr in frames:
+                    geometry = FrameGeometry.of(stage.face, fr.faps)
+                    image = renderer.render_frame(geometry)
+                    points = renderer.placement.apply(geometry.vertices)
+                    for sink in sinks:
+                        sink.frame(fr, image, points)
+                    if progress is not None:
+                        done = fr.index + 1
+                        progress(done, take.frame_count, sampling.time_of(done, take.fps),
+                                 time.perf_counter() - started)
+                for sink in sinks:
+                    sink.finish()
+            except BaseException:
+                for sink in sinks:
+                    sink.abort()
+                raise
+            outputs.commit()
+    finally:
+        renderer.close()
+    return Played(take.frame_count, take.duration, time.perf_counter() - started, stage.size)

@@ -1,0 +1,226 @@
+"""One `prepare`: a performance from any source.
+
+* text: the front end (ttp) turns it into words and Table 1 phonemes, espeak-ng speaks them
+  (speech/synth.py), and the gestures are planned on that timeline: the starting expression and
+  the inline tags' changes, seeded blinks, brow raises on stressed content words;
+* a received utterance (a stream's header and performance): its speech is resynthesised
+  from its phonemes with the header's voice settings, so the receiver has the sender's
+  audio; the face follows the sender's timing even where another espeak-ng differs.
+
+`say`, `encode`, `send`, `decode`, `receive` and the preview all prepare through here.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Iterator
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from .. import ttp
+from ..animation import idle
+from ..core import expression as expr
+from ..core.errors import SnhcError
+from ..core.limits import MAX_RECORDING_SECONDS, MAX_UTTERANCE_SECONDS
+from ..core.performance import Gestures, Performance, Timed, word_starts
+from ..speech import languages, synth
+from ..speech.front_ends import front_end
+from ..stream.codec import Header
+
+log = logging.getLogger("snhc_gl")
+
+MAX_SEED = 2 ** 32 - 1
+
+
+@dataclass(frozen=True)
+class Voice:
+    """How the synthetic voice speaks."""
+
+    rate_wpm: int = synth.DEFAULT_RATE_WPM
+    pitch: int = synth.DEFAULT_PITCH
+    language: str = languages.DEFAULT  # espeak-ng's code; US English: the own front end
+
+
+@dataclass(frozen=True)
+class GestureOptions:
+    """What the face does besides speaking."""
+
+    expression: expr.Expression = expr.NEUTRAL  # at the start; inline tags change it
+    blinks: bool = True
+    brows: bool = True  # brow raises on stressed words
+
+
+@dataclass(frozen=True)
+class Recording:
+    """Recorded speech: the audio file, and what it says if known (text with tags)."""
+
+    audio: Path
+    transcript: str | None = None
+    #: The longest it may be, and what bounds it (a stream's utterance is shorter).
+    bound: tuple[float, str] = (MAX_RECORDING_SECONDS, "a recording")
+
+    def as_utterance(self) -> Recording:
+        """This recording as one utterance of a stream, which holds at most
+        MAX_UTTERANCE_SECONDS (refused at once, from the file's header)."""
+        return replace(self, bound=(MAX_UTTERANCE_SECONDS, "a recording sent as a stream"))
+
+
+def prepare(source: str | Recording | tuple[Header, Performance], seed: int = 0,
+            voice: Voice = Voice(), gestures: GestureOptions = GestureOptions()) -> Performance:
+    """The performance of `source`: a text to speak; a recording, its phonemes aligned to
+    the transcript or recognised; or a received (header, performance) whose audio is made
+    again (its own seed, voice and gestures are kept)."""
+    if isinstance(source, str):
+        return _from_text(source, seed, voice, gestures)
+    if isinstance(source, Recording):
+        return _from_recording(source, seed, voice, gestures)
+    return _from_stream(*source)
+
+
+def _from_recording(rec: Recording, seed: int, voice: Voice,
+                    options: GestureOptions) -> Performance:
+    """Nothing is synthesised: the recording is the audio, and the face follows the
+    phonemes timed to it by the language's front end: aligned ("alignment"), or recognised
+    from the audio alone ("recognition")."""
+    from ..recorded import recognise
+    _check_seed(seed)
+    lang = languages.find(voice.language)
+    reader = front_end(lang)
+    if rec.transcript is None and not reader.recognises:
+        raise SnhcError(f"a recording in {lang.name} needs its transcript (phones are "
+                        "recognised from the audio alone in US English only)")
+    said = None if rec.transcript is None else reader.transcribe(rec.transcript, lang)
+    samples, rate, audio16k = recognise.read_audio(rec.audio, *rec.bound)
+    duration = len(samples) / rate
+    tokens, timeline, timing = reader.time_recording(said, audio16k, duration, lang,
+                                                     voice.rate_wpm, voice.pitch, str(rec.audio))
+    return Performance(seed, tokens, timeline,
+                       plan_gestures(tokens, timeline, duration, seed, options),
+                       len(samples), rate, timing, samples, lang.code)
+
+
+#: A text is spoken in parts of about this many words (a minute of speech), each cut at the
+#: first sentence end after it: memory and time per part stay bounded however long the text.
+PART_WORDS = 150
+
+
+def parts(text: str, seed: int = 0, voice: Voice = Voice(),
+          gestures: GestureOptions = GestureOptions()) -> Iterator[Performance]:
+    """The performances of a text's parts, each prepared when it is reached (seeds seed,
+    +1, ...; each part starts with the expression the one before ended with). A text of
+    one part gives exactly `prepare(text, ...)`."""
+    _check_seed(seed)
+    start = gestures.expression
+    for k, tokens in enumerate(split_parts(transcribe(text, voice.language))):
+        perf = _from_tokens(tokens, (seed + k) % (MAX_SEED + 1), voice,
+                            replace(gestures, expression=start))
+        g = perf.gestures
+        start = expr.at(perf.duration, g.start, sorted(g.changes, key=lambda c: c.time))
+        yield perf
+
+
+def split_parts(tokens: tuple[ttp.Token, ...]) -> list[tuple[ttp.Token, ...]]:
+    """Tokens cut into parts: after PART_WORDS words at the next long pause (a sentence
+    end), after twice that at any pause, after three times that anywhere. The pause at a
+    cut is dropped (each part ends and starts in silence); a tag goes with the next word."""
+    out: list[tuple[ttp.Token, ...]] = []
+    part: list[ttp.Token] = []
+    words = 0
+    for tok in tokens:
+        if isinstance(tok, ttp.Pause) and part and (
+                (words >= PART_WORDS and tok.long) or words >= 2 * PART_WORDS):
+            out.append(tuple(part))
+            part, words = [], 0
+            continue
+        if isinstance(tok, ttp.Word):
+            if words >= 3 * PART_WORDS:
+                out.append(tuple(part))
+                part, words = [], 0
+            words += 1
+        part.append(tok)
+    if any(isinstance(t, ttp.Word) for t in part) or not out:
+        out.append(tuple(part))
+    elif part:  # tags after the last word stay with it
+        out[-1] += tuple(part)
+    return out
+
+
+def _check_seed(seed: int) -> None:
+    if not 0 <= seed <= MAX_SEED:
+        raise SnhcError(f"the random seed {seed} is out of range; give 0-{MAX_SEED}")
+
+
+def transcribe(text: str, language: str = languages.DEFAULT) -> tuple[ttp.Token, ...]:
+    """The words, pauses and marks of a text in `language`, by its front end; SnhcError if
+    it has no words to speak there."""
+    lang = languages.find(language)
+    return front_end(lang).transcribe(text, lang)
+
+
+def _from_text(text: str, seed: int, voice: Voice, options: GestureOptions) -> Performance:
+    _check_seed(seed)
+    return _from_tokens(transcribe(text, voice.language), seed, voice, options)
+
+
+def _from_tokens(tokens: tuple[ttp.Token, ...], seed: int, voice: Voice,
+                 options: GestureOptions) -> Performance:
+    lang = languages.find(voice.language)
+    tokens, spoken = speak(tokens, lang, voice.rate_wpm, voice.pitch)
+    return Performance(seed, tokens, spoken.phonemes,
+                       plan_gestures(tokens, spoken.phonemes, spoken.duration, seed, options),
+                       len(spoken.samples), spoken.sample_rate, "synthesis", spoken.samples,
+                       lang.code)
+
+
+def speak(tokens: tuple[ttp.Token, ...], lang: languages.Language, rate_wpm: int,
+          pitch: int) -> tuple[tuple[ttp.Token, ...], synth.Speech]:
+    """The tokens (with their sounds) and their speech, in the language."""
+    return front_end(lang).speak(tokens, lang, rate_wpm, pitch)
+
+
+def _from_stream(header: Header, u: Performance) -> Performance:
+    if header.recorded:
+        return u  # its own audio came with it (stream.session)
+    try:
+        lang = languages.find(header.voice)
+    except SnhcError:
+        lang = None
+    if lang is None or header.sample_rate != synth.SAMPLE_RATE:
+        raise SnhcError(f"the stream's voice {header.voice} at {header.sample_rate} Hz is "
+                        f"not one of this snhc-gl's (espeak-ng at {synth.SAMPLE_RATE} Hz)")
+    _, spoken = speak(u.tokens, lang, header.rate_wpm, header.pitch)
+    samples = spoken.samples
+    if spoken.phonemes != u.timeline or len(samples) != u.samples:
+        log.warning("the resynthesised speech differs from the sender's (another espeak-ng?);"
+                    " the face follows the sender's timing")
+        samples = fit_length(samples, u.samples)
+    return Performance(u.seed, u.tokens, u.timeline, u.gestures, u.samples,
+                       header.sample_rate, u.timing, samples, lang.code)
+
+
+def fit_length(samples: np.ndarray, n: int) -> np.ndarray:
+    """`samples` cut or padded with silence to n."""
+    return np.concatenate([samples[:n], np.zeros(max(0, n - len(samples)), samples.dtype)])
+
+
+def plan_gestures(tokens: tuple[ttp.Token, ...], timeline: tuple[Timed, ...],
+                  duration: float, seed: int, options: GestureOptions) -> Gestures:
+    """The expression script (start + inline tags), blinks and brow raises of an utterance."""
+    first_phoneme = word_starts(timeline)
+    speech_end = max((p.end for p in timeline if p.word_index >= 0), default=0.0)
+    changes = []
+    words_seen = 0
+    for tok in tokens:
+        if isinstance(tok, ttp.Mark):  # the expression starts with the next word
+            when = first_phoneme.get(words_seen, speech_end)
+            changes.append(expr.Change(when, tok.expression))
+        elif isinstance(tok, ttp.Word):
+            words_seen += 1
+    content = {i for i, w in enumerate(ttp.words_of(tokens))
+               if w.source != "weak form" and len(w.sounds) >= 3}
+    return Gestures(
+        start=options.expression, changes=tuple(changes),
+        blinks=tuple(idle.blinks(seed, duration)) if options.blinks else (),
+        brows=tuple(idle.brow_raises(seed, timeline, content)) if options.brows else ())

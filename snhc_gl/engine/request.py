@@ -1,0 +1,116 @@
+"""What a command is asked, by what it is about: the voice (performances.Voice), the gestures
+(performances.GestureOptions), what draws the frames (`Look`: face, size, renderer, scene) and
+where the outputs go (sinks.Targets), with the seed and the frame rate: `SayOptions`, which
+the CLI fills part by part (arguments.py). Each stage is handed only the part it reads; the
+checks here run before any work, so a bad option costs nothing."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..core.errors import SnhcError
+from ..core.files import check_writable
+from ..core.limits import MAX_SIDE, MIN_SIDE
+from ..face.model import Face, load_photo
+from ..face.sources import load_face
+from ..outputs.sinks import OUTPUTS, Targets
+from ..outputs.video import container_of
+from ..render.registry import RENDERERS, composer, matted
+from .frame_loop import Stage
+from .performances import GestureOptions, Voice
+
+
+
+@dataclass(frozen=True)
+class Look:
+    """What draws the frames."""
+
+    face: Path | None = None  # a face model (FACE.json) or a photo; None: the bundled face
+    face_index: int = 0  # with a photo of several faces
+    size: tuple[int, int] | None = None  # default: the photo's size
+    renderer: str = "gl"
+    background: Path | None = None  # a scene to compose the head into
+    place: tuple[float, float, float] | None = None  # X, Y of the head's centre, SCALE
+    transparent: bool = False  # the head alone, matted, on nothing (alpha in the frames)
+
+
+@dataclass(frozen=True)
+class SayOptions:
+    """What a command is asked, by what each part is about; each stage is handed the part
+    it reads."""
+
+    seed: int = 0  # blinks and brow raises
+    fps: float = 30.0
+    voice: Voice = Voice()
+    gestures: GestureOptions = GestureOptions()
+    look: Look = Look()
+    targets: Targets = Targets()
+
+
+def output_size(face: Face, size: tuple[int, int] | None) -> tuple[int, int]:
+    if size is None:  # the photo's own size, trimmed to even numbers for yuv420p
+        w, h = face.size
+        return w - w % 2, h - h % 2
+    w, h = size
+    for v in (w, h):
+        if not MIN_SIDE <= v <= MAX_SIDE:
+            raise SnhcError(f"--size {w}x{h} is out of range; each side must be "
+                            f"{MIN_SIDE}-{MAX_SIDE} pixels")
+    if w % 2 or h % 2:
+        raise SnhcError(f"--size {w}x{h} has an odd side; H.264 (yuv420p) needs even sides")
+    return w, h
+
+
+def check_fps(fps: float, flag: str = "--fps") -> None:
+    if not 1 <= fps <= 120:
+        raise SnhcError(f"{flag} {fps:g} is out of range; give 1-120")
+
+
+def check_targets(targets: Targets, alpha: bool = False) -> None:
+    """Every output can be written, in a format its option writes (`alpha`: one that keeps
+    the frames' matte)."""
+    for field in OUTPUTS:  # every file output; the frames' folder below
+        target = getattr(targets, field)
+        if target is not None and field != "frames":
+            check_writable(Path(target))
+    if targets.output is not None:
+        container_of(targets.output, alpha)
+    if targets.frames is not None:
+        frames = Path(targets.frames)
+        check_writable(frames / "frame_00000.png" if frames.is_dir() else frames)
+    if targets.fap_fps is not None:
+        check_fps(targets.fap_fps, "--fap-fps")
+    for target, endings in targets.exports():
+        if target.suffix.lower() not in endings:
+            raise SnhcError(f"{target}: this export writes {', '.join(endings)} files")
+
+
+def stage_of(look: Look) -> Stage:
+    """The face, the output size and the renderer's maker, all checked."""
+    face = load_face(look.face, look.face_index)
+    if look.renderer not in RENDERERS:
+        raise SnhcError(f"unknown renderer {look.renderer!r}; use one of {', '.join(RENDERERS)}")
+    if look.transparent:
+        if look.background is not None or look.renderer != "gl":
+            raise SnhcError("--transparent draws the head onto nothing with --renderer gl; "
+                            "it goes with neither --background nor another renderer")
+        size = output_size(face, look.size)
+        return Stage(face, size, lambda: matted(face, size), alpha=True)
+    if look.background is None:
+        if look.place is not None:
+            raise SnhcError("--place needs --background SCENE")
+        size = output_size(face, look.size)
+        return Stage(face, size, lambda: RENDERERS[look.renderer](face, size))
+    if not Path(look.background).is_file():
+        raise SnhcError(f"--background {look.background} does not exist or is not a file")
+    scene = np.asarray(load_photo(look.background))
+    if look.size is not None:
+        raise SnhcError("--size and --background do not go together: the video has the "
+                        "scene's size")
+    if look.renderer != "gl":
+        raise SnhcError("composing into a --background needs --renderer gl")
+    size = (scene.shape[1] - scene.shape[1] % 2, scene.shape[0] - scene.shape[0] % 2)
+    return Stage(face, size, lambda: composer(face, scene[:size[1], :size[0]], look.place))

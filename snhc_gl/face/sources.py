@@ -1,0 +1,73 @@
+"""Where a face comes from: the bundled one, a face model file (FACE.json), or a photo, with
+its model beside it (PHOTO.face.json) or fitted now (fit.py) and cached by the photo's hash
+and the fitting code's version (in $XDG_CACHE_HOME/snhc-gl/faces)."""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..core.errors import SnhcError
+from .model import Face, default_face
+
+log = logging.getLogger("snhc_gl")
+
+
+def cache_dir() -> Path:
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "snhc-gl" / "faces"
+
+
+def fit_face(photo: Path, points: Path | None = None, face_index: int = 0) -> "fit.Fitted":
+    """Fit the model to a photo (landmarks, or feature points from a JSON file): the face
+    and the fit's quality."""
+    from . import fit
+    photo = Path(photo)
+    if not photo.is_file():
+        raise SnhcError(f"{photo} does not exist or is not a file")
+    known = None
+    if points is not None:
+        try:
+            raw = json.loads(Path(points).read_text(encoding="utf-8"))
+            known = {str(k): np.array(v, float).reshape(2) for k, v in raw.items()}
+        except (OSError, ValueError, AttributeError, TypeError) as exc:
+            raise SnhcError(f"cannot read the feature points {points}: {exc}; give JSON of MPEG-4 "
+                            'names to [x, y] pixels, e.g. {"3.5": [300, 190], ...}') from None
+    return fit.fit_photo(photo, known, face_index, warn=lambda m: log.warning("%s", m))
+
+
+def load_face(path: Path | None, face_index: int = 0) -> Face:
+    """The bundled face; a face model (.json); or a photo, with its model beside it
+    (PHOTO.face.json) or fitted now and cached by the photo's hash."""
+    if path is None:
+        return default_face()
+    path = Path(path)
+    if not path.is_file():
+        raise SnhcError(f"the face {path} does not exist or is not a file")
+    if path.suffix.lower() == ".json":
+        return Face.load(path)
+    from .model import load_photo
+    load_photo(path)  # a clear error for what is not an image
+    beside = path.with_suffix(".face.json")
+    if beside.is_file():
+        return Face.load(beside)
+    import hashlib
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()[:20]
+    from .fit import FIT_VERSION  # a fit by older fitting code is not reused
+    cached = cache_dir() / f"{digest}-{face_index}-v{FIT_VERSION}.face.json"
+    if cached.is_file():
+        try:  # the entry is keyed by these bytes: it draws this photo, not the one first fitted
+            return Face.load(cached, photo=path)
+        except SnhcError:
+            pass  # a stale or broken cache entry: fit again
+    face = fit_face(path, None, face_index).face
+    try:
+        cached.parent.mkdir(parents=True, exist_ok=True)
+        face.save_atomic(cached)
+    except OSError:
+        pass  # no cache is no error
+    return face

@@ -1,0 +1,133 @@
+"""Lip-sync cue exports for other tools, behind one small interface: `render(cues, ending)`.
+
+* Rhubarb Lip Sync's formats, by the file's ending: `.tsv` (seconds, shape per change),
+  `.json` ({"metadata", "mouthCues": [{start, end, value}]}), `.dat` (Moho switch data:
+  `MohoSwitch1`, then `frame shape` with frame = 1 + floor(fps * t)); shapes A-H and X.
+* Amazon Polly's speech marks (`.jsonl`): one JSON object per line, word and viseme events,
+  times in ms from the audio's start, words with byte offsets into the input text.
+* The 15 Oculus/OpenXR visemes per frame (`.csv`): the weight of each in every frame, from
+  the frame's FAP 1 (viseme_select1, viseme_select2, viseme_blend).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from dataclasses import dataclass
+
+from ..animation import sampling
+from ..core.fap import BLEND_MAX
+from ..core.phonetics import (MPEG4_VISEMES, PAPER_TO_MPEG4, PAPER_TO_RHUBARB, SILENCE, polly_of,
+                              split_diphthong, viseme_of)
+
+
+@dataclass(frozen=True)
+class Cues:
+    """What every export reads: the utterance's timeline and frames (from `say`)."""
+
+    text: str
+    words: list[tuple[str, str, float]]  # (word, written form, start)
+    phonemes: list[tuple[str, float, float]]  # (Table 1 symbol or "_", start, end)
+    frames: list[tuple[float, int, int, int]]  # (time, viseme_select1, select2, blend)
+    fps: float
+    duration: float
+    sound_file: str = ""
+
+
+def _shape_cues(cues: Cues) -> list[tuple[float, float, str]]:
+    """(start, end, Rhubarb shape), consecutive equal shapes merged."""
+    out: list[tuple[float, float, str]] = []
+    for sym, start, end in cues.phonemes:
+        parts = [(SILENCE, start, end)] if sym == SILENCE else split_diphthong(sym, start, end)
+        for part, s, e in parts:
+            shape = PAPER_TO_RHUBARB[viseme_of(part)]
+            if out and out[-1][2] == shape:
+                out[-1] = (out[-1][0], e, shape)
+            elif e > s:
+                out.append((s, e, shape))
+    return out
+
+
+def rhubarb_tsv(cues: Cues) -> str:
+    rows = [(0.0, "X")] if not cues.phonemes or cues.phonemes[0][1] > 0 else []
+    rows += [(s, shape) for s, _, shape in _shape_cues(cues)]
+    rows.append((math.floor(cues.duration * 100) / 100, "X"))
+    lines = {f"{t:.2f}": shape for t, shape in rows}  # of a cue under 10 ms, the later stands
+    return "".join(f"{t}\t{shape}\n" for t, shape in lines.items())
+
+
+def rhubarb_json(cues: Cues) -> str:
+    data = {"metadata": {"soundFile": cues.sound_file, "duration": round(cues.duration, 2)},
+            "mouthCues": [{"start": round(s, 2), "end": round(e, 2), "value": shape}
+                          for s, e, shape in _shape_cues(cues)]}
+    return json.dumps(data, indent=2) + "\n"
+
+
+def moho_dat(cues: Cues) -> str:
+    lines, last_frame = ["MohoSwitch1"], 0
+    for s, _, shape in _shape_cues(cues):
+        frame = 1 + sampling.frame_showing(s, cues.fps)
+        if frame <= last_frame:
+            continue  # Rhubarb drops a cue that lands on an already-written frame
+        lines.append(f"{frame} {shape}")
+        last_frame = frame
+    end = 1 + sampling.frame_showing(cues.duration, cues.fps)
+    if end > last_frame:
+        lines.append(f"{end} X")
+    return "\n".join(lines) + "\n"
+
+
+def polly_speech_marks(cues: Cues) -> str:
+    """Word events (with byte offsets of the written word in the text) and viseme events."""
+    text_bytes = cues.text.encode("utf-8")
+    cursor = 0
+    events = []
+    for word, written, start in cues.words:
+        needle = (written or word).encode("utf-8")
+        at = text_bytes.lower().find(needle.lower(), cursor)
+        if at < 0:
+            at, end = cursor, cursor
+        else:
+            end = at + len(needle)
+            cursor = end
+        events.append((start, 0, {"time": round(start * 1000), "type": "word", "start": at,
+                                  "end": end, "value": written or word}))
+    previous = None
+    for sym, start, _ in cues.phonemes:
+        parts = [(SILENCE, start, start)] if sym == SILENCE else split_diphthong(sym, start, _)
+        for part, s, _e in parts:
+            value = "sil" if part == SILENCE else polly_of(part)
+            if value != previous:
+                events.append((s, 1, {"time": round(s * 1000), "type": "viseme",
+                                      "value": value}))
+                previous = value
+    events.sort(key=lambda e: (e[0], e[1]))
+    return "".join(json.dumps(e[2], separators=(",", ":")) + "\n" for e in events)
+
+
+def oculus_csv(cues: Cues) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["time"] + list(MPEG4_VISEMES))
+    for t, v1, v2, blend in cues.frames:
+        weights = [0.0] * len(MPEG4_VISEMES)
+        a = blend / BLEND_MAX
+        weights[PAPER_TO_MPEG4[v1]] += a
+        weights[PAPER_TO_MPEG4[v2]] += 1 - a
+        w.writerow([f"{t:.4f}"] + [f"{x:.4f}" for x in weights])
+    return buf.getvalue()
+
+
+#: The one registry of exports: file ending -> writer.
+EXPORTERS = {".tsv": rhubarb_tsv, ".json": rhubarb_json, ".dat": moho_dat,
+             ".jsonl": polly_speech_marks, ".csv": oculus_csv}
+#: Each export option (sinks.Targets) and the endings it writes.
+OPTIONS = {"cues": (".tsv", ".json", ".dat"), "speech_marks": (".jsonl",),
+           "visemes": (".csv",)}
+
+
+def render(cues: Cues, ending: str) -> str:
+    """`cues` in the format that `ending` (".tsv", ...) names."""
+    return EXPORTERS[ending](cues)

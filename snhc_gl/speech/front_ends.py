@@ -1,0 +1,104 @@
+"""The front ends, one per kind of language, behind one interface: a text's words, their
+sounds and speech, and a recording's phonemes timed. `front_end(language)` is the one place
+where the kind is decided; prepare, the CLI's checks and `phonemes` all ask it.
+
+* US English: snhc-gl's own front end (ttp: RB-TTP's Table 1 phonemes), espeak-ng speaking
+  those phonemes (synth.py), a recording force-aligned by pocketsphinx (recognise.py,
+  alignment.py) or its phones recognised when there is no transcript.
+* Every other language: espeak-ng's own front end (ttp/scripts.py splits the text, espeak-ng
+  speaks it and times its IPA phonemes, espeak_reads.py), a recording timed by warping that
+  rendering onto it (dtw.py); a transcript is needed.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Protocol
+
+import numpy as np
+
+from .. import ttp
+from ..core.performance import Timed
+from ..ttp import scripts
+from . import espeak_reads, languages, synth
+
+log = logging.getLogger("snhc_gl")
+
+Tokens = tuple[ttp.Token, ...]
+
+
+class FrontEnd(Protocol):
+    recognises: bool  # whether a recording's phones can be found with no transcript
+
+    def transcribe(self, text: str, lang: languages.Language) -> Tokens:
+        """The words, pauses and marks of a text; SnhcError if it has no words to speak."""
+
+    def speak(self, tokens: Tokens, lang: languages.Language, rate_wpm: int,
+              pitch: int) -> tuple[Tokens, synth.Speech]:
+        """The tokens with their sounds, and their speech."""
+
+    def sounded(self, text: str, lang: languages.Language, lexicon: bool = True) -> Tokens:
+        """The tokens of a text with the sounds they are spoken with (`phonemes`)."""
+
+    def time_recording(self, transcript: Tokens | None, audio16k: np.ndarray, duration: float,
+                       lang: languages.Language, rate_wpm: int, pitch: int, where: str
+                       ) -> tuple[Tokens, tuple[Timed, ...], str]:
+        """(tokens, timeline, timing) of a recording (`audio16k`: mono 16 kHz) of the
+        transcribed transcript, or of what is heard where there is none; `where` names
+        the recording."""
+
+
+class OwnEnglish:
+    recognises = True
+
+    def transcribe(self, text, lang):
+        return ttp.transcribe(text)
+
+    def speak(self, tokens, lang, rate_wpm, pitch):
+        return tokens, synth.synthesize(tokens, rate_wpm, pitch)
+
+    def sounded(self, text, lang, lexicon=True):
+        return ttp.transcribe(text, use_lexicon=lexicon)
+
+    def time_recording(self, transcript, audio16k, duration, lang, rate_wpm, pitch, where):
+        from ..recorded import alignment, recognise
+        tokens = transcript
+        heard = recognise.Heard(audio16k)
+        if tokens is not None:
+            try:
+                phones = alignment.aligned_phones(list(ttp.words_of(tokens)), heard)
+                return tokens, recognise.timeline(phones, duration), "alignment"
+            except recognise.AlignmentFailed:
+                log.warning("the transcript could not be aligned to %s; its phonemes were "
+                            "recognised from the audio alone instead", where)
+        words, phones = recognise.recognised_words(heard)
+        return tuple(words), recognise.timeline(phones, duration), "recognition"
+
+
+class Espeak:
+    recognises = False
+
+    def transcribe(self, text, lang):
+        return scripts.transcribe_in(text, lang.scripts)
+
+    def speak(self, tokens, lang, rate_wpm, pitch):
+        return espeak_reads.speak_in(tokens, lang, rate_wpm, pitch)
+
+    def sounded(self, text, lang, lexicon=True):
+        return self.speak(self.transcribe(text, lang), lang, synth.DEFAULT_RATE_WPM,
+                          synth.DEFAULT_PITCH)[0]
+
+    def time_recording(self, transcript, audio16k, duration, lang, rate_wpm, pitch, where):
+        from ..recorded import dtw, recognise
+        tokens, spoken = self.speak(transcript, lang, rate_wpm, pitch)
+        timeline = recognise.timeline(dtw.align(spoken.phonemes, spoken.samples,
+                                                spoken.sample_rate, audio16k), duration)
+        return tokens, timeline, "alignment"
+
+
+OWN, ESPEAK = OwnEnglish(), Espeak()
+
+
+def front_end(lang: languages.Language) -> FrontEnd:
+    """The front end that reads `lang`: snhc-gl's own for US English, espeak-ng's else."""
+    return OWN if lang.own_front_end else ESPEAK

@@ -1,0 +1,175 @@
+"""Speech: Table 1 phonemes in, audio samples and each phoneme's onset out (espeak-ng).
+
+The phoneme string itself is spoken (espeak's `[[ ]]` input), so the audio and the visemes
+come from one phoneme sequence; onsets are read from espeak's phoneme events and aligned
+back to that sequence.
+"""
+
+from __future__ import annotations
+
+import bisect
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..core.errors import SnhcError
+from ..core.performance import Timed, on_ms_grid
+from ..core.phonetics import SILENCE
+from ..core.tokens import Pause, Token, Word
+from ..recorded.sequences import match
+from . import espeak
+
+SAMPLE_RATE = 22050
+DEFAULT_RATE_WPM = 175
+DEFAULT_PITCH = 50
+VOICE = "en-us"
+LEAD_IN = 0.1  # seconds of silence before the first phoneme
+
+#: Table 1 symbol -> espeak-ng en-us mnemonic (ph_english_us; reference/lipsync_peers.md §7.3).
+ESPEAK_MNEMONIC = {
+    "p": "p", "b": "b", "t": "t", "d": "d", "k": "k", "g": "g", "CH": "tS", "JH": "dZ",
+    "f": "f", "v": "v", "TH": "T", "DH": "D", "s": "s", "z": "z", "SH": "S", "ZH": "Z",
+    "HH": "h", "m": "m", "n": "n", "nx": "N", "r": "r", "l": "l", "w": "w", "y": "j",
+    "IH": "I", "EH": "E", "AE": "a", "OW": "oU", "AH": "V", "UH": "U", "AX": "@",
+    "IY": "i:", "EY": "eI", "AY": "aI", "OY": "OI", "UW": "u:", "AW": "aU", "ER": "3:",
+    "AA": "A:", "AO": "O:",
+}
+_UNSTRESSED = {"ER": "3", "IY": "i"}  # rhotic schwa; happY-tensing
+_STRESS_MARK = {1: "'", 2: ","}
+
+
+@dataclass(frozen=True)
+class Speech:
+    samples: np.ndarray  # int16 mono
+    sample_rate: int
+    phonemes: tuple[Timed, ...]  # covers [0, duration] without gaps
+
+    @property
+    def duration(self) -> float:
+        return len(self.samples) / self.sample_rate
+
+
+def mnemonic(symbol: str, stress: int | None) -> str:
+    base = _UNSTRESSED.get(symbol, ESPEAK_MNEMONIC[symbol]) if stress == 0 else \
+        ESPEAK_MNEMONIC[symbol]
+    return _STRESS_MARK.get(stress, "") + base
+
+
+def phoneme_text(tokens: tuple[Token, ...]) -> str:
+    """espeak input for the tokens: words in `[[ ]]`, pauses as punctuation between them.
+
+    Phonemes are separated by `|` so that neighbours never fuse into another mnemonic
+    (AE + IH would otherwise read as the diphthong `aI`)."""
+    parts: list[str] = []
+    run: list[str] = []
+    for tok in tokens:
+        if isinstance(tok, Word):
+            run.append("|".join(mnemonic(s.symbol, s.stress) for s in tok.sounds))
+        elif isinstance(tok, Pause):
+            parts.append("[[" + " ".join(run) + "]]" + ("." if tok.long else ","))
+            run = []
+    if run:
+        parts.append("[[" + " ".join(run) + "]]")
+    return " ".join(parts)
+
+
+def check_voice(rate_wpm: int, pitch: int) -> None:
+    if not 80 <= rate_wpm <= 450:
+        raise SnhcError(f"the speaking rate {rate_wpm} is out of range; give 80-450 words per minute")
+    if not 0 <= pitch <= 100:
+        raise SnhcError(f"the voice pitch {pitch} is out of range; give 0-100")
+
+
+def synthesize(tokens: tuple[Token, ...], rate_wpm: int = DEFAULT_RATE_WPM,
+               pitch: int = DEFAULT_PITCH) -> Speech:
+    check_voice(rate_wpm, pitch)
+    samples, rate, events = espeak.synthesize(phoneme_text(tokens), VOICE, rate_wpm, pitch)
+    if rate != SAMPLE_RATE:
+        raise RuntimeError(f"espeak-ng produced {rate} Hz audio, expected {SAMPLE_RATE}")
+    # espeak starts speaking at sample 0; a short silence first lets the face start at rest
+    # and move into the first phoneme before its sound, as a speaker's mouth leads the voice.
+    lead = round(LEAD_IN * rate)
+    samples = np.concatenate([np.zeros(lead, np.int16), samples])
+    events = [(kind, name, sample + lead) for kind, name, sample, _ in events]
+    words = [t for t in tokens if isinstance(t, Word)]
+    expected = [(s.symbol, s.stress, w.text, i) for i, w in enumerate(words) for s in w.sounds]
+    return Speech(samples, rate, _timeline(expected, events, len(samples) / rate))
+
+
+def _strip(name: str) -> str:
+    return name.lstrip("',%=")
+
+
+def _timeline(expected: list[tuple[str, int | None, str, int]],
+              events: list[tuple[int, str, int]], duration: float) -> tuple[Timed, ...]:
+    """Align espeak's phoneme events with the expected phonemes; fill silence between."""
+    phon = [(_strip(name), sample / SAMPLE_RATE) for kind, name, sample in events
+            if kind == espeak.EVENT_PHONEME]
+    spoken = [(n, t) for n, t in phon if n and not n.startswith("_") and n != ";"]
+    # A pause starts at the first `_` event of a run (`_:` then `_`).
+    pauses = [t for k, (n, t) in enumerate(phon)
+              if n.startswith("_") and (k == 0 or not phon[k - 1][0].startswith("_"))]
+    want = [_strip(mnemonic(sym, st)) for sym, st, _, _ in expected]
+    matched = match(want, [n for n, _ in spoken])
+    onsets: list[float | None] = [None if j is None else spoken[j][1] for j in matched]
+    if not any(o is not None for o in onsets):
+        raise RuntimeError("espeak-ng reported no phoneme events for the utterance")
+    _fill_missing(onsets)
+    # Each phoneme ends at the next onset, or at the pause that follows it.
+    out: list[Timed] = []
+    cursor = 0.0
+    for k, (sym, stress, word, index) in enumerate(expected):
+        start = max(onsets[k], cursor)
+        nxt = onsets[k + 1] if k + 1 < len(expected) else duration
+        at = bisect.bisect_left(pauses, start)  # the first pause from the onset on
+        end = pauses[at] if at < len(pauses) and pauses[at] < nxt else nxt
+        if start > cursor + 1e-9:
+            out.append(Timed(SILENCE, cursor, start))
+        out.append(Timed(sym, start, end, word, stress, index))
+        cursor = end
+    if cursor < duration:
+        out.append(Timed(SILENCE, cursor, duration))
+    return whole_milliseconds(share_zero_length(tuple(out)), duration)
+
+
+def whole_milliseconds(timeline: tuple[Timed, ...], duration: float) -> tuple[Timed, ...]:
+    """Every boundary on whole milliseconds (the last end stays the audio's end): far finer
+    than a frame, and exactly what the parameter stream (stream/) carries."""
+    last_ms = round(duration * SAMPLE_RATE) * 1000 // SAMPLE_RATE  # integer: exact
+
+    def ms(t: float) -> float:
+        return min(on_ms_grid(t), last_ms / 1000)
+    out = [replace(seg, start=ms(seg.start), end=ms(seg.end)) for seg in timeline]
+    out[-1] = replace(out[-1], end=duration)
+    return tuple(out)
+
+
+def _fill_missing(onsets: list[float | None]) -> None:
+    """Phonemes espeak merged away get onsets spread between their known neighbours."""
+    known = [i for i, o in enumerate(onsets) if o is not None]
+    for before, after in zip([None] + known, known + [None]):
+        first = 0 if before is None else before + 1
+        last = len(onsets) if after is None else after
+        for i in range(first, last):
+            if before is None:
+                onsets[i] = onsets[after]
+            elif after is None:
+                onsets[i] = onsets[before]
+            else:
+                f = (i - before) / (after - before)
+                onsets[i] = onsets[before] + f * (onsets[after] - onsets[before])
+
+
+
+
+def share_zero_length(timeline: tuple[Timed, ...]) -> tuple[Timed, ...]:
+    """espeak gives some phonemes no time of their own (the r of an en-us rhotic vowel, say);
+    such a phoneme takes the last third of the phoneme before it, so that it is shown."""
+    out = list(timeline)
+    for i in range(1, len(out)):
+        cur, prev = out[i], out[i - 1]
+        if cur.symbol != SILENCE and cur.end - cur.start < 1e-4 and prev.symbol != SILENCE:
+            cut = prev.end - (prev.end - prev.start) / 3
+            out[i - 1] = replace(prev, end=cut)
+            out[i] = replace(cur, start=cut, end=max(cur.end, prev.end))
+    return tuple(out)
