@@ -24,7 +24,7 @@ from .face.sources import load_face
 from .outputs.sinks import Take, Targets
 from .outputs.video import read_wav
 from .speech import languages, synth
-from .stream.codec import Header, RECORDED
+from .stream.header import Header, RECORDED
 from .stream.session import StreamWriter, read_all
 
 log = logging.getLogger("snhc_gl")

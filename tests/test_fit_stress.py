@@ -195,10 +195,16 @@ PERFORMANCES = list(performances())
 
 
 def assert_never_folds(face: Face, label: str = ""):
+    """Neither the face's triangles nor the scene layer's around them (the head at its
+    largest angles included: PERFORMANCES hold FAPs 48-50 at their limits, alone and mixed)."""
     a0 = signed_areas(face.neutral, face.triangles)
+    s0 = signed_areas(np.concatenate([face.neutral, face.scene.vertices]), face.scene.triangles)
     for faps in PERFORMANCES:
-        ratio = signed_areas(face.deform(faps), face.triangles) / a0
+        v = face.deform(faps)
+        ratio = signed_areas(v, face.triangles) / a0
         assert ratio.min() > 0, label
+        around = np.concatenate([v, face.scene_at(face.head_motion(faps))])
+        assert (signed_areas(around, face.scene.triangles) / s0).min() > 0.2, label
 
 
 def test_the_default_face_never_folds_under_any_performance():

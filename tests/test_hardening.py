@@ -162,9 +162,9 @@ def _stream(performances, fps=30.0):
     from unittest import mock
 
     from snhc_gl.face.model import default_face
-    from snhc_gl.stream import codec
+    from snhc_gl.stream import codec, header
     from snhc_gl.stream.session import StreamWriter
-    w = StreamWriter(codec.Header(fps, default_face().identity, 175, 50, "en-us", 22050))
+    w = StreamWriter(header.Header(fps, default_face().identity, 175, 50, "en-us", 22050))
     with mock.patch.object(codec, "MAX_UTTERANCE_SECONDS", 10 ** 9):
         return w.header_packet() + b"".join(w.utterance(p) for p in performances) + w.end()
 

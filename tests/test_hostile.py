@@ -22,7 +22,8 @@ from snhc_gl.app.jobs import read_jobs
 from snhc_gl.core import files
 from snhc_gl.core.errors import SnhcError
 from snhc_gl.recorded import dtw, recognise
-from snhc_gl.stream import audio, codec
+from snhc_gl.stream import audio, header
+from snhc_gl.stream.arith import CodingError
 
 CLI = [sys.executable, "-m", "snhc_gl.app.cli"]
 SMALL = "128x150"
@@ -299,10 +300,10 @@ def test_an_opus_bomb_is_decoded_only_to_the_utterances_length():
 
 
 def test_a_header_out_of_range_says_what_is():
-    header = codec.Header(30.0, b"12345678", 160, 50, "en-us", 16000).pack()
-    bad = header[:9] + struct.pack(">I", 4000) + header[13:]  # a 4 kHz sample rate
-    with pytest.raises(codec.CodingError, match="sample rate 4000 Hz is out of range"):
-        codec.Header.unpack(bad)
+    packed = header.Header(30.0, b"12345678", 160, 50, "en-us", 16000).pack()
+    bad = packed[:9] + struct.pack(">I", 4000) + packed[13:]  # a 4 kHz sample rate
+    with pytest.raises(CodingError, match="sample rate 4000 Hz is out of range"):
+        header.Header.unpack(bad)
 
 
 # ---- outputs that collide ------------------------------------------------------------------

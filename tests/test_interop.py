@@ -98,17 +98,25 @@ def test_greta_style_file_is_imported(tmp_path):
     assert (f1["viseme_select1"], f1["viseme_select2"], f1["viseme_blend"]) == (1, 10, 32)
     assert f0["expression_select"] == 1 and f0["expression_intensity"] == 15
     assert f2["expression_select"] == 6
-    # FAP 50 (head_roll, 0.08 rad) turns the head inside the still outer ring.
+    # FAP 50 (head_roll, 0.08 rad) turns the head, its outer ring with it, inside the scene
+    # layer's still ring.
     a = np.array(f2["points"]["3.5"]) - f2["points"]["3.6"]
     b = np.array(f0["points"]["3.5"]) - f0["points"]["3.6"]
     turn = np.degrees(np.arctan2(a[1], a[0]) - np.arctan2(b[1], b[0]))
-    assert abs(turn) == pytest.approx(np.degrees(0.08), abs=0.3)
+    from snhc_gl.animation.head import MAX_HEAD  # 0.08 rad is past what the model draws
+    assert abs(turn) == pytest.approx(min(np.degrees(0.08), MAX_HEAD["roll"]), abs=0.3)
     # The top of the head goes toward the face's right (image left), the chin the other way.
     assert f2["points"]["2.1"][0] > f0["points"]["2.1"][0]
     from snhc_gl.core.fap import fap_vector
-    v = FACE.deform(fap_vector({50: 8000}))
+    faps = fap_vector({50: 8000})
+    v = FACE.deform(faps)
     ring = [FACE.index[n] for n in FACE.names if n.startswith("ring.")]
-    assert np.array_equal(v[ring], FACE.neutral[ring])
+    d, d0 = v[ring] - v[ring].mean(0), FACE.neutral[ring] - FACE.neutral[ring].mean(0)
+    turned = np.degrees(np.arctan2(d[:, 1], d[:, 0]) - np.arctan2(d0[:, 1], d0[:, 0]))
+    assert np.allclose((turned + 180) % 360 - 180, -np.degrees(0.08), atol=1e-6)
+    scene = FACE.scene_at(FACE.head_motion(faps))
+    still = FACE.scene.weights == 0
+    assert still.any() and np.array_equal(scene[still], FACE.scene.vertices[still])
 
 
 def test_render_cli_with_audio(spoken, tmp_path):

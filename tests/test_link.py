@@ -373,7 +373,7 @@ def test_a_drip_fed_packet_is_cut_off_at_the_packet_timeout(stream, caplog, monk
 
 
 def test_an_utterance_for_another_face_is_skipped_not_fatal(stream, tmp_path, caplog):
-    from snhc_gl.stream.codec import Header
+    from snhc_gl.stream.header import Header
     header = Header.unpack(PacketReader().feed(stream[0])[0].payload)
     writer = session.StreamWriter(Header(header.fps, b"\x00" * 8, header.rate_wpm,
                                          header.pitch, header.voice, header.sample_rate))

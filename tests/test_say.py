@@ -15,7 +15,6 @@ from snhc_gl.engine.request import Look, Targets
 from snhc_gl.face.model import default_face
 from snhc_gl.render import FrameGeometry
 from snhc_gl.render.gl import GlRenderer
-from snhc_gl.render.mouth import mouth_quads
 
 VOWELS = {"IH", "EH", "AE", "OW", "AH", "UH", "AX", "IY", "EY", "AY", "OY", "UW", "AW", "ER",
           "AA", "AO"}
@@ -128,7 +127,7 @@ def test_the_neutral_frame_renders_the_photo_back():
     r = GlRenderer(face, face.size)
     try:
         faps = np.zeros(69)
-        img = r.render_frame(FrameGeometry(face.neutral, mouth_quads(face, face.neutral, faps)))
+        img = r.render_frame(FrameGeometry.of(face, faps))  # the eye layer's irises at rest
         assert img.shape == (600, 512, 4) and (img[..., 3] == 255).all()
         assert psnr(img[..., :3], photo) >= 40
     finally:

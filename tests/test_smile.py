@@ -62,7 +62,10 @@ def marked(face: Face, folder: Path, name: str) -> Path:
     loop it is drawn from) is MARKER."""
     photo = np.asarray(load_photo(face.photo)).copy()
     loop = face.texture[[face.index[n] for n in MOUTH_LOOP]]
-    photo[lips.polygon_mask(loop, photo.shape[:2])] = MARKER
+    # All but its outermost pixels: the lips are drawn from up to their edge, and bilinear
+    # filtering at a moving head's sub-pixel positions reads a texel past it (a fitted
+    # photo's lip edge stands lips.EDGE_MARGIN = 1.5 px off its teeth for this).
+    photo[~dilated(~lips.polygon_mask(loop, photo.shape[:2]))] = MARKER
     Image.fromarray(photo).save(folder / f"{name}.png")
     model = Face.from_parts(folder / f"{name}.png", face.names, face.neutral, face.triangles,
                             texture=face.texture)
@@ -150,16 +153,17 @@ def test_the_model_file_carries_both_places_and_old_files_load(smiling, tmp_path
     _, fitted = smiling
     fitted.face.save(tmp_path / "a.face.json")
     data = json.loads((tmp_path / "a.face.json").read_text())
-    assert data["version"] == 2 and len(data["texture"]) == 85
+    assert data["version"] == 3 and len(data["texture"]) == 85 and data["scene"]["triangles"]
     again = Face.load(tmp_path / "a.face.json", photo=fitted.face.photo)
     assert np.allclose(again.texture, fitted.face.texture, atol=1e-3)
     del data["texture"], data["version"]  # what an earlier snhc-gl wrote
     (tmp_path / "old.face.json").write_text(json.dumps(data))
     old = Face.load(tmp_path / "old.face.json", photo=fitted.face.photo)
     assert old.texture is old.neutral
-    data["version"] = 3
+    assert np.array_equal(old.scene.triangles, fitted.face.scene.triangles)
+    data["version"] = 4
     (tmp_path / "new.face.json").write_text(json.dumps(data))
-    with pytest.raises(SnhcError, match="version 3"):
+    with pytest.raises(SnhcError, match="version 4"):
         Face.load(tmp_path / "new.face.json", photo=fitted.face.photo)
 
 

@@ -20,8 +20,8 @@ from snhc_gl.engine.request import GestureOptions, Look, Targets, Voice
 from snhc_gl.face.sources import load_face
 from snhc_gl.stream import session
 from snhc_gl.stream.arith import CodingError, Decoder, Encoder, Model, lengths_model
-from snhc_gl.stream.codec import (FORMAT_VERSION, Header, RECORDED, decode_utterance,
-                                  encode_utterance)
+from snhc_gl.stream.codec import decode_utterance, encode_utterance
+from snhc_gl.stream.header import FORMAT_VERSION, Header, RECORDED
 from snhc_gl.stream.packets import OVERHEAD, Packet, PacketReader, SYNC
 from snhc_gl.ttp import Pause, Word
 

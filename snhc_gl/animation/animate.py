@@ -31,7 +31,7 @@ from ..core import expression as expr
 from ..core.fap import BLEND_MAX, Fap, constrain, fap_vector, viseme_faps
 from ..core.performance import Gestures, Timed
 from ..core.phonetics import SILENCE, Viseme, split_diphthong, viseme_of
-from . import idle, sampling
+from . import head, idle, sampling
 
 BILABIAL = Viseme.P_B_M  # its closure must be seen
 #: Visemes whose lip contact wins over an expression: /p b m/ and /f v/.
@@ -166,6 +166,7 @@ class Animation:
         self._times = [k.time for k in self.keys]
         self.gestures, self.fps = gestures, fps
         self._changes = sorted(gestures.changes, key=lambda c: c.time)
+        self.motion = head.Motion(gestures, timeline)
 
     def frame_at(self, t: float, index: int = 0) -> Frame:
         g = self.gestures
@@ -173,7 +174,8 @@ class Animation:
         ex = expr.at(t, g.start, self._changes)
         brow = max((idle.brow_level(b, t) for b in g.brows), default=0.0)
         blink = idle.closure_at(g.blinks, t, self.fps)
-        return Frame(index, t, vis, ex, blink, brow, layered(vis, ex, brow, blink))
+        moves = self.motion.faps_at(t, g.gaze)
+        return Frame(index, t, vis, ex, blink, brow, layered(vis, ex, brow, blink, moves))
 
     def faps_at(self, t: float) -> np.ndarray:
         return self.frame_at(t).faps
@@ -190,13 +192,18 @@ def _brow_faps() -> np.ndarray:
     return fap_vector(idle.BROW_FAPS)
 
 
-def layered(vis: VisemeFrame, ex: expr.Expression, brow: float, blink: float) -> np.ndarray:
+def layered(vis: VisemeFrame, ex: expr.Expression, brow: float, blink: float,
+            moves: dict[int, float] | None = None) -> np.ndarray:
     """A frame's FAPs from its layers: viseme + expression (its lip opening yielding to a
-    lip contact) + brow raise, clamped; then the blink from wherever that put the lids."""
+    lip contact) + brow raise, clamped; then the blink from wherever that put the lids; and
+    the head's and the eyes' motion (`moves`: FAP number -> value)."""
     face_faps = expr.faps_of(ex)
     face_faps[list(LIP_OPENING_FAPS)] *= 1.0 - vis.contact
     faps = constrain(vis.faps + face_faps + brow * _brow_faps())
-    return constrain(np.rint(faps + idle.blink_faps(blink, faps)))
+    faps = faps + idle.blink_faps(blink, faps)
+    for number, value in (moves or {}).items():
+        faps[number] += value
+    return constrain(np.rint(faps))
 
 
 #: The face at rest: silence's viseme, no lip contact.

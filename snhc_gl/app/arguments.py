@@ -11,6 +11,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..core import expression
+from ..core.gestures import GAZE_STYLES, HEAD_STYLES
 from ..core.errors import SnhcError
 from ..core.limits import MAX_TEXT_CHARS
 from ..engine.performances import GestureOptions, MAX_SEED, Recording, Voice
@@ -52,9 +53,10 @@ class _Parser(argparse.ArgumentParser):
         out = []
         for action in self._actions:
             out += action.option_strings
-            for sub in getattr(action, "choices", None) or ():
-                if isinstance(action.choices.get(sub), argparse.ArgumentParser):
-                    out += action.choices[sub]._options()
+            choices = getattr(action, "choices", None)
+            for sub in choices.values() if isinstance(choices, dict) else ():
+                if isinstance(sub, argparse.ArgumentParser):
+                    out += sub._options()
         return out
 
 
@@ -168,6 +170,16 @@ def _speech_arguments(p: argparse.ArgumentParser) -> None:
                         "fear, disgust, surprise (inline tags like [joy 12] change it)")
     p.add_argument("--no-blinks", action="store_true", help="no random blinks")
     p.add_argument("--no-brows", action="store_true", help="no brow raises on stressed words")
+    _motion_arguments(p)
+
+
+def _motion_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--head", choices=tuple(HEAD_STYLES), default="calm",
+                   help="head motion: nods on stressed syllables, turns at phrase ends and "
+                        "a slow sway (default calm)")
+    p.add_argument("--gaze", choices=GAZE_STYLES, default="natural",
+                   help="the eyes: none (fixed), viewer (on the viewer as the head moves), "
+                        "natural (saccades, mostly to the viewer while speaking; default)")
 
 
 def _face_arguments(p: argparse.ArgumentParser) -> None:
@@ -300,6 +312,7 @@ def build_parser() -> argparse.ArgumentParser:
     pv.add_argument("--expression", default="neutral", help="starting expression NAME[:0-15]")
     pv.add_argument("--seed", type=_seed, default=0, help="random seed for blinks")
     _language_argument(pv)
+    _motion_arguments(pv)
     pv.add_argument("--frames", type=int, help="run for N frames, then close (scripts, tests)")
     pv.add_argument("--screenshot", type=Path, help="with --frames: save the last frame as PNG")
 
@@ -343,7 +356,8 @@ def options_of(args: argparse.Namespace, with_outputs: bool = True) -> SayOption
         parts["voice"] = Voice(args.rate, args.pitch, language_of(args))
     if hasattr(args, "expression"):
         parts["gestures"] = GestureOptions(expression.parse(args.expression),
-                                           not args.no_blinks, not args.no_brows)
+                                           not args.no_blinks, not args.no_brows, args.head,
+                                           args.gaze)
     parts["look"] = Look(arg("face"), arg("face_index", 0), arg("size"), arg("renderer", "gl"),
                          arg("background"), _place(arg("place")), arg("transparent", False))
     if with_outputs:

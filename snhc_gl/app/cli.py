@@ -200,7 +200,8 @@ def cmd_preview(args: argparse.Namespace) -> int:
     face = load_face(args.face)
     start = expression.parse(args.expression)
     from .preview import Preview
-    app = Preview(face, start, args.seed, face_source=args.face, language=language_of(args))
+    app = Preview(face, start, args.seed, face_source=args.face, language=language_of(args),
+                  head=args.head, gaze=args.gaze)
     try:
         if args.text:
             app.speak(args.text)

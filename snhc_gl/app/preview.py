@@ -26,9 +26,12 @@ import numpy as np
 
 from .. import pipeline
 from ..animation import animate, idle
+from ..animation.head import Motion
 from ..core import expression
 from ..core.errors import SnhcError
-from ..core.performance import Performance
+from ..core.gestures import plan as plan_motion
+from ..core.performance import Gestures, Performance, Timed
+from ..core.phonetics import SILENCE
 from ..engine.performances import GestureOptions, Voice, prepare
 from ..engine.request import Look, SayOptions
 from ..face.model import Face
@@ -60,9 +63,11 @@ class Preview:
 
     def __init__(self, face: Face, start: expression.Expression = expression.NEUTRAL,
                  seed: int = 0, visible: bool = True, out=sys.stderr,
-                 face_source: Path | None = None, language: str = languages.DEFAULT):
+                 face_source: Path | None = None, language: str = languages.DEFAULT,
+                 head: str = "calm", gaze: str = "natural"):
         """`face_source`: the --face the face came from, so that Ctrl+S renders the same;
-        `language`: the one typed lines are spoken in (a /lang line changes it)."""
+        `language`: the one typed lines are spoken in (a /lang line changes it); `head`,
+        `gaze`: how the head and the eyes move, speaking and between utterances."""
         import pyglet
 
         self.face, self.seed, self.out = face, seed, out
@@ -79,6 +84,10 @@ class Preview:
         self.last_time: float | None = None  # the utterance time of the last frame drawn
         self._fps_times: list[float] = []
         self._blinks = idle.blinks(seed, IDLE_SECONDS)
+        self.head, self.gaze = head, gaze
+        rest = (Timed(SILENCE, 0.0, IDLE_SECONDS),)  # idling is one long pause
+        nods, saccades, sway = plan_motion(seed, rest, IDLE_SECONDS, head, gaze)
+        self._idle = Motion(Gestures(nods=nods, saccades=saccades, sway=sway, gaze=gaze), rest)
         self._started = time.perf_counter()
         self._ctrl = False
         self.quit = False
@@ -92,7 +101,7 @@ class Preview:
     # ---- speaking ----------------------------------------------------------------------
     def prepare(self, text: str) -> Utterance:
         perf = prepare(text, self.seed, Voice(language=self.language),
-                       GestureOptions(self.expression))
+                       GestureOptions(self.expression, head=self.head, gaze=self.gaze))
         return Utterance.of(text, self.expression, perf)
 
     def speak(self, text: str) -> None:
@@ -134,7 +143,7 @@ class Preview:
         name = Path(f"snhc-gl-{datetime.now():%Y%m%d-%H%M%S}.mp4")
         pipeline.say(self.utterance.text, SayOptions(
             self.seed, voice=Voice(language=self.utterance.performance.language),
-            gestures=GestureOptions(self.utterance.start),
+            gestures=GestureOptions(self.utterance.start, head=self.head, gaze=self.gaze),
             look=Look(self.face_source), targets=Targets(name)))
         print(f"saved {name}", file=self.out)
         return name
@@ -152,7 +161,8 @@ class Preview:
         self.shown = self.expression
         now = (time.perf_counter() - self._started) % IDLE_SECONDS
         closure = idle.closure_at(self._blinks, now)
-        return animate.layered(animate.REST, self.expression, 0.0, closure)
+        return animate.layered(animate.REST, self.expression, 0.0, closure,
+                               self._idle.faps_at(now, self.gaze))
 
     def on_draw(self) -> None:
         faps = self.current_faps()

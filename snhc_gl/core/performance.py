@@ -1,11 +1,13 @@
 """What the face does, neutrally: a *performance*. Plain data, made by
 `engine/performances.py` from any source (text, a recording, a stream's events), and read
-by every consumer: the animation (animation/animate.py), the stream codec (stream/codec.py), the sinks.
+by every consumer: the animation (animation/animate.py), the stream codec
+(stream/codec.py), the sinks.
 
 A performance is its words (tokens), its timed phonemes (timeline: Table 1 symbols in US
 English, IPA between slashes in any other language) and where their timing came from, its
-gestures (the starting expression and its changes, blinks, brow raises), the length of its
-audio and, where it has been made, the audio itself, and its language. Times are seconds,
+gestures (the starting expression and its changes, blinks, brow raises, the head's gestures
+and sway, the eyes' saccades), the length of its audio and, where it has been made, the
+audio itself, and its language. Times are seconds,
 every phoneme boundary and gesture on the millisecond grid (`on_ms_grid`, `in_ms`): far finer
 than a frame, and exactly what the parameter stream carries.
 """
@@ -62,6 +64,38 @@ class BrowRaise:
 
 
 @dataclass(frozen=True)
+class Nod:
+    """A head gesture: from `start`, over `length` seconds, the head goes to (pitch, yaw,
+    roll) degrees and back (a nod is mostly pitch, a turn yaw; MPEG-4's signs: pitch down,
+    yaw to the face's left, roll to its right shoulder); gestures that overlap add up."""
+
+    start: float
+    length: float
+    pitch: float
+    yaw: float
+    roll: float
+
+
+@dataclass(frozen=True)
+class Saccade:
+    """The eyes jump at `time` to (yaw, pitch) degrees from the viewer (yaw to the face's
+    left, pitch down) and stay there until the next saccade."""
+
+    time: float
+    yaw: float
+    pitch: float
+
+
+@dataclass(frozen=True)
+class Sway:
+    """The head's slow, never-repeating sway: its amplitude in degrees, and the seed its
+    phases are drawn from (the performance's; animation/head.py)."""
+
+    amplitude: float
+    seed: int
+
+
+@dataclass(frozen=True)
 class Gestures:
     """The non-speech layers of a performance."""
 
@@ -69,6 +103,10 @@ class Gestures:
     changes: tuple[Change, ...] = ()
     blinks: tuple[Blink, ...] = ()
     brows: tuple[BrowRaise, ...] = ()
+    nods: tuple[Nod, ...] = ()
+    saccades: tuple[Saccade, ...] = ()
+    sway: Sway | None = None
+    gaze: str = "none"  # the eyes: fixed in the head, on the "viewer", or "natural"
 
 
 @dataclass(frozen=True)

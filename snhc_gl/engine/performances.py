@@ -23,11 +23,12 @@ from .. import ttp
 from ..animation import idle
 from ..core import expression as expr
 from ..core.errors import SnhcError
+from ..core.gestures import plan as plan_motion
 from ..core.limits import MAX_RECORDING_SECONDS, MAX_UTTERANCE_SECONDS
 from ..core.performance import Gestures, Performance, Timed, word_starts
 from ..speech import languages, synth
 from ..speech.front_ends import front_end
-from ..stream.codec import Header
+from ..stream.header import Header
 
 log = logging.getLogger("snhc_gl")
 
@@ -50,6 +51,8 @@ class GestureOptions:
     expression: expr.Expression = expr.NEUTRAL  # at the start; inline tags change it
     blinks: bool = True
     brows: bool = True  # brow raises on stressed words
+    head: str = "calm"  # core/gestures.HEAD_STYLES: none, calm, lively
+    gaze: str = "natural"  # core/gestures.GAZE_STYLES: none, viewer, natural
 
 
 @dataclass(frozen=True)
@@ -97,7 +100,7 @@ def _from_recording(rec: Recording, seed: int, voice: Voice,
     tokens, timeline, timing = reader.time_recording(said, audio16k, duration, lang,
                                                      voice.rate_wpm, voice.pitch, str(rec.audio))
     return Performance(seed, tokens, timeline,
-                       plan_gestures(tokens, timeline, duration, seed, options),
+                       plan_gestures(tokens, timeline, duration, seed, options, samples, rate),
                        len(samples), rate, timing, samples, lang.code)
 
 
@@ -206,8 +209,11 @@ def fit_length(samples: np.ndarray, n: int) -> np.ndarray:
 
 
 def plan_gestures(tokens: tuple[ttp.Token, ...], timeline: tuple[Timed, ...],
-                  duration: float, seed: int, options: GestureOptions) -> Gestures:
-    """The expression script (start + inline tags), blinks and brow raises of an utterance."""
+                  duration: float, seed: int, options: GestureOptions,
+                  samples: np.ndarray | None = None, rate: int = synth.SAMPLE_RATE) -> Gestures:
+    """The expression script (start + inline tags), blinks, brow raises, the head's gestures
+    and sway and the eyes' saccades of an utterance (`samples`: a recording's audio, which
+    tells its loud syllables where its timeline has no stress marks)."""
     first_phoneme = word_starts(timeline)
     speech_end = max((p.end for p in timeline if p.word_index >= 0), default=0.0)
     changes = []
@@ -220,7 +226,10 @@ def plan_gestures(tokens: tuple[ttp.Token, ...], timeline: tuple[Timed, ...],
             words_seen += 1
     content = {i for i, w in enumerate(ttp.words_of(tokens))
                if w.source != "weak form" and len(w.sounds) >= 3}
+    nods, saccades, sway = plan_motion(seed, timeline, duration, options.head, options.gaze,
+                                       samples, rate)
     return Gestures(
         start=options.expression, changes=tuple(changes),
         blinks=tuple(idle.blinks(seed, duration)) if options.blinks else (),
-        brows=tuple(idle.brow_raises(seed, timeline, content)) if options.brows else ())
+        brows=tuple(idle.brow_raises(seed, timeline, content)) if options.brows else (),
+        nods=nods, saccades=saccades, sway=sway, gaze=options.gaze)

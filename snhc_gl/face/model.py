@@ -20,19 +20,27 @@ from ..core.errors import SnhcError
 from ..core.fap import EYELID_FAPS, Fap, N_FAPS, fap_table, influence_asset
 from ..core.limits import MAX_SIDE, MIN_SIDE
 from ..core.paths import asset_path
+from . import scene as scene_layer
+from .scene import HeadMotion
 from .meshfit import orientation
-from .shape import MAX_STRETCH, UNFOLD_FLOOR, UNFOLD_ROUNDS, first_drop, stretch
+from .shape import unfold, unstretch
 
 N_VERTICES = 85
 #: The FACE.json format: 2 added "texture" (where each vertex is drawn from, when that is not
-#: its neutral position); a file without it (version 1) is drawn from its vertices.
-MODEL_VERSION = 2
+#: its neutral position); a file without it (version 1) is drawn from its vertices. 3 added
+#: "scene" (face/scene.py); a file without it gets the scene built from its face.
+MODEL_VERSION = 3
 N_TRIANGLES = 144
 #: The inner-lip loop around the mouth opening, in order; no triangle covers it.
 MOUTH_LOOP = ("2.5", "2.7", "2.2", "2.6", "2.4", "2.8", "2.3", "2.9")
 #: The outer lip, right corner first, clockwise in the image.
 OUTER_LOOP = ("8.4", "lip.ou.r", "8.6", "8.1", "8.5", "lip.ou.l", "8.3", "lip.ol.l", "8.7",
               "8.2", "8.8", "lip.ol.r")
+#: Each eye's opening inside its lids, in order around it (outer corner first for the
+#: face's right eye, inner corner first for its left), and its pupil (MPEG-4 3.6, 3.5).
+EYE_LOOPS = (("3.12", "lid.r.uo", "3.2", "lid.r.ui", "3.8", "3.4"),
+             ("3.11", "lid.l.ui", "3.1", "lid.l.uo", "3.7", "3.3"))
+PUPILS = ("3.6", "3.5")
 #: Upper/lower inner-lip pairs that coincide on a neutral (closed) mouth.
 LIP_PAIRS = (("2.7", "2.9"), ("2.2", "2.3"), ("2.6", "2.8"))
 
@@ -133,22 +141,35 @@ class Face:
     about: str = ""
     landmarks: np.ndarray | None = None
     texture: np.ndarray | None = None  # (85, 2); None: the neutral positions
+    scene: scene_layer.Scene | None = None  # None: built from the face (face/scene.py)
 
     def __post_init__(self) -> None:
         if self.texture is None:
             object.__setattr__(self, "texture", self.neutral)
+        if self.scene is None:
+            ids = [i for i, n in enumerate(self.names) if n.startswith("ring.")]
+            try:
+                built = scene_layer.build(self.neutral[ids], ids, self.fapu.ES0, self.size,
+                                          N_VERTICES)
+            except (KeyError, IndexError, ValueError):  # from_parts says what is wrong
+                return
+            object.__setattr__(self, "scene", built)
 
     # ---- construction, load, save -------------------------------------------------------
     @classmethod
     def from_parts(cls, photo: Path, names, vertices, triangles, about: str = "",
-                   landmarks=None, texture=None) -> Face:
+                   landmarks=None, texture=None, scene: dict | None = None) -> Face:
         """A validated face; raises SnhcError if the photo or the mesh is unusable."""
         size = load_photo(photo).size
+        try:
+            stored = None if scene is None else scene_layer.Scene.from_dict(scene, N_VERTICES)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise SnhcError(f"face model: {exc}") from None
         face = cls(Path(photo), tuple(names), np.asarray(vertices, float),
                    np.asarray(triangles, np.int32), size, about,
                    None if landmarks is None else np.asarray(landmarks, float),
                    None if texture is None or np.array_equal(texture, vertices)
-                   else np.asarray(texture, float))
+                   else np.asarray(texture, float), stored)
         if len(face.names) != N_VERTICES or len(set(face.names)) != N_VERTICES:
             raise SnhcError(f"face model needs {N_VERTICES} distinct vertex names")
         validate_mesh(face.neutral, face.triangles, size, face.names)
@@ -176,7 +197,7 @@ class Face:
                                  f"snhc-gl reads up to {MODEL_VERSION}")
             return cls.from_parts(photo or path.parent / data["photo"], data["names"],
                                   data["vertices"], data["triangles"], data.get("about", ""),
-                                  data.get("landmarks"), data.get("texture"))
+                                  data.get("landmarks"), data.get("texture"), data.get("scene"))
         except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError,
                 ValueError, OverflowError, RecursionError) as exc:
             what = f"no {exc}" if isinstance(exc, KeyError) else str(exc) or type(exc).__name__
@@ -194,6 +215,7 @@ class Face:
             "names": list(self.names),
             "vertices": [[round(float(x), 3), round(float(y), 3)] for x, y in self.neutral],
             "triangles": self.triangles.tolist(),
+            "scene": self.scene.as_dict(),
         }
         if self.texture is not self.neutral:
             data["texture"] = [[round(float(x), 3), round(float(y), 3)] for x, y in self.texture]
@@ -283,41 +305,53 @@ class Face:
                 np.array([self.index[lo] for _, lo in LIP_PAIRS]))
 
     @functools.cached_property
-    def _head(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(which vertices turn with the head, its pivot, each vertex's 'depth' for yaw and
-        pitch: the nose tip stands out most)."""
-        inner = np.array([not n.startswith("ring.") for n in self.names])
-        pivot = self.point("2.1") * 0.5 + self.point("9.3") * 0.5  # between chin and nose
-        depth = np.where(inner, 1.0, 0.0)
+    def depth(self) -> np.ndarray:
+        """Each vertex's 'depth' for the head's yaw and pitch: the nose stands out."""
+        depth = np.ones(N_VERTICES)
         for n, d in (("9.3", 1.6), ("9.1", 1.3), ("9.2", 1.3), ("9.15", 1.3)):
             depth[self.index[n]] = d
-        return inner, pivot, depth
+        return depth
 
-    def _turn_head(self, v: np.ndarray, faps: np.ndarray) -> np.ndarray:
-        """Head FAPs (48 pitch, 49 yaw, 50 roll; 1e-5 rad) in 2-D: roll turns the head inside
-        the still outer ring; yaw and pitch shift the face sideways and up or down, the nose
-        most, as a small turn seen from the front does."""
-        inner, pivot, depth = self._head
-        pitch, yaw, roll = (faps[Fap.HEAD_PITCH] * 1e-5, faps[Fap.HEAD_YAW] * 1e-5,
-                            faps[Fap.HEAD_ROLL] * 1e-5)
-        v = v.copy()
-        if roll:
-            c, s = np.cos(-roll), np.sin(-roll)  # + toward the face's right shoulder
-            d = v[inner] - pivot
-            v[inner] = pivot + np.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]], 1)
+    @functools.cached_property
+    def head_gain(self) -> float:
+        """How much of the head's motion this photo carries: 1 for a frontal face, down to
+        0.5 as the nose tip stands off the eyes' midline (a turned head, where a 2-D warp of
+        a turn shows its flatness sooner)."""
+        mid = (self.point("3.5")[0] + self.point("3.6")[0]) / 2
+        off = abs(self.point("9.3")[0] - mid) / self.fapu.ES0
+        return float(np.clip(1.0 - 2.0 * max(0.0, off - 0.05), 0.5, 1.0))
+
+    def head_motion(self, faps: np.ndarray) -> HeadMotion | None:
+        """The head's FAPs (48 pitch, 49 yaw, 50 roll; 1e-5 rad) in 2-D, None if all 0: roll
+        turns the head about a point between chin and nose; yaw and pitch shift it sideways
+        and up or down, the nose most, as a small turn seen from the front does."""
+        if not (faps[Fap.HEAD_PITCH] or faps[Fap.HEAD_YAW] or faps[Fap.HEAD_ROLL]):
+            return None
+        g = self.head_gain * 1e-5
+        pitch, yaw, roll = (faps[Fap.HEAD_PITCH] * g, faps[Fap.HEAD_YAW] * g,
+                            faps[Fap.HEAD_ROLL] * g)
         reach = 0.6 * self.fapu.ES0
-        v[:, 0] += np.sin(yaw) * reach * depth  # + toward the face's left (image right)
-        v[:, 1] += np.sin(pitch) * reach * depth  # + down
-        return v
+        pivot = self.point("2.1") * 0.5 + self.point("9.3") * 0.5
+        return HeadMotion(pivot, float(roll),
+                          np.array([np.sin(yaw) * reach, np.sin(pitch) * reach]))
 
-    def deform(self, faps: np.ndarray) -> np.ndarray:
-        """Vertices of a frame: neutral + sum over FAPs of value x FAPU x influence.
+    def scene_at(self, motion: HeadMotion | None) -> np.ndarray:
+        """The scene layer's vertices in a frame where the head moves by `motion`."""
+        v = self.scene.vertices
+        if motion is None:
+            return v
+        return v + self.scene.weights[:, None] * (motion.apply(v) - v)
+
+    def deform(self, faps: np.ndarray, head: bool = True) -> np.ndarray:
+        """Vertices of a frame: neutral + sum over FAPs of value x FAPU x influence, then
+        (unless `head` is False) the head's motion, all of the face with it.
 
         Lips cannot pass through each other: where an inner lower-lip point would rise above
         its upper partner (a pressed closure under a smile, say) the two meet halfway."""
         v = self.neutral + np.tensordot(faps, self.displacement_basis, axes=1)
-        if faps[Fap.HEAD_PITCH] or faps[Fap.HEAD_YAW] or faps[Fap.HEAD_ROLL]:
-            v = self._turn_head(v, faps)
+        motion = self.head_motion(faps) if head else None
+        if motion is not None:
+            v = motion.apply(v, self.depth)
         upper, lower = self._lip_pairs
         crossed = v[lower, 1] < v[upper, 1]
         if crossed.any():
@@ -337,55 +371,14 @@ class Face:
         return self.neutral[self._bounded]
 
     def _unstretch(self, v: np.ndarray) -> np.ndarray:
-        """The frame with no triangle stretched beyond MAX_STRETCH: the displacements of an
-        offending triangle's vertices are scaled back (by bisection, to the largest part
-        that keeps it within the bound), repeated while that stretches a neighbour."""
-        tri, n = self._bounded, self.neutral
-        bad = np.flatnonzero(stretch(self._bounded_neutral, v[tri]) > MAX_STRETCH)
-        if not len(bad):
-            return v
-        move = v - n
-        for _ in range(UNFOLD_ROUNDS):
-            if not len(bad):
-                break
-            lo, hi = np.zeros(len(bad)), np.ones(len(bad))
-            for _ in range(12):
-                mid = (lo + hi) / 2
-                ok = stretch(n[tri[bad]], n[tri[bad]] + mid[:, None, None] * move[tri[bad]]) \
-                    <= MAX_STRETCH
-                lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
-            scale = np.ones(len(v))
-            np.minimum.at(scale, tri[bad].ravel(), np.repeat(lo, 3))
-            move = move * scale[:, None]
-            bad = np.flatnonzero(stretch(n[tri], (n + move)[tri]) > MAX_STRETCH)
-        return n + move
+        return unstretch(self.neutral, self._bounded, self._bounded_neutral, v)
 
     @functools.cached_property
     def _neutral_areas(self) -> np.ndarray:
         return signed_areas(self.neutral, self.triangles)
 
     def _unfold(self, v: np.ndarray) -> np.ndarray:
-        """The frame with every triangle keeping at least UNFOLD_FLOOR of its neutral area:
-        where FAPs would fold or flatten a triangle (a lip corner under an extreme .fap
-        value, the lids of a shut eye), its three vertices' displacements are scaled back
-        just enough, repeated while that squeezes a neighbour; a last resort scales the
-        whole frame's displacement. Frames that fold nothing are returned as they are."""
-        a0, tri = self._neutral_areas, self.triangles
-        bad = np.flatnonzero(signed_areas(v, tri) / a0 < UNFOLD_FLOOR)
-        if not len(bad):
-            return v
-        floor = UNFOLD_FLOOR * a0
-        move = v - self.neutral
-        for _ in range(UNFOLD_ROUNDS):
-            if not len(bad):
-                return self.neutral + move
-            keep = first_drop(self.neutral[tri[bad]], move[tri[bad]], floor[bad])
-            scale = np.ones(len(v))
-            np.minimum.at(scale, tri[bad].ravel(), np.repeat(keep, 3))
-            move = move * scale[:, None]
-            bad = np.flatnonzero(signed_areas(self.neutral + move, tri) / a0 < UNFOLD_FLOOR)
-        keep = first_drop(self.neutral[tri], move[tri], floor).min()
-        return self.neutral + keep * move
+        return unfold(self.neutral, self.triangles, self._neutral_areas, v)
 
 
 def default_face() -> Face:

@@ -1,16 +1,19 @@
 """How far animation may deform the face mesh's triangles: never folded or flattened below
 UNFOLD_FLOOR of their neutral area (`first_drop` finds how much of a move keeps that), never
-stretched past MAX_STRETCH (`stretch` measures it). model.Face.deform applies both."""
+stretched past MAX_STRETCH (`stretch` measures it). model.Face.deform applies both
+(`unstretch`, then `unfold`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
-#: The least part of its neutral area that animation leaves any triangle (model.Face._unfold).
+from .meshfit import orientation
+
+#: The least part of its neutral area that animation leaves any triangle (`unfold`).
 UNFOLD_FLOOR = 0.005
 UNFOLD_ROUNDS = 20
 #: The most any triangle outside the lips is drawn stretched, in any direction, against its
-#: neutral shape (model.Face._unstretch): beyond it the photo smears into streaks (a thin cheek
+#: neutral shape (`unstretch`): beyond it the photo smears into streaks (a thin cheek
 #: triangle beside a smiling photo's mouth corner under /UW/ reached 7.9x; the bundled
 #: face's worst viseme 2.6x). The lips themselves stretch as they open and close.
 MAX_STRETCH = 3.0
@@ -60,3 +63,55 @@ def first_drop(corners: np.ndarray, move: np.ndarray, floor: np.ndarray) -> np.n
     roots = np.where(real[:, None] & (roots > 0) & (roots <= 1), roots, np.inf)
     first = roots.min(1)
     return np.where(np.isfinite(first), first * (1 - 1e-6), 1.0)
+
+
+def unstretch(neutral: np.ndarray, tri: np.ndarray, tri_neutral: np.ndarray,
+              v: np.ndarray) -> np.ndarray:
+    """The frame `v` with none of the triangles `tri` stretched beyond MAX_STRETCH: the
+    displacements of an offending triangle's vertices are scaled back (by bisection, to the
+    largest part that keeps it within the bound), repeated while that stretches a
+    neighbour. `tri_neutral`: neutral[tri]."""
+    n = neutral
+    bad = np.flatnonzero(stretch(tri_neutral, v[tri]) > MAX_STRETCH)
+    if not len(bad):
+        return v
+    move = v - n
+    for _ in range(UNFOLD_ROUNDS):
+        if not len(bad):
+            break
+        lo, hi = np.zeros(len(bad)), np.ones(len(bad))
+        for _ in range(12):
+            mid = (lo + hi) / 2
+            ok = stretch(n[tri[bad]], n[tri[bad]] + mid[:, None, None] * move[tri[bad]]) \
+                <= MAX_STRETCH
+            lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
+        scale = np.ones(len(v))
+        np.minimum.at(scale, tri[bad].ravel(), np.repeat(lo, 3))
+        move = move * scale[:, None]
+        bad = np.flatnonzero(stretch(n[tri], (n + move)[tri]) > MAX_STRETCH)
+    return n + move
+
+
+def unfold(neutral: np.ndarray, tri: np.ndarray, a0: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The frame `v` with every triangle keeping at least UNFOLD_FLOOR of its neutral area
+    `a0`: where FAPs would fold or flatten a triangle (a lip corner under an extreme .fap
+    value, the lids of a shut eye), its three vertices' displacements are scaled back just
+    enough, repeated while that squeezes a neighbour; a last resort scales the whole
+    frame's displacement. Frames that fold nothing are returned as they are."""
+    def ratio(points):
+        return 0.5 * orientation(points, tri) / a0
+    bad = np.flatnonzero(ratio(v) < UNFOLD_FLOOR)
+    if not len(bad):
+        return v
+    floor = UNFOLD_FLOOR * a0
+    move = v - neutral
+    for _ in range(UNFOLD_ROUNDS):
+        if not len(bad):
+            return neutral + move
+        keep = first_drop(neutral[tri[bad]], move[tri[bad]], floor[bad])
+        scale = np.ones(len(v))
+        np.minimum.at(scale, tri[bad].ravel(), np.repeat(keep, 3))
+        move = move * scale[:, None]
+        bad = np.flatnonzero(ratio(neutral + move) < UNFOLD_FLOOR)
+    keep = first_drop(neutral[tri], move[tri], floor).min()
+    return neutral + keep * move

@@ -64,7 +64,8 @@ def to_frames(stream: FapStream) -> tuple[list[animate.Frame], list[int]]:
     expressions) fill in the FAPs the frame does not give itself, through the same viseme
     and expression definitions as speech."""
     drawable = set(influence_table()) | {Fap.RAISE_TONGUE_TIP, Fap.HEAD_PITCH, Fap.HEAD_YAW,
-                                          Fap.HEAD_ROLL}
+                                          Fap.HEAD_ROLL, Fap.YAW_L_EYEBALL, Fap.YAW_R_EYEBALL,
+                                          Fap.PITCH_L_EYEBALL, Fap.PITCH_R_EYEBALL}
     ignored: set[int] = set()
     out = []
     for k, fr in enumerate(stream.frames):

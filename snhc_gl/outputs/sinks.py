@@ -22,6 +22,7 @@ from typing import Protocol
 import numpy as np
 
 from ..animation import animate
+from ..animation.head import AU_PER_DEGREE, GAZE_FAPS, HEAD_FAPS
 from ..core.files import Outputs
 from ..core.performance import Timed
 from ..core.phonetics import SILENCE, ipa_of, shown, split_diphthong, viseme_of
@@ -179,6 +180,9 @@ class TraceSink:
             "blink": round(fr.blink, 4),
             "brow_raise": round(fr.brow, 4),
             "eyelid_gap": [round(g, 3) for g in gap],
+            "head": [round(float(fr.faps[n]) / AU_PER_DEGREE, 3) for n in HEAD_FAPS],
+            "gaze": [round(float(fr.faps[e] + fr.faps[h]) / AU_PER_DEGREE, 3)
+                     for e, h in GAZE_FAPS],
             "points": face.feature_points(points),
         }))
         self._first = False

@@ -15,6 +15,7 @@ from typing import Protocol
 
 import numpy as np
 
+from .eyes import EyeLayer, eye_layer
 from .mouth import MouthQuads, mouth_quads
 
 
@@ -22,12 +23,25 @@ from .mouth import MouthQuads, mouth_quads
 class FrameGeometry:
     vertices: np.ndarray  # (85, 2) photo pixels
     mouth: MouthQuads
+    scene: np.ndarray  # (n, 2) photo pixels: the scene layer's vertices (face/scene.py)
+    eyes: EyeLayer
 
     @classmethod
     def of(cls, face, faps: np.ndarray) -> FrameGeometry:
-        """The geometry a frame's FAPs give the face: its vertices and mouth layer."""
-        vertices = face.deform(faps)
-        return cls(vertices, mouth_quads(face, vertices, faps))
+        """The geometry a frame's FAPs give the face: its vertices (each pupil's at the
+        centre of its iris, where an eye has a layer), its mouth and eye layers (made in the
+        head's own frame, then carried with the head) and the scene layer."""
+        local = face.deform(faps, head=False)
+        mouth = mouth_quads(face, local, faps)
+        motion = face.head_motion(faps)
+        if motion is None:
+            vertices, scene, move = local.copy(), face.scene.vertices, None
+        else:
+            vertices, scene = motion.apply(local, face.depth), face.scene_at(motion)
+            mouth, move = mouth.moved(motion.apply), motion.apply
+        eyes = eye_layer(face, local, faps, move)
+        vertices[list(eyes.pupils)] = eyes.centres
+        return cls(vertices, mouth, scene, eyes)
 
 
 @dataclass(frozen=True)

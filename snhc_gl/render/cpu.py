@@ -2,9 +2,11 @@
 inverse-mapping variant. Same interface, layers and frame layout as the GPU path
 (render/gl.py), and numpy only: no OpenGL at all.
 
-Both draw what the GPU draws, in the same order: the photo as background, the mouth
-interior quads (alpha-blended), the photo's own rows of teeth where it shows them, the 144
-face triangles. Nothing outside the mesh's static
+Both draw what the GPU draws, in the same order: the photo as background (its irises taken
+out), the eye layer (sclera and irises, sampled back from their textures as the inverse
+method does), the mouth interior quads (alpha-blended), the photo's own rows of teeth where
+it shows them, the face triangles (all but those inside a layered eye's opening) and the
+scene layer's around them. Nothing outside the scene layer's still
 outer ring ever moves, so the background outside it is the photo itself.
 
 * forward (the paper's method): every source pixel of a triangle is carried with its colour
@@ -26,6 +28,8 @@ import numpy as np
 from ..face import affine
 from ..face.model import Face, MOUTH_LOOP, load_photo
 from . import FrameGeometry, Placement
+from ..face.eyes import without_irises
+from .eyes import hidden, iris_atlas, layered_eyes
 from .mouth import BANDS, TEXTURE_HEIGHT, interior_texture
 
 QUAD_TRIANGLES = ((0, 1, 2), (0, 2, 3))
@@ -136,7 +140,9 @@ class CpuRenderer:
         w, h = out_size
         if photo is None:
             photo = np.asarray(load_photo(face.photo))
-        self._photo = photo.astype(np.float64)
+        self._photo = without_irises(face, photo).astype(np.float64)
+        self._atlas = iris_atlas(face)[0].astype(np.float64)
+        self._eye_loops = [list(e.loop) for _, e in layered_eyes(face)]
         self._mips = mip_levels(interior_texture(face).astype(np.float64))
         self._row_source = None  # the photo's pixels inside its rows, found at first use
         # The background: the photo placed in the frame, black around it (letterbox).
@@ -147,10 +153,16 @@ class CpuRenderer:
         bg = np.zeros((h * w, 3))
         bg[inside] = bilinear(self._photo, sx[inside], sy[inside])
         self._background = bg.reshape(h, w, 3)
-        # Pixels inside the static outer ring: the region the mesh and mouth layer cover.
+        # The face's triangles and the scene layer's, drawn as one mesh from the photo.
+        self._triangles = np.concatenate([face.triangles[~hidden(face)], face.scene.triangles])
+        self._src_triangles = np.concatenate([face.texture, face.scene.vertices])[
+            self._triangles]  # photo pixels drawn from
+        # The region the meshes and the mouth layer cover: inside the face's outer ring (its
+        # mouth opening included) and the scene layer's triangles.
         ring = p.apply(np.array([face.point(n) for n in face.names if n.startswith("ring.")]))
-        self._region = affine.polygon_mask(ring, (h, w))
-        self._src_triangles = face.texture[face.triangles]  # photo pixels drawn from
+        at_rest = p.apply(np.concatenate([face.neutral, face.scene.vertices]))
+        self._region = affine.polygon_mask(ring, (h, w)) | \
+            (rasterise(at_rest[face.scene.triangles], (h, w)) >= 0)
         self._loop = [face.index[n] for n in MOUTH_LOOP]
         if method == "forward":
             self._prepare_forward()
@@ -173,7 +185,8 @@ class CpuRenderer:
     # ---- per frame ------------------------------------------------------------------------
     def render_frame(self, geometry: FrameGeometry) -> np.ndarray:
         frame = self._background.copy()
-        dst = self.placement.apply(geometry.vertices)[self.face.triangles]
+        dst = self.placement.apply(np.concatenate([geometry.vertices, geometry.scene]))[
+            self._triangles]
         quads = self.placement.apply(geometry.mouth.positions)
         if self.method == "forward":
             # A pixel is null unless a face pixel landed on it, or it lies in the mouth
@@ -181,12 +194,16 @@ class CpuRenderer:
             # must not plug holes in the lip triangles.
             mouth_hit = np.zeros(self._region.shape, bool)
             face_hit = np.zeros(self._region.shape, bool)
+            eye_hit = self._eyes(frame, geometry)
             self._forward_mouth(frame, mouth_hit, quads, geometry.mouth.bands)
             self._forward_rows(frame, mouth_hit, geometry)
             self._forward_face(frame, face_hit, dst)
             loop = self.placement.apply(geometry.vertices[self._loop])
             opening = affine.polygon_mask(loop, self._region.shape)  # none while lips meet
-            null = self._region & ~face_hit & ~(opening & mouth_hit)
+            for eye in self._eye_loops:
+                opening |= affine.polygon_mask(
+                    self.placement.apply(geometry.vertices[eye]), self._region.shape) & eye_hit
+            null = self._region & ~face_hit & ~(opening & (mouth_hit | eye_hit))
             self.last_null_fraction = float(null.sum()) / max(int(self._region.sum()), 1)
             self.last_null_mask = null.copy()
             nsat(frame, null, self._region)
@@ -293,8 +310,39 @@ class CpuRenderer:
         moved = np.einsum("ni,nij->nj", affine.homogeneous(xy), T[tri])
         self._splat(frame, hit, moved, rgb)
 
+    def _sample_back(self, frame, triangles, texels, texture, blend: bool) -> np.ndarray:
+        """Each pixel inside one of `triangles` (output pixels) sampled back through its
+        affine from `texels` in `texture` (alpha-blended if `blend`); which pixels were."""
+        h, w = frame.shape[:2]
+        ids = rasterise(triangles, (h, w))
+        ys, xs = np.nonzero(ids >= 0)
+        if len(ys):
+            back, _ = affine.local_transforms(triangles, texels)
+            uv = np.einsum("ni,nij->nj", affine.homogeneous(np.stack([xs + 0.5, ys + 0.5], 1)),
+                           back[ids[ys, xs]])
+            rgba = bilinear(texture, uv[:, 0], uv[:, 1])
+            if blend:
+                a = rgba[:, 3:] / 255
+                frame[ys, xs] = rgba[:, :3] * a + frame[ys, xs] * (1 - a)
+            else:
+                frame[ys, xs] = rgba[:, :3]
+        return ids >= 0
+
+    def _eyes(self, frame, geometry: FrameGeometry) -> np.ndarray:
+        """The eye layer: the sclera fans, then the irises; where the sclera was drawn."""
+        eyes = geometry.eyes
+        if not len(eyes.plates):
+            return np.zeros(frame.shape[:2], bool)
+        hit = self._sample_back(frame, self.placement.apply(eyes.plates), eyes.plate_texels,
+                                self._photo, False)
+        split = np.array([[0, 1, 2], [0, 2, 3]])
+        self._sample_back(frame, self.placement.apply(eyes.irises[:, split].reshape(-1, 3, 2)),
+                          eyes.iris_texels[:, split].reshape(-1, 3, 2), self._atlas, True)
+        return hit
+
     def _inverse(self, frame, dst, quads, geometry: FrameGeometry) -> None:
         h, w = frame.shape[:2]
+        self._eyes(frame, geometry)
         ids = rasterise(dst, (h, w))
         # The mouth layer where the face leaves a hole, then the face triangles.
         hole = self._region & (ids < 0)

@@ -1,8 +1,10 @@
 """GPU renderer: moderngl on a standalone EGL context (Mesa llvmpipe where there is no GPU).
 
-Per frame: the 85 vertices are written into a VBO, then three draws into an offscreen
-framebuffer: the photo as a full background quad, the mouth interior quads (alpha-blended
-teeth and tongue), and the 144 face triangles textured from the photo. The framebuffer is
+Per frame: the 85 vertices are written into a VBO, then the draws into an offscreen
+framebuffer: the photo as a full background quad (once), the eye layer (sclera and irises)
+and the mouth interior quads (alpha-blended teeth and tongue), and the face triangles (all
+but those inside a layered eye's opening) with the scene layer's, textured from the photo
+(its irises taken out: they are the eye layer's). The framebuffer is
 read back into one preallocated RGBA array (llvmpipe reads four channels about 30%
 faster than three).
 """
@@ -18,6 +20,8 @@ from ..core.errors import SnhcError
 from ..core.paths import shader_source
 from ..face.model import Face, LIP_PAIRS, MOUTH_LOOP, load_photo
 from . import FrameGeometry, Placement
+from ..face.eyes import without_irises
+from .eyes import eye_layer, hidden, iris_atlas
 from .mouth import ROW_TRIANGLES, interior_texture
 
 _QUAD_INDEX = np.array([0, 1, 2, 0, 2, 3], np.int32)
@@ -83,7 +87,16 @@ class GlRenderer:
 
         if photo is None:
             photo = np.asarray(load_photo(face.photo))
-        self._photo = self._texture(photo)
+        self._photo = self._texture(without_irises(face, photo))
+        atlas, _ = iris_atlas(face)
+        self._irises = self._texture(atlas)
+        self._atlas_size = (atlas.shape[1], atlas.shape[0])
+        eyes = eye_layer(face, face.neutral, np.zeros(69))
+        self._n_plate, self._n_iris = len(eyes.plates), len(eyes.irises)
+        self._eyes_vbo = ctx.buffer(reserve=max(1, 3 * self._n_plate + 6 * self._n_iris) * 20,
+                                    dynamic=True)
+        self._eyes_vao = ctx.vertex_array(
+            self._prog, [(self._eyes_vbo, "2f 2f 1f", "in_pos", "in_uv", "in_alpha")])
         self._mouth = self._texture(interior_texture(face))
         self._mouth.build_mipmaps()  # the teeth are drawn a few pixels tall
         self._mouth.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
@@ -112,21 +125,27 @@ class GlRenderer:
             index_buffer=ctx.buffer(quads.tobytes()))
         # The face's VBO holds its 85 vertices, then the feather strip's (_feather): the
         # inner-lip loop again (alpha FEATHER_ALPHA) and its inward copy (alpha 0), drawn
-        # from the lips' edge in the photo; one write a frame serves both draws.
+        # from the lips' edge in the photo, then the scene layer's (drawn with the face,
+        # from where the photo shows them; not in a composed scene, where the head is
+        # matted); one write a frame serves both draws.
         self._loop = [face.index[name] for name in MOUTH_LOOP]
         pair = {**dict(LIP_PAIRS), **{lo: u for u, lo in LIP_PAIRS}}
         self._across = [MOUTH_LOOP.index(pair.get(name, name)) for name in MOUTH_LOOP]
         nv, n = len(face.neutral), len(MOUTH_LOOP)
         edge = face.texture[self._loop]
-        uv = (np.concatenate([face.texture, edge, edge]) / [pw, ph]).astype("f4")
+        layer = face.scene
+        uv = (np.concatenate([face.texture, edge, edge, layer.vertices]) / [pw, ph]).astype("f4")
         alpha = np.array([0.0 if (scene is not None and name.startswith("ring.")) else 1.0
-                          for name in face.names] + [FEATHER_ALPHA] * n + [0.0] * n, "f4")
+                          for name in face.names] + [FEATHER_ALPHA] * n + [0.0] * n
+                         + [1.0] * len(layer.vertices), "f4")
+        shown = face.triangles[~hidden(face)]
+        drawn = shown if scene is not None else np.concatenate(
+            [shown, np.where(layer.triangles >= nv, layer.triangles + 2 * n, layer.triangles)])
         self._face_vbo = ctx.buffer(reserve=len(uv) * 2 * 4, dynamic=True)
         attributes = [(self._face_vbo, "2f", "in_pos"), (ctx.buffer(uv.tobytes()), "2f", "in_uv"),
                       (ctx.buffer(alpha.tobytes()), "1f", "in_alpha")]
         self._face_vao = ctx.vertex_array(
-            self._prog, attributes,
-            index_buffer=ctx.buffer(face.triangles.astype(np.int32).tobytes()))
+            self._prog, attributes, index_buffer=ctx.buffer(drawn.astype(np.int32).tobytes()))
         a, b = nv + np.arange(n), nv + np.roll(np.arange(n), -1)
         strip = np.stack([a, b, n + b, a, n + b, n + a], 1).astype(np.int32)
         self._feather_vao = ctx.vertex_array(self._prog, attributes,
@@ -148,8 +167,9 @@ class GlRenderer:
         """Render a frame into `texture` without reading it back (for a window)."""
         self._fbo.use()
         if not self._background_drawn or self._scene:
-            # Outside the mesh's static outer ring nothing ever moves, and inside it the
-            # face triangles and the mouth layer cover every pixel each frame: the
+            # Outside the scene layer's still outer ring nothing ever moves, and inside it
+            # the face's and the scene's triangles and the mouth layer cover every pixel
+            # each frame: the
             # background is drawn once and kept in the framebuffer. (A matted head blends
             # into the scene, so there the scene is drawn again every frame.)
             self._fbo.clear(0.0, 0.0, 0.0)
@@ -164,7 +184,7 @@ class GlRenderer:
         opening's edge), then the face triangles."""
         ctx = self.ctx
         self._prog["u_place"].value = self._photo_place
-        points, opening = self._with_feather(geometry.vertices)
+        points, opening = self._with_feather(geometry.vertices, geometry.scene)
         mq = geometry.mouth
         ones = np.ones(mq.positions.shape[:2] + (1,))
         self._mouth_vbo.write(np.concatenate([mq.positions, mq.uvs, ones], axis=2)
@@ -172,6 +192,7 @@ class GlRenderer:
         ctx.enable(moderngl.BLEND)
         ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,
                           moderngl.ONE, moderngl.ONE)  # colour over, alpha stays 1
+        self._eye_layer(geometry.eyes)
         self._mouth.use(0)
         self._mouth_vao.render(vertices=6 * len(mq.positions))
         if len(mq.rows):  # the photo's own teeth, over the cavity
@@ -190,15 +211,35 @@ class GlRenderer:
         self._face_vao.render()
         ctx.disable(moderngl.BLEND)
 
-    def _with_feather(self, vertices: np.ndarray) -> tuple[np.ndarray, bool]:
-        """The face's vertices and the feather strip's (see __init__): the inner-lip loop and
+    def _eye_layer(self, eyes) -> None:
+        """The sclera fans from the photo, then the irises from their atlas (blended)."""
+        if not self._n_plate:
+            return
+        pw, ph = self.face.size
+        plate = np.concatenate([eyes.plates.reshape(-1, 2), eyes.plate_texels.reshape(-1, 2)
+                                / [pw, ph], np.ones((3 * self._n_plate, 1))], 1)
+        split = [0, 1, 2, 0, 2, 3]
+        iris = np.concatenate([eyes.irises[:, split].reshape(-1, 2),
+                               eyes.iris_texels[:, split].reshape(-1, 2) / self._atlas_size,
+                               np.ones((6 * self._n_iris, 1))], 1)
+        self._eyes_vbo.orphan()
+        self._eyes_vbo.write(np.concatenate([plate, iris]).astype("f4").tobytes())
+        self._photo.use(0)
+        self._eyes_vao.render(vertices=3 * self._n_plate)
+        self._irises.use(0)
+        self._eyes_vao.render(vertices=6 * self._n_iris, first=3 * self._n_plate)
+
+    def _with_feather(self, vertices: np.ndarray, scene: np.ndarray) -> tuple[np.ndarray, bool]:
+        """The face's vertices, the feather strip's (see __init__): the inner-lip loop and
         its copy moved FEATHER output pixels into the opening (at most half its height
-        there; not at all at the corners); and whether the opening is open at all."""
+        there; not at all at the corners), and the scene's; and whether the opening is open
+        at all."""
         loop = vertices[self._loop]
         gap = loop[self._across] - loop  # each lip point toward its partner
         size = np.sqrt((gap * gap).sum(1))
         reach = np.minimum(FEATHER / self.placement.scale, size / 2) / np.maximum(size, 1e-9)
-        return np.concatenate([vertices, loop, loop + gap * reach[:, None]]), size.max() > 1e-6
+        return (np.concatenate([vertices, loop, loop + gap * reach[:, None], scene]),
+                size.max() > 1e-6)
 
     def close(self) -> None:
         if self._own_context:

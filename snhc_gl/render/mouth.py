@@ -14,7 +14,7 @@ row moving with the jaw, drawn from the photo over the cavity (and the tongue).
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from PIL import Image
@@ -48,6 +48,10 @@ class MouthQuads:
     bands: tuple[str, ...] = tuple(BANDS)
     rows: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 2)))
     row_texels: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 2)))
+
+    def moved(self, move) -> MouthQuads:
+        """The layer carried by `move` (points -> points: the head's motion)."""
+        return replace(self, positions=move(self.positions), rows=move(self.rows))
 
 
 def _band_uvs() -> np.ndarray:

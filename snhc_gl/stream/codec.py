@@ -3,181 +3,83 @@ utterance (docs/stream.md has the byte-by-byte layout).
 
 An utterance is sent as timed events, not frames: each word (its text, and the pause
 before it), each phoneme (Table 1 symbol, stress, duration in ms), each silence, and the
-expression changes, blinks and brow raises at millisecond offsets into the phoneme or
-silence they fall in. Everything the receiver draws follows from these with the same code
+expression changes, blinks, brow raises, head gestures and saccades at millisecond offsets
+into the phoneme or silence they fall in (angles in tenths of a degree). Everything the receiver draws follows from these with the same code
 the sender used, and its speech from the phonemes with the same espeak-ng
 settings, so nothing is lost.
 """
 
 from __future__ import annotations
 
-import functools
-import json
-import struct
-from dataclasses import dataclass
 
+from ..core import gestures as planning
 from ..core.errors import SnhcError
-from ..core.expression import Change, Expression, MAX_INTENSITY, NAMES
+from ..core.expression import Change, Expression
 from ..core.limits import (MAX_EVENTS, MAX_EVENT_MS, MAX_UTTERANCE_SECONDS, MAX_WORD_BYTES,
                            MAX_WORD_PHONEMES)
-from ..core.paths import asset_path
-from ..core.performance import Blink, BrowRaise, Gestures, Performance, Timed, in_ms
-from ..core.phonetics import PHONEMES, SILENCE, ipa_of, ipa_symbol, is_ipa, is_vowel
+from ..core.performance import (Blink, BrowRaise, Gestures, Nod, Performance, Saccade, Sway,
+                                Timed, in_ms)
+from ..core.phonetics import SILENCE, ipa_of, ipa_symbol, is_ipa, is_vowel
 from ..core.tokens import Pause, Sound, Token, Word
-from .arith import CodingError, Decoder, Encoder, Model, lengths_model
-
-MAGIC = b"SNHC"
-#: The header's voice of a stream of recorded speech: there is no voice to speak with, each
-#: utterance's own audio travels before it in AUDIO packets (stream/audio.py).
-RECORDED = ""
-US_ENGLISH = "en-us"  # the voice whose phonemes are Table 1's
-FORMAT_VERSION = 1
-#: Table 1 order; a phoneme is sent as its index here (changing it needs a new version).
-SYMBOLS = tuple(s for s in PHONEMES if s != SILENCE)
-STRESSES = (None, 0, 1, 2)
-WORD, PHONE, SILENCE_EVENT, EXPRESSION, BLINK, BROW, END = range(7)
-EVENT_NAMES = ("word", "phoneme", "silence", "expression", "blink", "brow", "end")
-PAUSES = (None, False, True)  # the pauses before a word: no more, short (comma), long (stop)
-END_OF_WORD = 256  # the text alphabet: bytes 0-255 (UTF-8), then this
-MAX_IPA_BYTES = 32  # one phoneme's IPA, UTF-8
-#: Which part of the stream each coded symbol belongs to (the bitrate bench's split).
-PART_PHONEMES, PART_TEXT, PART_ANIMATION = "phonemes", "text", "animation"
-
-
-@dataclass(frozen=True)
-class Header:
-    """Stream settings every utterance after it is decoded with."""
-
-    fps: float
-    face_id: bytes  # 8 bytes: Face.identity of the face the sender rendered
-    rate_wpm: int
-    pitch: int
-    voice: str  # the espeak-ng voice; RECORDED: the audio travels in the stream
-    sample_rate: int
-
-    @property
-    def recorded(self) -> bool:
-        return self.voice == RECORDED
-
-    @property
-    def ipa(self) -> bool:
-        """Whether its phonemes are IPA (a language other than US English)."""
-        return self.voice not in (RECORDED, US_ENGLISH)
-
-    def pack(self) -> bytes:
-        voice = self.voice.encode("ascii")
-        return (MAGIC + struct.pack(">BIIHB", FORMAT_VERSION, round(self.fps * 1000),
-                                    self.sample_rate, self.rate_wpm, self.pitch)
-                + self.face_id + bytes([len(voice)]) + voice)
-
-    @classmethod
-    def unpack(cls, data: bytes) -> Header:
-        if data[:4] != MAGIC:
-            raise CodingError("not an snhc-gl stream header")
-        if len(data) < 25 or data[4] != FORMAT_VERSION:
-            raise CodingError(f"stream format version {data[4] if len(data) > 4 else '?'} "
-                              f"is not supported (this snhc-gl reads version {FORMAT_VERSION})")
-        _, fps_milli, sample_rate, rate, pitch = struct.unpack(">BIIHB", data[4:16])
-        face_id, n = data[16:24], data[24]
-        voice = data[25:25 + n]
-        if len(voice) != n or len(data) != 25 + n or not voice.isascii():
-            raise CodingError("malformed stream header")
-        if not 1000 <= fps_milli <= 120_000:
-            raise CodingError(f"its frame rate {fps_milli / 1000:g} fps is out of range (1-120)")
-        if not 8000 <= sample_rate <= 96000:
-            raise CodingError(f"its sample rate {sample_rate} Hz is out of range (8000-96000)")
-        return cls(fps_milli / 1000, face_id, rate, pitch, voice.decode("ascii"), sample_rate)
-
-
-# ---- the models --------------------------------------------------------------------------
-
-@functools.cache
-def _priors() -> dict:
-    return json.loads(asset_path("stream_priors.json").read_text(encoding="utf-8"))
-
-
-class _Models:
-    """All adaptive models of one packet, created fresh (from the priors) for each."""
-
-    def __init__(self) -> None:
-        self.kind = {k: Model(len(EVENT_NAMES)) for k in range(len(EVENT_NAMES))}
-        self.phone: dict[str, Model] = {}
-        self.stress = {v: Model(len(STRESSES)) for v in (False, True)}
-        self.duration = {k: lengths_model() for k in range(4)}
-        self.letters: dict[str, Model] = {}
-        self.ipa: dict[int | None, Model] = {}  # an IPA phoneme's bytes, after the last
-        self.pause = Model(len(PAUSES))
-        self.select = Model(len(NAMES))
-        self.intensity = Model(MAX_INTENSITY + 1)
-        self.lengths = {p: lengths_model() for p in ("seed", "offset", "ramp", "blink", "brow",
-                                                    "end")}
-
-    def phone_after(self, prev: str) -> Model:
-        if prev not in self.phone:
-            table = _priors()["phoneme_after"].get(prev, {})
-            self.phone[prev] = Model([table.get(s, 1) for s in SYMBOLS])
-        return self.phone[prev]
-
-    def letter_after(self, prev: int | None) -> Model:
-        key = "^" if prev is None else chr(prev).lower() if prev < 128 else "?"
-        if key not in self.letters:
-            table = _priors()["letter_after"].get(key, {})
-            counts = [1] * (END_OF_WORD + 1)
-            for ch, c in table.items():
-                if ch == "$":
-                    counts[END_OF_WORD] = c
-                else:
-                    counts[ord(ch)] = c
-                    if ch.isalpha():  # capitals: mostly word-initial
-                        counts[ord(ch.upper())] = max(1, c // (4 if key == "^" else 64))
-            self.letters[key] = Model(counts)
-        return self.letters[key]
-
-
-    def ipa_after(self, prev: int | None) -> Model:
-        if prev not in self.ipa:
-            self.ipa[prev] = Model(END_OF_WORD + 1)
-        return self.ipa[prev]
-
-
-def _duration_class(symbol: str, stress: int | None) -> int:
-    if symbol == SILENCE:
-        return 0
-    if not is_vowel(symbol):
-        return 1
-    return 3 if stress in (1, 2) else 2
-
-
-def _zigzag(v: int) -> int:
-    return 2 * v if v >= 0 else -2 * v - 1
-
-
-def _unzigzag(u: int) -> int:
-    return u // 2 if u % 2 == 0 else -(u + 1) // 2
-
+from .arith import CodingError, Decoder, Encoder
+from .models import (BLINK, BROW, END, END_OF_WORD, EXPRESSION, GAZES, MAX_IPA_BYTES, NOD,
+                     PART_ANIMATION, PART_PHONEMES, PART_TEXT, PAUSES, PHONE, PLANS, SACCADE,
+                     SILENCE_EVENT, STRESSES, SYMBOLS, WORD, Models, duration_class, unzigzag,
+                     zigzag)
 
 # ---- encoding ----------------------------------------------------------------------------
 
-def _timed_events(life: Gestures) -> list[tuple[int, int, tuple]]:
-    """(time in ms, order, fields) of the expression changes, blinks and brow raises."""
+def _plan_of(u: Performance) -> int:
+    """1 + the index in PLANS of the style whose plan the utterance's head gestures,
+    saccades and sway are; 0 if none is (they are then sent one by one)."""
+    g = u.gestures
+    for k, (head, gaze) in enumerate(PLANS):
+        if gaze == g.gaze and planning.plan(u.seed, u.timeline, u.duration, head, gaze) == \
+                (g.nods, g.saccades, g.sway):
+            return k + 1
+    return 0
+
+
+def _timed_events(life: Gestures, explicit: bool = True) -> list[tuple[int, int, tuple]]:
+    """(time in ms, order, fields) of the expression changes, blinks and brow raises, and
+    (if `explicit`) the head gestures and saccades."""
     events = [(in_ms(c.time), 0, (EXPRESSION, c.expression, in_ms(c.ramp))) for c in life.changes]
     events += [(in_ms(b.start), 1, (BLINK, in_ms(b.length))) for b in life.blinks]
     events += [(in_ms(b.start), 2, (BROW, in_ms(b.end) - in_ms(b.start))) for b in life.brows]
+    if explicit:
+        events += [(in_ms(n.start), 3, (NOD, n)) for n in life.nods]
+        events += [(in_ms(s.time), 4, (SACCADE, s)) for s in life.saccades]
     return sorted(events, key=lambda e: (e[0], e[1]))
+
+
+def _tenths(degrees: float) -> int:
+    """An angle in whole tenths of a degree, zigzagged; ValueError if it is not on them."""
+    t = round(degrees * 10)
+    if abs(t / 10 - degrees) > 1e-9:
+        raise ValueError(f"the angle {degrees!r} is not in whole tenths of a degree")
+    return zigzag(t)
 
 
 def encode_utterance(u: Performance, sample_rate: int,
                      ipa: bool = False) -> tuple[bytes, dict[str, float]]:
     """The coded utterance, and the bits of information each part took; with `ipa` (a
     language other than US English: Header.ipa) each phoneme as its IPA's bytes."""
-    if len(u.timeline) + len(u.gestures.blinks) + len(u.gestures.brows) > MAX_EVENTS or \
+    g = u.gestures
+    if len(u.timeline) + len(g.blinks) + len(g.brows) + len(g.nods) + len(g.saccades) \
+            > MAX_EVENTS or \
             u.duration > MAX_UTTERANCE_SECONDS:
         raise SnhcError(f"the utterance is longer than a stream's {MAX_EVENTS} events or "
                         f"{MAX_UTTERANCE_SECONDS // 60} minutes; send it in parts")
-    enc, m = Encoder(), _Models()
+    enc, m = Encoder(), Models()
     enc.uint(m.lengths["seed"], u.seed, PART_ANIMATION)
     enc.symbol(m.select, u.gestures.start.select, PART_ANIMATION)
     enc.symbol(m.intensity, u.gestures.start.intensity, PART_ANIMATION)
+    plan = _plan_of(u)
+    enc.symbol(m.plan, plan, PART_ANIMATION)
+    if not plan:
+        enc.symbol(m.gaze, GAZES.index(g.gaze), PART_ANIMATION)
+        enc.uint(m.lengths["sway"], 0 if g.sway is None else 1 + _tenths(g.sway.amplitude)
+                 // 2, PART_ANIMATION)  # 0: none, else 1 + tenths of a degree
     kind = END
 
     def event(k: int, part: str) -> None:
@@ -187,7 +89,7 @@ def encode_utterance(u: Performance, sample_rate: int,
 
     pauses = _pauses_before_words(u.tokens)
     words = [t for t in u.tokens if isinstance(t, Word)]
-    pending = _timed_events(u.gestures)
+    pending = _timed_events(u.gestures, explicit=not plan)
     word_index, prev_phone = -1, "^"
     clock = 0
     for i, seg in enumerate(u.timeline):
@@ -203,6 +105,14 @@ def encode_utterance(u: Performance, sample_rate: int,
                 enc.symbol(m.select, fields[1].select, part)
                 enc.symbol(m.intensity, fields[1].intensity, part)
                 enc.uint(m.lengths["ramp"], fields[2], part)
+            elif fields[0] == NOD:
+                n = fields[1]
+                enc.uint(m.lengths["nod"], in_ms(n.length), part)
+                for angle in (n.pitch, n.yaw, n.roll):
+                    enc.uint(m.lengths["angle"], _tenths(angle), part)
+            elif fields[0] == SACCADE:
+                for angle in (fields[1].yaw, fields[1].pitch):
+                    enc.uint(m.lengths["angle"], _tenths(angle), part)
             else:
                 enc.uint(m.lengths["blink" if fields[0] == BLINK else "brow"], fields[1], part)
         if seg.symbol == SILENCE:
@@ -234,17 +144,17 @@ def encode_utterance(u: Performance, sample_rate: int,
             prev_phone = seg.symbol
         if start != clock:
             raise ValueError(f"the timeline has a gap or overlap at {seg.start}")
-        enc.uint(m.duration[_duration_class(seg.symbol, seg.stress)], end - start,
+        enc.uint(m.duration[duration_class(seg.symbol, seg.stress)], end - start,
                  PART_PHONEMES)
         clock = end
     event(END, PART_PHONEMES)
-    enc.uint(m.lengths["end"], _zigzag(u.samples - clock * sample_rate // 1000), PART_PHONEMES)
+    enc.uint(m.lengths["end"], zigzag(u.samples - clock * sample_rate // 1000), PART_PHONEMES)
     for long in pauses[-1] + [None]:  # after the last word
         enc.symbol(m.pause, PAUSES.index(long), PART_TEXT)
     return enc.finish(), dict(enc.cost)
 
 
-def _encode_ipa(enc: Encoder, m: _Models, symbol: str) -> None:
+def _encode_ipa(enc: Encoder, m: Models, symbol: str) -> None:
     data = ipa_of(symbol).encode("utf-8")
     if not is_ipa(symbol) or not 0 < len(data) <= MAX_IPA_BYTES:
         raise SnhcError(f"the phoneme {symbol!r} cannot be sent as IPA")
@@ -255,7 +165,7 @@ def _encode_ipa(enc: Encoder, m: _Models, symbol: str) -> None:
     enc.symbol(m.ipa_after(prev), END_OF_WORD, PART_PHONEMES)
 
 
-def _decode_ipa(dec: Decoder, m: _Models) -> str:
+def _decode_ipa(dec: Decoder, m: Models) -> str:
     data, prev = bytearray(), None
     while (byte := dec.symbol(m.ipa_after(prev))) != END_OF_WORD:
         if len(data) >= MAX_IPA_BYTES:
@@ -285,14 +195,23 @@ def _pauses_before_words(tokens: tuple[Token, ...]) -> list[list[bool]]:
 def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Performance:
     """The utterance coded in `data` (`ipa`: as encode_utterance); CodingError if it is
     not one."""
-    dec, m = Decoder(data), _Models()
+    dec, m = Decoder(data), Models()
     seed = dec.uint(m.lengths["seed"])
     start = _expression(dec.symbol(m.select), dec.symbol(m.intensity))
+    plan = dec.symbol(m.plan)
+    if plan:
+        gaze, sway = PLANS[plan - 1][1], None
+    else:
+        gaze = GAZES[dec.symbol(m.gaze)]
+        sway_tenths = dec.uint(m.lengths["sway"])
+        if sway_tenths > 900:
+            raise CodingError(f"a sway of {sway_tenths - 1} tenths of a degree")
+        sway = Sway((sway_tenths - 1) / 10, seed) if sway_tenths else None
     kind = END
     order: list[Pause | int] = []  # the pauses, and each word by its index in `words`
     words: list[tuple[str, list[Sound]]] = []
     timeline: list[Timed] = []
-    changes, blinks, brows = [], [], []
+    changes, blinks, brows, nods, saccades = [], [], [], [], []
     clock, prev_phone, n_events = 0, "^", 0
     while True:
         n_events += 1
@@ -319,9 +238,16 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
             order.append(len(words) - 1)
             prev_phone = "^"
             continue
-        if kind in (EXPRESSION, BLINK, BROW):
+        if kind in (EXPRESSION, BLINK, BROW, NOD, SACCADE):
             when = clock + _bounded(dec.uint(m.lengths["offset"]))
-            if kind == EXPRESSION:
+            if kind == NOD:
+                length = _bounded(dec.uint(m.lengths["nod"]))
+                pitch, yaw, roll = (_angle(dec, m) for _ in range(3))
+                nods.append(Nod(when / 1000, length / 1000, pitch, yaw, roll))
+            elif kind == SACCADE:
+                yaw, pitch = _angle(dec, m), _angle(dec, m)
+                saccades.append(Saccade(when / 1000, yaw, pitch))
+            elif kind == EXPRESSION:
                 ex = _expression(dec.symbol(m.select), dec.symbol(m.intensity))
                 ramp = _bounded(dec.uint(m.lengths["ramp"]))
                 changes.append(Change(when / 1000, ex, ramp / 1000))
@@ -345,12 +271,12 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
                 raise CodingError(f"a word of more than {MAX_WORD_PHONEMES} phonemes")
             words[-1][1].append(Sound(symbol, stress))
             prev_phone = symbol
-        length = _bounded(dec.uint(m.duration[_duration_class(symbol, stress)]))
+        length = _bounded(dec.uint(m.duration[duration_class(symbol, stress)]))
         timeline.append(Timed(symbol, clock / 1000, (clock + length) / 1000, word, stress, index))
         clock += length
         if clock > MAX_UTTERANCE_SECONDS * 1000:
             raise CodingError(f"an utterance longer than {MAX_UTTERANCE_SECONDS // 60} minutes")
-    samples = clock * sample_rate // 1000 + _unzigzag(dec.uint(m.lengths["end"]))
+    samples = clock * sample_rate // 1000 + unzigzag(dec.uint(m.lengths["end"]))
     order += _decode_pauses(dec, m)
     if not timeline or samples <= 0 or int(samples * 1000 // sample_rate) != clock:
         raise CodingError("the utterance's audio length does not match its phonemes")
@@ -360,12 +286,24 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
         raise CodingError("a word without phonemes")
     tokens = tuple(Word(words[t][0], tuple(words[t][1]), "stream") if isinstance(t, int) else t
                    for t in order)
-    return Performance(seed, tokens, tuple(timeline),
-                       Gestures(start, tuple(changes), tuple(blinks), tuple(brows)), samples,
+    timeline = tuple(timeline)
+    if plan:
+        nods, saccades, sway = planning.plan(seed, timeline, samples / sample_rate,
+                                             *PLANS[plan - 1])
+    return Performance(seed, tokens, timeline,
+                       Gestures(start, tuple(changes), tuple(blinks), tuple(brows),
+                                tuple(nods), tuple(saccades), sway, gaze), samples,
                        sample_rate, timing="synthesis")
 
 
-def _decode_pauses(dec: Decoder, m: _Models) -> list[Pause]:
+def _angle(dec: Decoder, m: Models) -> float:
+    tenths = unzigzag(dec.uint(m.lengths["angle"]))
+    if abs(tenths) > 900:
+        raise CodingError(f"an angle of {tenths / 10:g} degrees")
+    return tenths / 10
+
+
+def _decode_pauses(dec: Decoder, m: Models) -> list[Pause]:
     out = []
     while (long := PAUSES[dec.symbol(m.pause)]) is not None:
         if len(out) >= 16:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 from ..core.errors import SnhcError
 from ..core.performance import Performance
-from .codec import Header
+from .header import Header
 from .packets import HEADER, PacketReader
 from .session import StreamReader
 

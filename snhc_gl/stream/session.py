@@ -15,7 +15,8 @@ from ..core.limits import MAX_AUDIO_BYTES, MAX_STREAM_BYTES, MAX_STREAM_SECONDS
 from ..core.performance import Performance
 from . import audio
 from .arith import CodingError
-from .codec import Header, US_ENGLISH, decode_utterance, encode_utterance
+from .codec import decode_utterance, encode_utterance
+from .header import Header, US_ENGLISH
 from .packets import AUDIO, END, HEADER, MAX_PAYLOAD, Packet, PacketReader, UTTERANCE
 
 log = logging.getLogger("snhc_gl")

@@ -1,0 +1,62 @@
+"""The stream header: the settings every utterance after it is decoded with (the frame rate,
+the face the sender drew, the voice and its rate and pitch, the sample rate), and the
+format's version. docs/stream.md has the layout."""
+
+from __future__ import annotations
+
+import struct
+from dataclasses import dataclass
+
+from .arith import CodingError
+
+MAGIC = b"SNHC"
+#: The header's voice of a stream of recorded speech: there is no voice to speak with, each
+#: utterance's own audio travels before it in AUDIO packets (stream/audio.py).
+RECORDED = ""
+US_ENGLISH = "en-us"  # the voice whose phonemes are Table 1's
+FORMAT_VERSION = 2  # 2: head gestures, saccades, sway and gaze
+
+
+@dataclass(frozen=True)
+class Header:
+    """Stream settings every utterance after it is decoded with."""
+
+    fps: float
+    face_id: bytes  # 8 bytes: Face.identity of the face the sender rendered
+    rate_wpm: int
+    pitch: int
+    voice: str  # the espeak-ng voice; RECORDED: the audio travels in the stream
+    sample_rate: int
+
+    @property
+    def recorded(self) -> bool:
+        return self.voice == RECORDED
+
+    @property
+    def ipa(self) -> bool:
+        """Whether its phonemes are IPA (a language other than US English)."""
+        return self.voice not in (RECORDED, US_ENGLISH)
+
+    def pack(self) -> bytes:
+        voice = self.voice.encode("ascii")
+        return (MAGIC + struct.pack(">BIIHB", FORMAT_VERSION, round(self.fps * 1000),
+                                    self.sample_rate, self.rate_wpm, self.pitch)
+                + self.face_id + bytes([len(voice)]) + voice)
+
+    @classmethod
+    def unpack(cls, data: bytes) -> Header:
+        if data[:4] != MAGIC:
+            raise CodingError("not an snhc-gl stream header")
+        if len(data) < 25 or data[4] != FORMAT_VERSION:
+            raise CodingError(f"stream format version {data[4] if len(data) > 4 else '?'} "
+                              f"is not supported (this snhc-gl reads version {FORMAT_VERSION})")
+        _, fps_milli, sample_rate, rate, pitch = struct.unpack(">BIIHB", data[4:16])
+        face_id, n = data[16:24], data[24]
+        voice = data[25:25 + n]
+        if len(voice) != n or len(data) != 25 + n or not voice.isascii():
+            raise CodingError("malformed stream header")
+        if not 1000 <= fps_milli <= 120_000:
+            raise CodingError(f"its frame rate {fps_milli / 1000:g} fps is out of range (1-120)")
+        if not 8000 <= sample_rate <= 96000:
+            raise CodingError(f"its sample rate {sample_rate} Hz is out of range (8000-96000)")
+        return cls(fps_milli / 1000, face_id, rate, pitch, voice.decode("ascii"), sample_rate)

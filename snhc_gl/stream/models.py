@@ -1,0 +1,100 @@
+"""The coded alphabet of an utterance (event kinds, phoneme symbols, stresses, pauses, the
+head-and-gaze plans) and the adaptive models each packet is coded with, started from the
+priors in assets/stream_priors.json."""
+
+from __future__ import annotations
+
+import functools
+import json
+
+from ..core import gestures as planning
+from ..core.expression import MAX_INTENSITY, NAMES
+from ..core.paths import asset_path
+from ..core.phonetics import PHONEMES, SILENCE, is_vowel
+from .arith import Model, lengths_model
+
+#: Table 1 order; a phoneme is sent as its index here (changing it needs a new version).
+SYMBOLS = tuple(s for s in PHONEMES if s != SILENCE)
+STRESSES = (None, 0, 1, 2)
+WORD, PHONE, SILENCE_EVENT, EXPRESSION, BLINK, BROW, END, NOD, SACCADE = range(9)
+EVENT_NAMES = ("word", "phoneme", "silence", "expression", "blink", "brow", "end", "nod",
+               "saccade")
+GAZES = planning.GAZE_STYLES
+HEADS = tuple(planning.HEAD_STYLES)
+#: How an utterance's head gestures, saccades and sway are sent: 0, event by event; k > 0,
+#: as the plan of style PLANS[k - 1] (head, gaze), which the receiver makes again.
+PLANS = tuple((h, g) for h in HEADS for g in GAZES)
+PAUSES = (None, False, True)  # the pauses before a word: no more, short (comma), long (stop)
+END_OF_WORD = 256  # the text alphabet: bytes 0-255 (UTF-8), then this
+MAX_IPA_BYTES = 32  # one phoneme's IPA, UTF-8
+#: Which part of the stream each coded symbol belongs to (the bitrate bench's split).
+PART_PHONEMES, PART_TEXT, PART_ANIMATION = "phonemes", "text", "animation"
+
+
+# ---- the models --------------------------------------------------------------------------
+
+@functools.cache
+def _priors() -> dict:
+    return json.loads(asset_path("stream_priors.json").read_text(encoding="utf-8"))
+
+
+class Models:
+    """All adaptive models of one packet, created fresh (from the priors) for each."""
+
+    def __init__(self) -> None:
+        self.kind = {k: Model(len(EVENT_NAMES)) for k in range(len(EVENT_NAMES))}
+        self.phone: dict[str, Model] = {}
+        self.stress = {v: Model(len(STRESSES)) for v in (False, True)}
+        self.duration = {k: lengths_model() for k in range(4)}
+        self.letters: dict[str, Model] = {}
+        self.ipa: dict[int | None, Model] = {}  # an IPA phoneme's bytes, after the last
+        self.pause = Model(len(PAUSES))
+        self.select = Model(len(NAMES))
+        self.intensity = Model(MAX_INTENSITY + 1)
+        self.lengths = {p: lengths_model() for p in ("seed", "offset", "ramp", "blink", "brow",
+                                                    "end", "sway", "nod", "angle")}
+        self.gaze = Model(len(GAZES))
+        self.plan = Model(len(PLANS) + 1)
+
+    def phone_after(self, prev: str) -> Model:
+        if prev not in self.phone:
+            table = _priors()["phoneme_after"].get(prev, {})
+            self.phone[prev] = Model([table.get(s, 1) for s in SYMBOLS])
+        return self.phone[prev]
+
+    def letter_after(self, prev: int | None) -> Model:
+        key = "^" if prev is None else chr(prev).lower() if prev < 128 else "?"
+        if key not in self.letters:
+            table = _priors()["letter_after"].get(key, {})
+            counts = [1] * (END_OF_WORD + 1)
+            for ch, c in table.items():
+                if ch == "$":
+                    counts[END_OF_WORD] = c
+                else:
+                    counts[ord(ch)] = c
+                    if ch.isalpha():  # capitals: mostly word-initial
+                        counts[ord(ch.upper())] = max(1, c // (4 if key == "^" else 64))
+            self.letters[key] = Model(counts)
+        return self.letters[key]
+
+
+    def ipa_after(self, prev: int | None) -> Model:
+        if prev not in self.ipa:
+            self.ipa[prev] = Model(END_OF_WORD + 1)
+        return self.ipa[prev]
+
+
+def duration_class(symbol: str, stress: int | None) -> int:
+    if symbol == SILENCE:
+        return 0
+    if not is_vowel(symbol):
+        return 1
+    return 3 if stress in (1, 2) else 2
+
+
+def zigzag(v: int) -> int:
+    return 2 * v if v >= 0 else -2 * v - 1
+
+
+def unzigzag(u: int) -> int:
+    return u // 2 if u % 2 == 0 else -(u + 1) // 2
