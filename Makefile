@@ -30,5 +30,6 @@ bench: install
 	$(VENV)/bin/python bench/soak_bench.py
 	$(VENV)/bin/python bench/align_bench.py
 	$(VENV)/bin/python bench/batch_bench.py
+	$(VENV)/bin/python bench/head_bench.py
 
 .PHONY: install demo test bench

@@ -40,6 +40,8 @@ from snhc_gl.render.gl import GlRenderer  # noqa: E402
 
 TARGET_FPS = 400
 MOUTH_COST = 1.15  # gl with the anti-aliased mouth within 15% of its speed without it
+LAYERS_COST = 1.20  # gl with the scene and eye layers within 20% of the face mesh alone
+FIT_COST = 1.0  # seconds the scene and the eyes add to fitting a photo, at most
 ROUNDS = 5  # compared paths take turns this many times; each keeps its best (shared machine)
 
 
@@ -63,10 +65,23 @@ def smiling(n: int) -> None:
         return
     frames = geometries(face, frame_faps(n))
     new, old = GlRenderer(face, face.size), GlRenderer(face, face.size, antialias=False)
-    got = interleaved({"new": new.render_frame, "old": old.render_frame}, frames)
-    a, b = got["new"], got["old"]
+    alone = GlRenderer(face, face.size, layers=False)
+    got = interleaved({"new": new.render_frame, "old": old.render_frame,
+                       "alone": alone.render_frame}, frames)
+    a, b, c = got["new"], got["old"], got["alone"]
     print(f"smiling photo: gl {a:.0f} frames/s, not anti-aliased {b:.0f}: the anti-aliased "
-          f"mouth costs {100 * (b / a - 1):.0f}%")
+          f"mouth costs {100 * (b / a - 1):.0f}%; the face mesh alone {c:.0f}: the scene and "
+          f"eye layers cost {100 * (c / a - 1):.0f}%")
+    from snhc_gl.face import eyes, scene
+    from snhc_gl.face.model import Face
+    started = time.perf_counter()
+    again = Face(face.photo, face.names, face.neutral, face.triangles, face.size,
+                 texture=face.texture)  # its scene built anew
+    eyes.without_irises(again, np.asarray(Image.open(face.photo).convert("RGB")))
+    spent = time.perf_counter() - started
+    print(f"the scene layer and the eyes add {spent:.2f} s to fitting the photo (goal at most "
+          f"{FIT_COST:g} s): {'met' if spent <= FIT_COST else 'MISSED'}; {len(again.scene.vertices)} "
+          f"scene vertices ({scene.N_RAYS} rays)")
 
 
 def frame_faps(n):
@@ -74,6 +89,16 @@ def frame_faps(n):
     table = [viseme_faps()[v] for v in range(19)]
     table += [E.faps_of(E.Expression(1, 15)), E.faps_of(E.Expression(6, 15))]
     return [constrain(table[i % len(table)]) for i in range(n)]
+
+
+def head_faps(n):
+    """The head turning and nodding, the eyes looking around: FAPs 23-26 and 48-50."""
+    t = np.arange(n) / 30
+    out = np.zeros((n, 69))
+    out[:, 48], out[:, 49], out[:, 50] = (a * 1745 * np.sin(t / p) for a, p in
+                                          ((3, 0.7), (4, 1.1), (3, 0.9)))
+    out[:, 23] = out[:, 24] = 8 * 1745 * np.sin(t / 0.5)
+    return out
 
 
 def geometries(face, faps_list):
@@ -144,11 +169,16 @@ def main() -> None:
     print(f"{gl.ctx.info['GL_RENDERER']}; {os.cpu_count()} cores; {face.size[0]}x{face.size[1]}; "
           f"moderngl {moderngl.__version__}")
     sharp = GlRenderer(face, face.size, antialias=False)
-    both = interleaved({"gl": gl.render_frame, "gl, mouth not anti-aliased": sharp.render_frame},
-                       frames)
+    alone = GlRenderer(face, face.size, layers=False)
+    both = interleaved({"gl": gl.render_frame, "gl, mouth not anti-aliased": sharp.render_frame,
+                        "gl, face mesh alone": alone.render_frame}, frames)
     results = {"gl": both["gl"], "gl naive": fps(gl_naive(gl), frames),
-               "gl, mouth not anti-aliased": both["gl, mouth not anti-aliased"]}
-    sharp.close()
+               "gl, mouth not anti-aliased": both["gl, mouth not anti-aliased"],
+               "gl, face mesh alone": both["gl, face mesh alone"]}
+    moving = geometries(face, [f + head for f, head in zip(faps_list, head_faps(len(faps_list)))])
+    results["gl, the head and eyes moving"] = fps(gl.render_frame, moving)
+    sharp.close()  # (closing a renderer leaves no context current: gl's last use is above)
+    alone.close()
     few = frames[:max(21, a.frames // 10)]
     results["cpu forward+NSAT"] = fps(CpuRenderer(face, face.size).render_frame, few, 2)
     results["cpu inverse"] = fps(CpuRenderer(face, face.size, "inverse").render_frame, few, 2)
@@ -168,6 +198,9 @@ def main() -> None:
     cost = results["gl, mouth not anti-aliased"] / base
     print(f"the anti-aliased mouth costs {100 * (cost - 1):.0f}% of gl's time (goal at most "
           f"{100 * (MOUTH_COST - 1):.0f}%): {'met' if cost <= MOUTH_COST else 'MISSED'}")
+    cost = results["gl, face mesh alone"] / base
+    print(f"the scene and eye layers cost {100 * (cost - 1):.0f}% of gl's time (goal at most "
+          f"{100 * (LAYERS_COST - 1):.0f}%): {'met' if cost <= LAYERS_COST else 'MISSED'}")
     smiling(a.frames)
 
     paper = CpuRenderer(face, face.size, splat="nearest")

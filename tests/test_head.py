@@ -215,3 +215,15 @@ def test_the_plan_is_the_same_for_the_receiver():
     assert plan(p.seed, p.timeline, p.duration, "calm", "natural") == \
         (p.gestures.nods, p.gestures.saccades, p.gestures.sway)
     assert math.isclose(AU_PER_DEGREE, 1745.329, rel_tol=1e-6)
+
+
+def test_tags_change_the_head_and_the_eyes_mid_text():
+    text = "Hello there, my friend. [head none] [gaze viewer] And now I keep quite still and look straight at you, saying nothing much at all for a while."
+    p = prepare(text, 3, gestures=GestureOptions(head="lively"))
+    after = p.timeline[[s.word for s in p.timeline].index("And")].start
+    assert any(n.start < after for n in p.gestures.nods)
+    assert not any(n.start >= after for n in p.gestures.nods)
+    assert all((s.yaw, s.pitch) == (0, 0) for s in p.gestures.saccades if s.time >= after)
+    data, _ = encode_utterance(p, p.sample_rate)  # not a plain style's plan: sent one by one
+    assert decode_utterance(data, p.sample_rate).gestures == p.gestures
+    assert main(["say", "[head wild] Hi", "--trace", "/dev/null"]) == 2

@@ -249,7 +249,8 @@ def cmd_phonemes(args: argparse.Namespace) -> int:
             continue
         if isinstance(tok, ttp.Mark):
             rows.append({"expression": tok.expression.name,
-                         "intensity": tok.expression.intensity})
+                         "intensity": tok.expression.intensity} if tok.expression else
+                        {k: v for k, v in (("head", tok.head), ("gaze", tok.gaze)) if v})
             continue
         visemes = [viseme_of(part) for s in tok.sounds
                    for part, _, _ in split_diphthong(s.symbol, 0.0, 1.0)]

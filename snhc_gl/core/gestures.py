@@ -63,11 +63,20 @@ def _prominence(samples: np.ndarray | None, rate: int, seg: Timed) -> float:
     return float(np.sqrt(np.mean(part * part))) if len(part) else 0.0
 
 
-def plan_nods(seed: int, timeline: tuple[Timed, ...], style: HeadStyle | None,
+def _styles(start: str, changes, which: int):
+    """The style (of the head, which=1, or the eyes, which=2) at any time t: `start`, then
+    each change (time, head or None, gaze or None) that names one."""
+    times = [c[0] for c in changes if c[which] is not None]
+    values = [start] + [c[which] for c in changes if c[which] is not None]
+    return lambda t: values[bisect.bisect_right(times, t)]
+
+
+def plan_nods(seed: int, timeline: tuple[Timed, ...], style_at,
               samples: np.ndarray | None = None, rate: int = 22050) -> list[Nod]:
-    """Nods on stressed syllables and a turn at each phrase end (see the module); `samples`
-    (a recording's audio) tells the loud ones where the timeline has no stress marks."""
-    if style is None or not timeline:
+    """Nods on stressed syllables and a turn at each phrase end (see the module), in the
+    head style `style_at(t)` names; `samples` (a recording's audio) tells the loud ones
+    where the timeline has no stress marks."""
+    if not timeline:
         return []
     rng = np.random.default_rng([seed, 3])
     vowels = [s for s in timeline if s.symbol != SILENCE and is_vowel(s.symbol)]
@@ -82,6 +91,9 @@ def plan_nods(seed: int, timeline: tuple[Timed, ...], style: HeadStyle | None,
     nodded: set[int] = set()  # phrases with a nod
     last = -math.inf
     for seg in candidates:
+        style = HEAD_STYLES[style_at(seg.start)]
+        if style is None:
+            continue
         phrase = bisect.bisect_right(phrase_starts, seg.start) - 1
         if seg.start - last < style.gap:
             continue
@@ -95,7 +107,8 @@ def plan_nods(seed: int, timeline: tuple[Timed, ...], style: HeadStyle | None,
         nodded.add(phrase)
         last = seg.start
     for start, _ in pauses:
-        if start < 0.3:  # a leading silence ends no phrase
+        style = HEAD_STYLES[style_at(start)]
+        if start < 0.3 or style is None:  # a leading silence ends no phrase
             continue
         side = 1 if rng.uniform() < 0.5 else -1
         out.append(Nod(on_ms_grid(start - 0.3), on_ms_grid(float(rng.uniform(0.8, 1.4))),
@@ -105,11 +118,11 @@ def plan_nods(seed: int, timeline: tuple[Timed, ...], style: HeadStyle | None,
     return sorted(out, key=lambda n: n.start)
 
 
-def plan_saccades(seed: int, timeline: tuple[Timed, ...], duration: float, gaze: str
+def plan_saccades(seed: int, timeline: tuple[Timed, ...], duration: float, gaze_at
                   ) -> tuple[list[Saccade], list[Nod]]:
-    """The saccades of gaze "natural" (none otherwise), and the small head turns that follow
-    the large ones."""
-    if gaze != "natural" or duration <= 0:
+    """The saccades while the gaze `gaze_at(t)` is "natural" (back to the viewer, and none,
+    while it is not), and the small head turns that follow the large ones."""
+    if duration <= 0:
         return [], []
     rng = np.random.default_rng([seed, 4])
     pauses = speech_pauses(timeline)
@@ -122,6 +135,12 @@ def plan_saccades(seed: int, timeline: tuple[Timed, ...], duration: float, gaze:
     yaw = pitch = 0.0
     t = float(rng.uniform(0.4, 1.5))
     while t < duration - 0.2:
+        if gaze_at(t) != "natural":  # on the viewer until a tag says otherwise
+            if yaw or pitch:
+                out.append(Saccade(on_ms_grid(t), 0.0, 0.0))
+                yaw = pitch = 0.0
+            t += 0.5
+            continue
         away = rng.uniform() < (0.5 if in_pause(t) else 0.25)
         if away:
             side = 1 if rng.uniform() < 0.5 else -1
@@ -144,13 +163,16 @@ def plan_saccades(seed: int, timeline: tuple[Timed, ...], duration: float, gaze:
 
 
 def plan(seed: int, timeline: tuple[Timed, ...], duration: float, head: str, gaze: str,
-         samples: np.ndarray | None = None, rate: int = 22050
+         samples: np.ndarray | None = None, rate: int = 22050, changes: tuple = ()
          ) -> tuple[tuple[Nod, ...], tuple[Saccade, ...], Sway | None]:
-    """The head's gestures, the saccades and the sway of an utterance."""
+    """The head's gestures, the saccades and the sway of an utterance whose head and gaze
+    styles start as `head` and `gaze` and change at each of `changes` ((time, head or None,
+    gaze or None): inline tags). The sway keeps the starting style's amplitude."""
+    head_at, gaze_at = _styles(head, changes, 1), _styles(gaze, changes, 2)
+    nods = plan_nods(seed, timeline, head_at, samples, rate)
+    saccades, follow = plan_saccades(seed, timeline, duration, gaze_at) if gaze != "none" \
+        else ([], [])
+    follow = [n for n in follow if HEAD_STYLES[head_at(n.start)] is not None]
     style = HEAD_STYLES[head]
-    nods = plan_nods(seed, timeline, style, samples, rate)
-    saccades, follow = plan_saccades(seed, timeline, duration, gaze)
-    if style is None:
-        follow = []
     sway = Sway(style.sway, seed) if style is not None else None
     return (tuple(sorted(nods + follow, key=lambda n: n.start)), tuple(saccades), sway)

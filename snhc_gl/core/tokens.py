@@ -38,10 +38,12 @@ class Pause:
 
 @dataclass(frozen=True)
 class Mark:
-    """An inline expression tag, e.g. `[joy 12]`: not spoken; the expression starts with the
-    next word."""
+    """An inline tag: not spoken; from the next word on, an expression (`[joy 12]`) or the
+    head's or the eyes' style (`[head lively]`, `[gaze viewer]`)."""
 
-    expression: Expression
+    expression: Expression | None = None
+    head: str | None = None
+    gaze: str | None = None
 
 
 Token = Word | Pause | Mark

@@ -216,18 +216,21 @@ def plan_gestures(tokens: tuple[ttp.Token, ...], timeline: tuple[Timed, ...],
     tells its loud syllables where its timeline has no stress marks)."""
     first_phoneme = word_starts(timeline)
     speech_end = max((p.end for p in timeline if p.word_index >= 0), default=0.0)
-    changes = []
+    changes, styles = [], []
     words_seen = 0
     for tok in tokens:
-        if isinstance(tok, ttp.Mark):  # the expression starts with the next word
+        if isinstance(tok, ttp.Mark):  # it takes effect with the next word
             when = first_phoneme.get(words_seen, speech_end)
-            changes.append(expr.Change(when, tok.expression))
+            if tok.expression is not None:
+                changes.append(expr.Change(when, tok.expression))
+            else:
+                styles.append((when, tok.head, tok.gaze))
         elif isinstance(tok, ttp.Word):
             words_seen += 1
     content = {i for i, w in enumerate(ttp.words_of(tokens))
                if w.source != "weak form" and len(w.sounds) >= 3}
     nods, saccades, sway = plan_motion(seed, timeline, duration, options.head, options.gaze,
-                                       samples, rate)
+                                       samples, rate, tuple(styles))
     return Gestures(
         start=options.expression, changes=tuple(changes),
         blinks=tuple(idle.blinks(seed, duration)) if options.blinks else (),

@@ -62,10 +62,12 @@ class GlRenderer:
 
     def __init__(self, face: Face, out_size: tuple[int, int], photo: np.ndarray | None = None,
                  ctx: moderngl.Context | None = None, scene: np.ndarray | None = None,
-                 placement: Placement | None = None, antialias: bool = True):
+                 placement: Placement | None = None, antialias: bool = True,
+                 layers: bool = True):
         """`scene` (RGB, out_size) composes the head into a still scene at `placement`,
         with a soft matte that fades the mesh out toward its outer ring; `antialias` False
-        leaves the mouth's opening hard-edged (for comparison)."""
+        leaves the mouth's opening hard-edged, `layers` False draws neither the scene layer
+        nor the eye layer (the face mesh alone, eyes and all; for comparison)."""
         self.antialias = antialias
         self.face = face
         self.placement = placement or Placement.fit(face.size, out_size)
@@ -87,7 +89,8 @@ class GlRenderer:
 
         if photo is None:
             photo = np.asarray(load_photo(face.photo))
-        self._photo = self._texture(without_irises(face, photo))
+        self._layers = layers
+        self._photo = self._texture(without_irises(face, photo) if layers else photo)
         atlas, _ = iris_atlas(face)
         self._irises = self._texture(atlas)
         self._atlas_size = (atlas.shape[1], atlas.shape[0])
@@ -138,8 +141,8 @@ class GlRenderer:
         alpha = np.array([0.0 if (scene is not None and name.startswith("ring.")) else 1.0
                           for name in face.names] + [FEATHER_ALPHA] * n + [0.0] * n
                          + [1.0] * len(layer.vertices), "f4")
-        shown = face.triangles[~hidden(face)]
-        drawn = shown if scene is not None else np.concatenate(
+        shown = face.triangles[~hidden(face)] if layers else face.triangles
+        drawn = shown if scene is not None or not layers else np.concatenate(
             [shown, np.where(layer.triangles >= nv, layer.triangles + 2 * n, layer.triangles)])
         self._face_vbo = ctx.buffer(reserve=len(uv) * 2 * 4, dynamic=True)
         attributes = [(self._face_vbo, "2f", "in_pos"), (ctx.buffer(uv.tobytes()), "2f", "in_uv"),
@@ -213,7 +216,7 @@ class GlRenderer:
 
     def _eye_layer(self, eyes) -> None:
         """The sclera fans from the photo, then the irises from their atlas (blended)."""
-        if not self._n_plate:
+        if not self._n_plate or not self._layers:
             return
         pw, ph = self.face.size
         plate = np.concatenate([eyes.plates.reshape(-1, 2), eyes.plate_texels.reshape(-1, 2)

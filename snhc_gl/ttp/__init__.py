@@ -16,11 +16,11 @@ from __future__ import annotations
 import dataclasses
 import logging
 
-from ..core import expression
 from ..core.errors import SnhcError
 from ..core.limits import MAX_TEXT_CHARS, MAX_WORD_LETTERS, MAX_WORD_PHONEMES
 from ..core.tokens import Mark, Pause, Sound, Token, Word
 from . import lexicon, normalise, rules
+from .marks import mark_of
 
 __all__ = ["Mark", "Pause", "Sound", "Token", "Word", "transcribe", "words_of"]
 
@@ -44,7 +44,7 @@ def transcribe(text: str, use_lexicon: bool = True) -> tuple[Token, ...]:
     tokens: list[Token] = []
     for i, piece in enumerate(pieces):
         if piece.kind == "tag":
-            tokens.append(Mark(expression.parse(piece.text)))
+            tokens.append(mark_of(piece.text))
         elif piece.kind == "pause":
             if tokens and isinstance(tokens[-1], Pause):  # never two in a row: keep the longer
                 tokens[-1] = Pause(tokens[-1].mark, tokens[-1].long or piece.long)

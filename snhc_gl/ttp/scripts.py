@@ -15,11 +15,11 @@ from __future__ import annotations
 import logging
 import unicodedata
 
-from ..core import expression
 from ..core.errors import SnhcError
 from ..core.limits import MAX_TEXT_CHARS, MAX_WORD_LETTERS
-from ..core.tokens import Mark, Pause, Token, Word
+from ..core.tokens import Pause, Token, Word
 from . import normalise
+from .marks import mark_of
 
 LONG_PAUSES = set(".!?…。！？؟।॥።")
 SHORT_PAUSES = set(",;:、，；：،؛፣")
@@ -50,7 +50,7 @@ def transcribe_in(text: str, scripts: tuple[str, ...]) -> tuple[Token, ...]:
     for m in list(normalise.TAG.finditer(text)) + [None]:
         tokens += _plain(text[at:m.start() if m else len(text)], scripts, dropped)
         if m is not None:
-            tokens.append(Mark(expression.parse(m.group()[1:-1])))
+            tokens.append(mark_of(m.group()[1:-1]))
             at = m.end()
     out: list[Token] = []
     for tok in tokens:  # no pause first, none twice in a row (the longer kept), none last
