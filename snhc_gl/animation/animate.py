@@ -28,21 +28,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core import expression as expr
-from ..core.fap import BLEND_MAX, Fap, constrain, fap_vector, viseme_faps
+from ..core.fap import BLEND_MAX, LIP_OPENING_FAPS, constrain, fap_vector, viseme_faps
 from ..core.performance import Gestures, Timed
 from ..core.phonetics import SILENCE, Viseme, split_diphthong, viseme_of
-from . import head, idle, sampling
+from . import coart, head, idle, sampling
 
 BILABIAL = Viseme.P_B_M  # its closure must be seen
 #: Visemes whose lip contact wins over an expression: /p b m/ and /f v/.
 CONTACT_VISEMES = (Viseme.P_B_M, Viseme.F_V)
-#: The FAPs that open the lips (jaw, inner and outer lip heights). An expression's share of
-#: them yields to a contact viseme, as Greta weighs speech against expression on the lips;
-#: its corners (the smile itself) stay.
-LIP_OPENING_FAPS = (Fap.OPEN_JAW, Fap.LOWER_T_MIDLIP, Fap.RAISE_B_MIDLIP, Fap.LOWER_T_LIP_LM,
-                    Fap.LOWER_T_LIP_RM, Fap.RAISE_B_LIP_LM, Fap.RAISE_B_LIP_RM,
-                    Fap.LOWER_T_MIDLIP_O, Fap.RAISE_B_MIDLIP_O, Fap.LOWER_T_LIP_LM_O,
-                    Fap.LOWER_T_LIP_RM_O, Fap.RAISE_B_LIP_LM_O, Fap.RAISE_B_LIP_RM_O)
+#: An expression's share of the lip-opening FAPs yields to a contact viseme, as Greta weighs
+#: speech against expression on the lips; its corners (the smile itself) stay.
 #: A pause longer than this rests at the neutral face until shortly before the next phoneme
 #: (recognise.HOLD_PAUSE is another rule: a recording's pauses shorter than it keep the
 #: mouth's shape).
@@ -65,10 +60,13 @@ class VisemeFrame:
     viseme_select2: Viseme
     viseme_blend: int
     faps: np.ndarray  # low-level FAP vector (index = FAP number), integer FAPU
+    touch: float | None = None  # coarticulation's own contact share; None: from the blend
 
     @property
     def contact(self) -> float:
-        """0-1: how much of the blend is a lip-contact viseme (/p b m/, /f v/)."""
+        """0-1: how much of the mouth is a lip-contact viseme (/p b m/, /f v/)."""
+        if self.touch is not None:
+            return self.touch
         w = self.viseme_blend / BLEND_MAX
         return (w if self.viseme_select1 in CONTACT_VISEMES else 0.0) + \
             ((1 - w) if self.viseme_select2 in CONTACT_VISEMES else 0.0)
@@ -164,13 +162,16 @@ class Animation:
                  fps: float | None = None):
         self.keys = keyframes(timeline, fps)
         self._times = [k.time for k in self.keys]
+        self._blend = coart.Blend(timeline, gestures.loudness, fps) \
+            if gestures.tween == "coarticulated" else None
         self.gestures, self.fps = gestures, fps
         self._changes = sorted(gestures.changes, key=lambda c: c.time)
         self.motion = head.Motion(gestures, timeline)
 
     def frame_at(self, t: float, index: int = 0) -> Frame:
         g = self.gestures
-        vis = viseme_at(self.keys, t, self._times)
+        vis = viseme_at(self.keys, t, self._times) if self._blend is None else \
+            VisemeFrame(*self._blend.frame_at(t))
         ex = expr.at(t, g.start, self._changes)
         brow = max((idle.brow_level(b, t) for b in g.brows), default=0.0)
         blink = idle.closure_at(g.blinks, t, self.fps)

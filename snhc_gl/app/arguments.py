@@ -174,6 +174,9 @@ def _speech_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _motion_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--tween", choices=("coarticulated", "linear"), default="coarticulated",
+                   help="the mouth between phones: coarticulated (dominance blending; default) "
+                        "or the paper's linear tweens (Eq. 1, Fig. 5)")
     p.add_argument("--head", choices=tuple(HEAD_STYLES), default="calm",
                    help="head motion: nods on stressed syllables, turns at phrase ends and "
                         "a slow sway (default calm)")
@@ -356,8 +359,8 @@ def options_of(args: argparse.Namespace, with_outputs: bool = True) -> SayOption
         parts["voice"] = Voice(args.rate, args.pitch, language_of(args))
     if hasattr(args, "expression"):
         parts["gestures"] = GestureOptions(expression.parse(args.expression),
-                                           not args.no_blinks, not args.no_brows, args.head,
-                                           args.gaze)
+                                           not args.no_blinks, not args.no_brows,
+                                           args.tween, args.head, args.gaze)
     parts["look"] = Look(arg("face"), arg("face_index", 0), arg("size"), arg("renderer", "gl"),
                          arg("background"), _place(arg("place")), arg("transparent", False))
     if with_outputs:

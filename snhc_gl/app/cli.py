@@ -201,7 +201,7 @@ def cmd_preview(args: argparse.Namespace) -> int:
     start = expression.parse(args.expression)
     from .preview import Preview
     app = Preview(face, start, args.seed, face_source=args.face, language=language_of(args),
-                  head=args.head, gaze=args.gaze)
+                  head=args.head, gaze=args.gaze, tween=args.tween)
     try:
         if args.text:
             app.speak(args.text)

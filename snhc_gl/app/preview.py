@@ -64,10 +64,11 @@ class Preview:
     def __init__(self, face: Face, start: expression.Expression = expression.NEUTRAL,
                  seed: int = 0, visible: bool = True, out=sys.stderr,
                  face_source: Path | None = None, language: str = languages.DEFAULT,
-                 head: str = "calm", gaze: str = "natural"):
+                 head: str = "calm", gaze: str = "natural", tween: str = "coarticulated"):
         """`face_source`: the --face the face came from, so that Ctrl+S renders the same;
         `language`: the one typed lines are spoken in (a /lang line changes it); `head`,
-        `gaze`: how the head and the eyes move, speaking and between utterances."""
+        `gaze`: how the head and the eyes move, speaking and between utterances; `tween`:
+        how the mouth goes from phone to phone."""
         import pyglet
 
         self.face, self.seed, self.out = face, seed, out
@@ -84,7 +85,7 @@ class Preview:
         self.last_time: float | None = None  # the utterance time of the last frame drawn
         self._fps_times: list[float] = []
         self._blinks = idle.blinks(seed, IDLE_SECONDS)
-        self.head, self.gaze = head, gaze
+        self.head, self.gaze, self.tween = head, gaze, tween
         rest = (Timed(SILENCE, 0.0, IDLE_SECONDS),)  # idling is one long pause
         nods, saccades, sway = plan_motion(seed, rest, IDLE_SECONDS, head, gaze)
         self._idle = Motion(Gestures(nods=nods, saccades=saccades, sway=sway, gaze=gaze), rest)
@@ -101,7 +102,8 @@ class Preview:
     # ---- speaking ----------------------------------------------------------------------
     def prepare(self, text: str) -> Utterance:
         perf = prepare(text, self.seed, Voice(language=self.language),
-                       GestureOptions(self.expression, head=self.head, gaze=self.gaze))
+                       GestureOptions(self.expression, tween=self.tween, head=self.head,
+                                      gaze=self.gaze))
         return Utterance.of(text, self.expression, perf)
 
     def speak(self, text: str) -> None:
@@ -143,7 +145,8 @@ class Preview:
         name = Path(f"snhc-gl-{datetime.now():%Y%m%d-%H%M%S}.mp4")
         pipeline.say(self.utterance.text, SayOptions(
             self.seed, voice=Voice(language=self.utterance.performance.language),
-            gestures=GestureOptions(self.utterance.start, head=self.head, gaze=self.gaze),
+            gestures=GestureOptions(self.utterance.start, tween=self.tween, head=self.head,
+                                    gaze=self.gaze),
             look=Look(self.face_source), targets=Targets(name)))
         print(f"saved {name}", file=self.out)
         return name

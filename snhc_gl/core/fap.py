@@ -180,6 +180,12 @@ def model_limits() -> tuple[np.ndarray, np.ndarray]:
     return lo, hi
 
 
+#: The FAPs that open the lips: the jaw, the inner and outer lip heights.
+LIP_OPENING_FAPS = (Fap.OPEN_JAW, Fap.LOWER_T_MIDLIP, Fap.RAISE_B_MIDLIP, Fap.LOWER_T_LIP_LM,
+                    Fap.LOWER_T_LIP_RM, Fap.RAISE_B_LIP_LM, Fap.RAISE_B_LIP_RM,
+                    Fap.LOWER_T_MIDLIP_O, Fap.RAISE_B_MIDLIP_O, Fap.LOWER_T_LIP_LM_O,
+                    Fap.LOWER_T_LIP_RM_O, Fap.RAISE_B_LIP_LM_O, Fap.RAISE_B_LIP_RM_O)
+
 #: (upper, lower) eyelid FAPs of each eye: together they can close the eye, no further.
 EYELID_FAPS = ((Fap.CLOSE_T_L_EYELID, Fap.CLOSE_B_L_EYELID),
                (Fap.CLOSE_T_R_EYELID, Fap.CLOSE_B_R_EYELID))

@@ -71,6 +71,18 @@ def _styles(start: str, changes, which: int):
     return lambda t: values[bisect.bisect_right(times, t)]
 
 
+def loudness_of(timeline: tuple[Timed, ...], samples: np.ndarray, rate: int) -> tuple[int, ...]:
+    """Each segment's loudness in whole dB from the median vowel's (its RMS); 0 for a
+    consonant or a pause (the jaw follows the syllables, which the vowels carry)."""
+    vowel = [s.symbol != SILENCE and is_vowel(s.symbol) for s in timeline]
+    rms = np.array([_prominence(samples, rate, s) if v else 0.0 for s, v in zip(timeline, vowel)])
+    if not any(vowel) or samples is None or not len(samples):
+        return tuple(0 for _ in timeline)
+    ref = max(float(np.median(rms[np.array(vowel)])), 1e-9)
+    return tuple(int(np.clip(round(20 * np.log10(max(r, 1e-9) / ref)), -40, 40)) if v else 0
+                 for r, v in zip(rms, vowel))
+
+
 def plan_nods(seed: int, timeline: tuple[Timed, ...], style_at,
               samples: np.ndarray | None = None, rate: int = 22050) -> list[Nod]:
     """Nods on stressed syllables and a turn at each phrase end (see the module), in the

@@ -107,6 +107,8 @@ class Gestures:
     saccades: tuple[Saccade, ...] = ()
     sway: Sway | None = None
     gaze: str = "none"  # the eyes: fixed in the head, on the "viewer", or "natural"
+    tween: str = "linear"  # the mouth between phones: Eq. 1's "linear" or "coarticulated"
+    loudness: tuple[int, ...] = ()  # each timeline segment's, dB from the median vowel's
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ from .. import ttp
 from ..animation import idle
 from ..core import expression as expr
 from ..core.errors import SnhcError
-from ..core.gestures import plan as plan_motion
+from ..core.gestures import loudness_of, plan as plan_motion
 from ..core.limits import MAX_RECORDING_SECONDS, MAX_UTTERANCE_SECONDS
 from ..core.performance import Gestures, Performance, Timed, word_starts
 from ..speech import languages, synth
@@ -51,6 +51,7 @@ class GestureOptions:
     expression: expr.Expression = expr.NEUTRAL  # at the start; inline tags change it
     blinks: bool = True
     brows: bool = True  # brow raises on stressed words
+    tween: str = "coarticulated"  # or the paper's "linear" (Eq. 1)
     head: str = "calm"  # core/gestures.HEAD_STYLES: none, calm, lively
     gaze: str = "natural"  # core/gestures.GAZE_STYLES: none, viewer, natural
 
@@ -100,7 +101,8 @@ def _from_recording(rec: Recording, seed: int, voice: Voice,
     tokens, timeline, timing = reader.time_recording(said, audio16k, duration, lang,
                                                      voice.rate_wpm, voice.pitch, str(rec.audio))
     return Performance(seed, tokens, timeline,
-                       plan_gestures(tokens, timeline, duration, seed, options, samples, rate),
+                       plan_gestures(tokens, timeline, duration, seed, options, samples, rate,
+                                     loud_nods=True),
                        len(samples), rate, timing, samples, lang.code)
 
 
@@ -172,7 +174,8 @@ def _from_tokens(tokens: tuple[ttp.Token, ...], seed: int, voice: Voice,
     lang = languages.find(voice.language)
     tokens, spoken = speak(tokens, lang, voice.rate_wpm, voice.pitch)
     return Performance(seed, tokens, spoken.phonemes,
-                       plan_gestures(tokens, spoken.phonemes, spoken.duration, seed, options),
+                       plan_gestures(tokens, spoken.phonemes, spoken.duration, seed, options,
+                                     spoken.samples, spoken.sample_rate),
                        len(spoken.samples), spoken.sample_rate, "synthesis", spoken.samples,
                        lang.code)
 
@@ -210,10 +213,12 @@ def fit_length(samples: np.ndarray, n: int) -> np.ndarray:
 
 def plan_gestures(tokens: tuple[ttp.Token, ...], timeline: tuple[Timed, ...],
                   duration: float, seed: int, options: GestureOptions,
-                  samples: np.ndarray | None = None, rate: int = synth.SAMPLE_RATE) -> Gestures:
+                  samples: np.ndarray | None = None, rate: int = synth.SAMPLE_RATE,
+                  loud_nods: bool = False) -> Gestures:
     """The expression script (start + inline tags), blinks, brow raises, the head's gestures
-    and sway and the eyes' saccades of an utterance (`samples`: a recording's audio, which
-    tells its loud syllables where its timeline has no stress marks)."""
+    and sway, the eyes' saccades, the tween and each vowel's loudness of an utterance
+    (`samples`: its audio; with `loud_nods`, a recording's, it also tells the loud syllables
+    to nod on, its timeline having no stress marks)."""
     first_phoneme = word_starts(timeline)
     speech_end = max((p.end for p in timeline if p.word_index >= 0), default=0.0)
     changes, styles = [], []
@@ -230,9 +235,10 @@ def plan_gestures(tokens: tuple[ttp.Token, ...], timeline: tuple[Timed, ...],
     content = {i for i, w in enumerate(ttp.words_of(tokens))
                if w.source != "weak form" and len(w.sounds) >= 3}
     nods, saccades, sway = plan_motion(seed, timeline, duration, options.head, options.gaze,
-                                       samples, rate, tuple(styles))
+                                       samples if loud_nods else None, rate, tuple(styles))
     return Gestures(
         start=options.expression, changes=tuple(changes),
         blinks=tuple(idle.blinks(seed, duration)) if options.blinks else (),
         brows=tuple(idle.brow_raises(seed, timeline, content)) if options.brows else (),
-        nods=nods, saccades=saccades, sway=sway, gaze=options.gaze)
+        nods=nods, saccades=saccades, sway=sway, gaze=options.gaze, tween=options.tween,
+        loudness=loudness_of(timeline, samples, rate) if samples is not None else ())

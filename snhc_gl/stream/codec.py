@@ -23,6 +23,7 @@ from ..core.phonetics import SILENCE, ipa_of, ipa_symbol, is_ipa, is_vowel
 from ..core.tokens import Pause, Sound, Token, Word
 from .arith import CodingError, Decoder, Encoder
 from .models import (BLINK, BROW, END, END_OF_WORD, EXPRESSION, GAZES, MAX_IPA_BYTES, NOD,
+                     TWEENS,
                      PART_ANIMATION, PART_PHONEMES, PART_TEXT, PAUSES, PHONE, PLANS, SACCADE,
                      SILENCE_EVENT, STRESSES, SYMBOLS, WORD, Models, duration_class, unzigzag,
                      zigzag)
@@ -76,6 +77,11 @@ def encode_utterance(u: Performance, sample_rate: int,
     enc.symbol(m.intensity, u.gestures.start.intensity, PART_ANIMATION)
     plan = _plan_of(u)
     enc.symbol(m.plan, plan, PART_ANIMATION)
+    loud = bool(g.loudness)
+    if loud and (len(g.loudness) != len(u.timeline) or any(
+            v for v, seg in zip(g.loudness, u.timeline) if not _voiced(seg.symbol))):
+        raise ValueError("the loudness is one value a timeline segment, 0 but for vowels")
+    enc.symbol(m.tween, 2 * TWEENS.index(g.tween) + loud, PART_ANIMATION)
     if not plan:
         enc.symbol(m.gaze, GAZES.index(g.gaze), PART_ANIMATION)
         enc.uint(m.lengths["sway"], 0 if g.sway is None else 1 + _tenths(g.sway.amplitude)
@@ -90,7 +96,7 @@ def encode_utterance(u: Performance, sample_rate: int,
     pauses = _pauses_before_words(u.tokens)
     words = [t for t in u.tokens if isinstance(t, Word)]
     pending = _timed_events(u.gestures, explicit=not plan)
-    word_index, prev_phone = -1, "^"
+    word_index, prev_phone, prev_loud = -1, "^", 0
     clock = 0
     for i, seg in enumerate(u.timeline):
         last = i == len(u.timeline) - 1
@@ -146,6 +152,9 @@ def encode_utterance(u: Performance, sample_rate: int,
             raise ValueError(f"the timeline has a gap or overlap at {seg.start}")
         enc.uint(m.duration[duration_class(seg.symbol, seg.stress)], end - start,
                  PART_PHONEMES)
+        if loud and _voiced(seg.symbol):
+            enc.uint(m.lengths["loud"], zigzag(g.loudness[i] - prev_loud), PART_ANIMATION)
+            prev_loud = g.loudness[i]
         clock = end
     event(END, PART_PHONEMES)
     enc.uint(m.lengths["end"], zigzag(u.samples - clock * sample_rate // 1000), PART_PHONEMES)
@@ -199,6 +208,11 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
     seed = dec.uint(m.lengths["seed"])
     start = _expression(dec.symbol(m.select), dec.symbol(m.intensity))
     plan = dec.symbol(m.plan)
+    tween, loud = divmod(dec.symbol(m.tween), 2)
+    if tween >= len(TWEENS):
+        raise CodingError("an unknown tween")
+    loudness: list[int] = []
+    prev_loud = 0
     if plan:
         gaze, sway = PLANS[plan - 1][1], None
     else:
@@ -272,6 +286,12 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
             words[-1][1].append(Sound(symbol, stress))
             prev_phone = symbol
         length = _bounded(dec.uint(m.duration[duration_class(symbol, stress)]))
+        if loud:
+            if _voiced(symbol):
+                prev_loud += unzigzag(dec.uint(m.lengths["loud"]))
+                if abs(prev_loud) > 99:
+                    raise CodingError(f"a loudness of {prev_loud} dB")
+            loudness.append(prev_loud if _voiced(symbol) else 0)
         timeline.append(Timed(symbol, clock / 1000, (clock + length) / 1000, word, stress, index))
         clock += length
         if clock > MAX_UTTERANCE_SECONDS * 1000:
@@ -292,8 +312,14 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
                                              *PLANS[plan - 1])
     return Performance(seed, tokens, timeline,
                        Gestures(start, tuple(changes), tuple(blinks), tuple(brows),
-                                tuple(nods), tuple(saccades), sway, gaze), samples,
+                                tuple(nods), tuple(saccades), sway, gaze, TWEENS[tween],
+                                tuple(loudness)), samples,
                        sample_rate, timing="synthesis")
+
+
+def _voiced(symbol: str) -> bool:
+    """Whether a segment carries a loudness (a vowel: the jaw's syllable)."""
+    return symbol != SILENCE and is_vowel(symbol)
 
 
 def _angle(dec: Decoder, m: Models) -> float:

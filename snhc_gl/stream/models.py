@@ -24,6 +24,7 @@ HEADS = tuple(planning.HEAD_STYLES)
 #: How an utterance's head gestures, saccades and sway are sent: 0, event by event; k > 0,
 #: as the plan of style PLANS[k - 1] (head, gaze), which the receiver makes again.
 PLANS = tuple((h, g) for h in HEADS for g in GAZES)
+TWEENS = ("linear", "coarticulated")
 PAUSES = (None, False, True)  # the pauses before a word: no more, short (comma), long (stop)
 END_OF_WORD = 256  # the text alphabet: bytes 0-255 (UTF-8), then this
 MAX_IPA_BYTES = 32  # one phoneme's IPA, UTF-8
@@ -52,9 +53,10 @@ class Models:
         self.select = Model(len(NAMES))
         self.intensity = Model(MAX_INTENSITY + 1)
         self.lengths = {p: lengths_model() for p in ("seed", "offset", "ramp", "blink", "brow",
-                                                    "end", "sway", "nod", "angle")}
+                                                    "end", "sway", "nod", "angle", "loud")}
         self.gaze = Model(len(GAZES))
         self.plan = Model(len(PLANS) + 1)
+        self.tween = Model(2 * len(TWEENS))  # the tween, and whether the vowels' loudness is sent
 
     def phone_after(self, prev: str) -> Model:
         if prev not in self.phone:
