@@ -131,5 +131,11 @@ def test_the_papers_linear_tweens_stay(tmp_path):
     frames = animate.animate(p.timeline, p.duration, 30, p.gestures)
     for f in frames:  # Eq. 1 exactly: each frame the blend of the keys around it
         assert animate.viseme_at(keys, f.time).viseme_blend == f.viseme.viseme_blend
-    assert main(["say", "Hi", "--tween", "linear", "--trace", str(tmp_path / "t.json")]) == 0
+    assert main(["say", "Hi, how are you?", "--tween", "linear", "--trace",
+                 str(tmp_path / "t.json")]) == 0
+    import json
+    phonemes = json.loads((tmp_path / "t.json").read_text())["phonemes"]
+    vowels = [p for p in phonemes if p["symbol"] in ("AY", "AW", "AA", "UW")]
+    assert vowels and all("loudness" in p for p in vowels)  # the trace shows the jaw's input
+    assert not any("loudness" in p for p in phonemes if p["symbol"] in ("HH", "_", "y", "r"))
     assert main(["say", "Hi", "--tween", "cubic", "--trace", str(tmp_path / "t.json")]) == 2

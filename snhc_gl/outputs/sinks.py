@@ -25,7 +25,7 @@ from ..animation import animate
 from ..animation.head import AU_PER_DEGREE, GAZE_FAPS, HEAD_FAPS
 from ..core.files import Outputs
 from ..core.performance import Timed
-from ..core.phonetics import SILENCE, ipa_of, shown, split_diphthong, viseme_of
+from ..core.phonetics import SILENCE, ipa_of, is_vowel, shown, split_diphthong, viseme_of
 from ..render import Placement
 from . import exporters
 from .video import FRAME_NAME, PNG_FRAMES, PNG_FRAMES_ALPHA, VideoWriter, container_of
@@ -272,11 +272,12 @@ def sinks_for(targets: Targets, outputs: Outputs, stage, take: Take):
             yield CueSink(outputs, target, take)
 
 
-def phoneme_entries(timeline: tuple[Timed, ...]) -> list[dict]:
+def phoneme_entries(timeline: tuple[Timed, ...], loudness: tuple[int, ...] = ()) -> list[dict]:
     """The trace's phoneme list: diphthongs as their two parts, each with its viseme; each
-    phoneme's symbol (Table 1 in US English, IPA in other languages) and its IPA."""
+    phoneme's symbol (Table 1 in US English, IPA in other languages) and its IPA; each
+    vowel's loudness (dB from the utterance's median vowel) where it was measured."""
     out = []
-    for seg in timeline:
+    for k, seg in enumerate(timeline):
         if seg.symbol == SILENCE:
             out.append({"symbol": SILENCE, "ipa": "", "viseme": 0, "start": round(seg.start, 6),
                         "end": round(seg.end, 6), "word": ""})
@@ -288,5 +289,7 @@ def phoneme_entries(timeline: tuple[Timed, ...]) -> list[dict]:
                      "end": round(end, 6), "word": seg.word, "stress": seg.stress}
             if len(parts) > 1:
                 entry["part"] = shown(part)
+            if k < len(loudness) and is_vowel(seg.symbol):
+                entry["loudness"] = loudness[k]
             out.append(entry)
     return out
