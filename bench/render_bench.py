@@ -177,7 +177,7 @@ def main() -> None:
                "gl, face mesh alone": both["gl, face mesh alone"]}
     moving = geometries(face, [f + head for f, head in zip(faps_list, head_faps(len(faps_list)))])
     results["gl, the head and eyes moving"] = fps(gl.render_frame, moving)
-    sharp.close()  # (closing a renderer leaves no context current: gl's last use is above)
+    sharp.close()
     alone.close()
     few = frames[:max(21, a.frames // 10)]
     results["cpu forward+NSAT"] = fps(CpuRenderer(face, face.size).render_frame, few, 2)

@@ -200,3 +200,17 @@ def test_a_transparent_head_is_the_same_face_matted_onto_nothing(tmp_path):
                         "-pix_fmt", "rgba", "-"], capture_output=True, check=True)
     first = np.frombuffer(r.stdout, np.uint8).reshape(300, 256, 4)
     assert first[:20, :20, 3].max() < 10 and first[150, 128, 3] > 245  # WebM keeps the alpha
+
+
+def test_two_renderers_on_one_thread_each_draw_their_own_frames():
+    face = default_face()
+    still = FrameGeometry.of(face, np.zeros(69))
+    a = GlRenderer(face, (256, 300))
+    first = a.render_frame(still).copy()
+    b = GlRenderer(face, (128, 150))  # its context is current from its creation
+    assert np.array_equal(a.render_frame(still), first)
+    small = b.render_frame(still).copy()
+    b.close()  # which leaves no context current
+    assert np.array_equal(a.render_frame(still), first)
+    assert small.shape == (150, 128, 4)
+    a.close()

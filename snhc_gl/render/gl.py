@@ -162,8 +162,12 @@ class GlRenderer:
         return tex
 
     def render_frame(self, geometry: FrameGeometry) -> np.ndarray:
-        self.draw(geometry)
-        self._fbo.read_into(self._pixels, components=4, alignment=1)
+        # Its own context made current for the frame (and the one before restored): a
+        # headless context is current on its thread from its creation, so a renderer made
+        # after this one would otherwise receive this one's draws.
+        with self.ctx:
+            self.draw(geometry)
+            self._fbo.read_into(self._pixels, components=4, alignment=1)
         return self._pixels
 
     def draw(self, geometry: FrameGeometry) -> None:
