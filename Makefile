@@ -31,5 +31,6 @@ bench: install
 	$(VENV)/bin/python bench/align_bench.py
 	$(VENV)/bin/python bench/batch_bench.py
 	$(VENV)/bin/python bench/head_bench.py
+	$(VENV)/bin/python bench/lips_bench.py
 
 .PHONY: install demo test bench
