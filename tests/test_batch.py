@@ -244,3 +244,13 @@ def test_a_transparent_job_writes_webm_with_alpha(tmp_path):
     assert job.names == ["head.webm", "head.json"] and not job.error
     got = batch.render_job(job.text, job.request, job.outputs, {})
     assert got["files"]["head.webm"][:4] == b"\x1a\x45\xdf\xa3"  # Matroska/WebM's EBML
+
+
+def test_a_job_line_chooses_the_head_the_eyes_and_the_tween(tmp_path):
+    (tmp_path / "jobs.jsonl").write_text(
+        '{"id": "a", "text": "Hi.", "head": "lively", "gaze": "viewer", "tween": "linear"}\n'
+        '{"id": "b", "text": "Hi.", "head": "wild"}\n', encoding="utf-8")
+    a, b = read_jobs(tmp_path / "jobs.jsonl")
+    g = a.request.gestures
+    assert (g.head, g.gaze, g.tween) == ("lively", "viewer", "linear") and not a.error
+    assert b.error and "--head" in b.error
