@@ -173,6 +173,12 @@ class Face:
         if len(face.names) != N_VERTICES or len(set(face.names)) != N_VERTICES:
             raise SnhcError(f"face model needs {N_VERTICES} distinct vertex names")
         validate_mesh(face.neutral, face.triangles, size, face.names)
+        if face.scene is not None and len(face.scene.triangles):
+            around = signed_areas(np.concatenate([face.neutral, face.scene.vertices]),
+                                  face.scene.triangles)
+            if np.any(np.abs(around) < 1e-3) or not (np.all(around > 0) or np.all(around < 0)):
+                raise SnhcError("face model: its scene layer has a triangle of no area or one "
+                                "flipped against the others; delete \"scene\" to have it built")
         if face.texture is not face.neutral:
             try:
                 validate_mesh(face.texture, face.triangles, size, face.names)
