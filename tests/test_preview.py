@@ -242,3 +242,15 @@ def test_the_status_line_captions_what_is_being_said(app):
     app.stop()  # done speaking: the caption goes
     app.step()
     assert "Captions" not in app.label.text
+
+
+def test_between_utterances_the_face_sways_and_looks_around(app):
+    def idle_at(t):
+        app._started = time.perf_counter() - t
+        return app.current_faps()
+    faps = np.array([idle_at(t) for t in np.arange(0.0, 60.0, 0.5)])
+    head = faps[:, [48, 49, 50]] / 1745.33  # degrees
+    assert 0.05 < np.abs(head).max() <= 4.0  # the sway, and a turn after the eyes
+    gaze = (faps[:, 23] + faps[:, 49]) / 1745.33
+    assert np.abs(gaze).max() > 3  # the eyes look away now and then
+    assert len({round(g, 1) for g in gaze}) > 5
