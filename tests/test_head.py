@@ -229,22 +229,23 @@ def test_tags_change_the_head_and_the_eyes_mid_text():
     assert main(["say", "[head wild] Hi", "--trace", "/dev/null"]) == 2
 
 
-def test_a_bad_scene_layer_in_a_face_file_is_one_line(tmp_path, capsys):
+def test_a_bad_scene_layer_in_a_face_file_is_one_line_or_built_anew(tmp_path, capsys):
     FACE.save(tmp_path / "f.face.json")
     (tmp_path / FACE.photo.name).write_bytes(FACE.photo.read_bytes())
     data = json.loads((tmp_path / "f.face.json").read_text())
     data["photo"] = FACE.photo.name
     t = data["scene"]["triangles"]
-    t[0] = [t[0][1], t[0][0], t[0][2]]  # one triangle flipped
+    t[0] = [t[0][1], t[0][0], t[0][2]]  # one triangle flipped (its vertices edited, say)
+    (tmp_path / "f.face.json").write_text(json.dumps(data))
+    from snhc_gl.face.model import Face
+    assert np.array_equal(Face.load(tmp_path / "f.face.json").scene.triangles,
+                          FACE.scene.triangles)  # a warning, and the scene built anew
+    data["scene"]["weights"][0] = 7  # out of 0-1: malformed
     (tmp_path / "f.face.json").write_text(json.dumps(data))
     assert main(["say", "Hi", "--face", str(tmp_path / "f.face.json"), "--trace",
                  str(tmp_path / "t.json")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "scene layer" in err[0] and not (tmp_path / "t.json").exists()
-    data["scene"]["weights"][0] = 7  # out of 0-1
-    (tmp_path / "f.face.json").write_text(json.dumps(data))
-    assert main(["say", "Hi", "--face", str(tmp_path / "f.face.json"), "--trace",
-                 str(tmp_path / "t.json")]) == 2
     del data["scene"]  # an older file: built
     (tmp_path / "f.face.json").write_text(json.dumps(data))
     assert main(["say", "Hi", "--face", str(tmp_path / "f.face.json"), "--trace",

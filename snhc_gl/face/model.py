@@ -11,6 +11,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
+import logging
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,6 +25,8 @@ from . import scene as scene_layer
 from .scene import HeadMotion
 from .meshfit import orientation
 from .shape import unfold, unstretch
+
+log = logging.getLogger("snhc_gl")
 
 N_VERTICES = 85
 #: The FACE.json format: 2 added "texture" (where each vertex is drawn from, when that is not
@@ -116,6 +119,14 @@ def validate_mesh(vertices: np.ndarray, triangles: np.ndarray, size: tuple[int, 
                         "outside it")
 
 
+def _fits(neutral: np.ndarray, scene: scene_layer.Scene) -> bool:
+    """Whether a scene's triangles round the face's vertices, none flat or flipped."""
+    if not len(scene.triangles):
+        return True
+    around = signed_areas(np.concatenate([neutral, scene.vertices]), scene.triangles)
+    return not np.any(np.abs(around) < 1e-3) and (np.all(around > 0) or np.all(around < 0))
+
+
 def signed_areas(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     return 0.5 * orientation(vertices, triangles)
 
@@ -173,12 +184,13 @@ class Face:
         if len(face.names) != N_VERTICES or len(set(face.names)) != N_VERTICES:
             raise SnhcError(f"face model needs {N_VERTICES} distinct vertex names")
         validate_mesh(face.neutral, face.triangles, size, face.names)
-        if face.scene is not None and len(face.scene.triangles):
-            around = signed_areas(np.concatenate([face.neutral, face.scene.vertices]),
-                                  face.scene.triangles)
-            if np.any(np.abs(around) < 1e-3) or not (np.all(around > 0) or np.all(around < 0)):
-                raise SnhcError("face model: its scene layer has a triangle of no area or one "
-                                "flipped against the others; delete \"scene\" to have it built")
+        if stored is not None and not _fits(face.neutral, stored):
+            # the face's vertices were edited and its stored scene no longer goes round
+            # them: the scene is built for the face as it is now
+            log.warning("the face model's scene layer does not fit its vertices (a flat or "
+                        "flipped triangle); using one built for them")
+            face = cls(face.photo, face.names, face.neutral, face.triangles, size, about,
+                       face.landmarks, None if face.texture is face.neutral else face.texture)
         if face.texture is not face.neutral:
             try:
                 validate_mesh(face.texture, face.triangles, size, face.names)
