@@ -119,14 +119,6 @@ def validate_mesh(vertices: np.ndarray, triangles: np.ndarray, size: tuple[int, 
                         "outside it")
 
 
-def _fits(neutral: np.ndarray, scene: scene_layer.Scene) -> bool:
-    """Whether a scene's triangles round the face's vertices, none flat or flipped."""
-    if not len(scene.triangles):
-        return True
-    around = signed_areas(np.concatenate([neutral, scene.vertices]), scene.triangles)
-    return not np.any(np.abs(around) < 1e-3) and (np.all(around > 0) or np.all(around < 0))
-
-
 def signed_areas(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     return 0.5 * orientation(vertices, triangles)
 
@@ -184,7 +176,7 @@ class Face:
         if len(face.names) != N_VERTICES or len(set(face.names)) != N_VERTICES:
             raise SnhcError(f"face model needs {N_VERTICES} distinct vertex names")
         validate_mesh(face.neutral, face.triangles, size, face.names)
-        if stored is not None and not _fits(face.neutral, stored):
+        if stored is not None and not stored.fits(face.neutral):
             # the face's vertices were edited and its stored scene no longer goes round
             # them: the scene is built for the face as it is now
             log.warning("the face model's scene layer does not fit its vertices (a flat or "

@@ -30,6 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .meshfit import orientation
+
 N_RAYS = 24
 SIDE, TOP, NECK, BAND = 0.35, 1.1, 0.3, 0.9  # in ES0
 BORDER_FADE = 0.5  # ES0
@@ -50,6 +52,13 @@ class Scene:
         return {"vertices": [[round(float(x), 3), round(float(y), 3)] for x, y in self.vertices],
                 "weights": [round(float(w), 4) for w in self.weights],
                 "triangles": self.triangles.tolist()}
+
+    def fits(self, neutral: np.ndarray) -> bool:
+        """Whether its triangles go round these face vertices, none flat or flipped."""
+        if not len(self.triangles):
+            return True
+        around = 0.5 * orientation(np.concatenate([neutral, self.vertices]), self.triangles)
+        return not np.any(np.abs(around) < 1e-3) and (np.all(around > 0) or np.all(around < 0))
 
     @classmethod
     def from_dict(cls, data: dict, n_face: int) -> Scene:
