@@ -73,9 +73,11 @@ def measure(lines: list[str], video: bool) -> dict:
         data += writer.utterance(u)
         seconds += u.duration
     data += writer.end()
-    got, _ = read_all(data)  # lossless: every utterance decodes to what was sent
-    assert [(u.timeline, u.gestures) for _, u in got] == \
-        [(u.timeline, u.gestures) for u in utterances]
+    got, _ = read_all(data)  # lossless: every utterance decodes to what was sent (the vowels'
+    # loudness left to the receiver to measure from the speech it makes again)
+    assert [(u.timeline, replace(u.gestures, loudness=None)) for _, u in got] == \
+        [(u.timeline, replace(u.gestures, loudness=None)) for u in utterances]
+    assert all(g.gestures.loudness is None for _, g in got)
     coded = sum(writer.cost.values())
     payload_bytes = sum(len(p) for p in _payloads(data))
     parts = {k: 8 * payload_bytes * v / coded / seconds for k, v in writer.cost.items()}

@@ -153,7 +153,13 @@ def spoken_words(u):
 
 
 def same(a, b):
-    """Two utterances that draw and sound the same (the words' sources aside)."""
+    """Two utterances that draw and sound the same (the words' sources aside): `a` received,
+    whose vowels' loudness may be left to measure from the speech made again (b's is)."""
+    from dataclasses import replace
+    from snhc_gl.core.gestures import loudness_of
+    if a.gestures.loudness is None and b.audio is not None and \
+            loudness_of(b.timeline, b.audio, b.sample_rate) == b.gestures.loudness:
+        b = replace(b, gestures=replace(b.gestures, loudness=None))
     return (a.timeline, a.gestures, a.samples, a.seed, spoken_words(a)) == \
         (b.timeline, b.gestures, b.samples, b.seed, spoken_words(b))
 

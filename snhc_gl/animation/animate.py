@@ -162,7 +162,7 @@ class Animation:
                  fps: float | None = None):
         self.keys = keyframes(timeline, fps)
         self._times = [k.time for k in self.keys]
-        self._blend = coart.Blend(timeline, gestures.loudness, fps) \
+        self._blend = coart.Blend(timeline, gestures.loudness or (), fps) \
             if gestures.tween == "coarticulated" else None
         self.gestures, self.fps = gestures, fps
         self._changes = sorted(gestures.changes, key=lambda c: c.time)

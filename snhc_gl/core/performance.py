@@ -108,7 +108,9 @@ class Gestures:
     sway: Sway | None = None
     gaze: str = "none"  # the eyes: fixed in the head, on the "viewer", or "natural"
     tween: str = "linear"  # the mouth between phones: Eq. 1's "linear" or "coarticulated"
-    loudness: tuple[int, ...] = ()  # each timeline segment's, dB from the median vowel's
+    #: each timeline segment's, dB from the median vowel's; None: to be measured from the
+    #: audio when it is made (a received utterance whose speech the receiver makes again)
+    loudness: tuple[int, ...] | None = ()
 
 
 @dataclass(frozen=True)

@@ -202,7 +202,9 @@ def _from_stream(header: Header, u: Performance) -> Performance:
         log.warning("the resynthesised speech differs from the sender's (another espeak-ng?);"
                     " the face follows the sender's timing")
         samples = fit_length(samples, u.samples)
-    return Performance(u.seed, u.tokens, u.timeline, u.gestures, u.samples,
+    gestures = u.gestures if u.gestures.loudness is not None else replace(
+        u.gestures, loudness=loudness_of(u.timeline, samples, header.sample_rate))
+    return Performance(u.seed, u.tokens, u.timeline, gestures, u.samples,
                        header.sample_rate, u.timing, samples, lang.code)
 
 

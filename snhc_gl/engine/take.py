@@ -64,7 +64,7 @@ def take_of(performances: Iterable[Performance], fps: float, wav: Path,
     phonemes = [{**e, "start": round(e["start"] + p.offset, 6),
                  "end": round(e["end"] + p.offset, 6)}
                 for p in parts for e in phoneme_entries(p.performance.timeline,
-                                                         p.performance.gestures.loudness)]
+                                                         p.performance.gestures.loudness or ())]
     cues = _cues(parts, text, fps, duration, sound_file) if text is not None else None
     return Take(fps, duration, first.seed, wav, phonemes, cues, frames, first.timing,
                 first.language), parts

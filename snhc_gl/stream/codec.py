@@ -61,10 +61,12 @@ def _tenths(degrees: float) -> int:
     return zigzag(t)
 
 
-def encode_utterance(u: Performance, sample_rate: int,
-                     ipa: bool = False) -> tuple[bytes, dict[str, float]]:
+def encode_utterance(u: Performance, sample_rate: int, ipa: bool = False,
+                     resynthesised: bool = False) -> tuple[bytes, dict[str, float]]:
     """The coded utterance, and the bits of information each part took; with `ipa` (a
-    language other than US English: Header.ipa) each phoneme as its IPA's bytes."""
+    language other than US English: Header.ipa) each phoneme as its IPA's bytes; with
+    `resynthesised` (the receiver makes the speech again, sample for sample) the vowels'
+    loudness is left for it to measure where that gives the same."""
     g = u.gestures
     if len(u.timeline) + len(g.blinks) + len(g.brows) + len(g.nods) + len(g.saccades) \
             > MAX_EVENTS or \
@@ -81,7 +83,11 @@ def encode_utterance(u: Performance, sample_rate: int,
     if loud and (len(g.loudness) != len(u.timeline) or any(
             v for v, seg in zip(g.loudness, u.timeline) if not _voiced(seg.symbol))):
         raise ValueError("the loudness is one value a timeline segment, 0 but for vowels")
-    enc.symbol(m.tween, 2 * TWEENS.index(g.tween) + loud, PART_ANIMATION)
+    measured = g.loudness is None or (loud and resynthesised and u.audio is not None and
+                                      planning.loudness_of(u.timeline, u.audio, u.sample_rate)
+                                      == g.loudness)
+    enc.symbol(m.tween, 3 * TWEENS.index(g.tween) + (2 if measured else loud), PART_ANIMATION)
+    loud = loud and not measured
     if not plan:
         enc.symbol(m.gaze, GAZES.index(g.gaze), PART_ANIMATION)
         enc.uint(m.lengths["sway"], 0 if g.sway is None else 1 + _tenths(g.sway.amplitude)
@@ -208,9 +214,10 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
     seed = dec.uint(m.lengths["seed"])
     start = _expression(dec.symbol(m.select), dec.symbol(m.intensity))
     plan = dec.symbol(m.plan)
-    tween, loud = divmod(dec.symbol(m.tween), 2)
+    tween, loud = divmod(dec.symbol(m.tween), 3)
     if tween >= len(TWEENS):
         raise CodingError("an unknown tween")
+    measured, loud = loud == 2, loud == 1
     loudness: list[int] = []
     prev_loud = 0
     if plan:
@@ -313,7 +320,7 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
     return Performance(seed, tokens, timeline,
                        Gestures(start, tuple(changes), tuple(blinks), tuple(brows),
                                 tuple(nods), tuple(saccades), sway, gaze, TWEENS[tween],
-                                tuple(loudness)), samples,
+                                None if measured else tuple(loudness)), samples,
                        sample_rate, timing="synthesis")
 
 

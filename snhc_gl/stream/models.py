@@ -56,7 +56,8 @@ class Models:
                                                     "end", "sway", "nod", "angle", "loud")}
         self.gaze = Model(len(GAZES))
         self.plan = Model(len(PLANS) + 1)
-        self.tween = Model(2 * len(TWEENS))  # the tween, and whether the vowels' loudness is sent
+        # the tween, and the vowels' loudness: none, sent, or measured by the receiver
+        self.tween = Model(3 * len(TWEENS))
 
     def phone_after(self, prev: str) -> Model:
         if prev not in self.phone:

@@ -51,7 +51,8 @@ class StreamWriter:
             out += self.header_packet()
         if self.header.recorded:
             out += self._audio(u)
-        payload, cost = encode_utterance(u, self.header.sample_rate, self.header.ipa)
+        payload, cost = encode_utterance(u, self.header.sample_rate, self.header.ipa,
+                                         resynthesised=not self.header.recorded)
         for part, bits in cost.items():
             self.cost[part] = self.cost.get(part, 0.0) + bits
         self.since_header = (self.since_header or 0.0) + u.samples / self.header.sample_rate
