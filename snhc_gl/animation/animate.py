@@ -34,8 +34,6 @@ from ..core.phonetics import SILENCE, Viseme, split_diphthong, viseme_of
 from . import coart, head, idle, sampling
 
 BILABIAL = Viseme.P_B_M  # its closure must be seen
-#: Visemes whose lip contact wins over an expression: /p b m/ and /f v/.
-CONTACT_VISEMES = (Viseme.P_B_M, Viseme.F_V)
 #: An expression's share of the lip-opening FAPs yields to a contact viseme, as Greta weighs
 #: speech against expression on the lips; its corners (the smile itself) stay.
 #: A pause longer than this rests at the neutral face until shortly before the next phoneme
@@ -68,8 +66,8 @@ class VisemeFrame:
         if self.touch is not None:
             return self.touch
         w = self.viseme_blend / BLEND_MAX
-        return (w if self.viseme_select1 in CONTACT_VISEMES else 0.0) + \
-            ((1 - w) if self.viseme_select2 in CONTACT_VISEMES else 0.0)
+        return (w if self.viseme_select1 in coart.CONTACTS else 0.0) + \
+            ((1 - w) if self.viseme_select2 in coart.CONTACTS else 0.0)
 
 
 @dataclass(frozen=True)
@@ -99,10 +97,8 @@ def keyframes(timeline: tuple[Timed, ...], fps: float | None = None) -> list[Key
         for sym, start, end in split_diphthong(seg.symbol, seg.start, seg.end):
             v = viseme_of(sym)
             if v == BILABIAL:
-                closed = sampling.on_a_frame(start, end, fps) if fps else start
+                closed, release = sampling.closure(start, end, fps)  # shut until the release
                 keys.append(Key(closed, v, pinned=True))
-                # shut until the plosive release
-                release = end - sampling.half_frame(fps) if fps else end
                 if release > closed + 1e-9:
                     keys.append(Key(release, v))
             else:

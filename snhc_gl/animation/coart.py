@@ -33,7 +33,7 @@ by 1 + LOUD_GAIN x its loudness in dB against the utterance's median vowel
 from __future__ import annotations
 
 import bisect
-import functools
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,6 +72,7 @@ PAUSE_RELAX, PAUSE_CLOSE = Dominance(0.5, 0.04, 0.04), Dominance(3.0, 0.04, 0.08
 #: The lower lip's FAPs, which /f v/ sets (loudness scales fap.LIP_OPENING_FAPS).
 LOWER_LIP = (Fap.OPEN_JAW, Fap.RAISE_B_MIDLIP, Fap.RAISE_B_LIP_LM, Fap.RAISE_B_LIP_RM,
              Fap.RAISE_B_MIDLIP_O, Fap.RAISE_B_LIP_LM_O, Fap.RAISE_B_LIP_RM_O)
+#: Visemes whose lip contact must be drawn and wins over an expression: /p b m/, /f v/.
 CONTACTS = (Viseme.P_B_M, Viseme.F_V)
 #: The mouth's FAPs: what a closure sets.
 MOUTH = tuple(range(3, 19)) + tuple(range(51, 61))
@@ -84,12 +85,6 @@ class Segment:
     viseme: Viseme
     dominance: Dominance
     gain: float = 1.0
-
-
-@functools.cache
-def _vowel_visemes() -> frozenset:
-    return frozenset({_V.AA_AH, _V.EH_AE_EY_HH, _V.IH_IY, _V.OW, _V.UH, _V.UW, _V.AX, _V.ER,
-                      _V.AO})
 
 
 def segments(timeline: tuple[Timed, ...], loudness: tuple[float, ...] = ()) -> list[Segment]:
@@ -105,11 +100,10 @@ def segments(timeline: tuple[Timed, ...], loudness: tuple[float, ...] = ()) -> l
             dom = PAUSE_RELAX if length <= RELAX_PAUSE and not ends else PAUSE_CLOSE
             out.append(Segment(seg.start, seg.end, _V.SILENCE, dom))
             continue
-        loud = loudness[k] if k < len(loudness) else 0.0
+        loud = loudness[k] if k < len(loudness) else 0.0  # 0 but for a vowel (loudness_of)
+        gain = float(np.clip(1 + LOUD_GAIN * loud, *LOUD_RANGE))
         for sym, start, end in split_diphthong(seg.symbol, seg.start, seg.end):
             v = viseme_of(sym)
-            gain = float(np.clip(1 + LOUD_GAIN * loud, *LOUD_RANGE)) \
-                if v in _vowel_visemes() else 1.0
             if out and out[-1].viseme == v and abs(out[-1].end - start) < 1e-9 and \
                     out[-1].gain == gain:
                 out[-1] = Segment(out[-1].start, end, v, out[-1].dominance, gain)
@@ -148,55 +142,59 @@ class Blend:
         self._hi = np.array([s.end for s in segs]) - edge
         self._lead = np.array([s.dominance.lead for s in segs])
         self._lag = np.array([s.dominance.lag for s in segs])
-        phones = [Segment(start, end, viseme_of(sym), VOWEL) for seg in timeline
-                  if seg.symbol != SILENCE
+        phones = [(start, end, viseme_of(sym)) for seg in timeline if seg.symbol != SILENCE
                   for sym, start, end in split_diphthong(seg.symbol, seg.start, seg.end)]
         self._holds = self._holds_of(phones, fps)  # each contact phone its own, unmerged
+        self._hold_starts = [h[0] for h in self._holds]
+        self._longest_hold = max((b - a for a, b, _ in self._holds), default=0.0)
         # a name held MIN_SHAPE is drawn on at least that long's whole frames
         self._labels = self._labels_of(MIN_SHAPE + (1 / fps if fps else 0.0))
 
     @staticmethod
-    def _holds_of(segs: list[Segment], fps: float | None) -> list[tuple[float, float, Viseme]]:
+    def _holds_of(phones: list[tuple[float, float, Viseme]], fps: float | None
+                  ) -> list[tuple[float, float, Viseme]]:
         """(from, to, viseme) where a contact viseme's lips are exactly its own: a bilabial
-        from a frame inside it to half a frame before its release (the must-hit rule of
-        animate.keyframes), /f v/ over its middle half (at least its frame)."""
+        over its closure (sampling.closure, the must-hit rule of animate.keyframes), /f v/
+        over its middle half (at least its frame)."""
         holds = []
-        for s in segs:
-            if s.viseme == _V.P_B_M:
-                closed = sampling.on_a_frame(s.start, s.end, fps) if fps else s.start
-                release = s.end - sampling.half_frame(fps) if fps else s.end
-                holds.append((closed, max(closed, release), s.viseme))
-            elif s.viseme == _V.F_V:
-                q = (s.end - s.start) / 4
-                touch = sampling.on_a_frame(s.start + q, s.end - q, fps) if fps else s.start + q
-                holds.append((min(touch, s.start + q), max(touch, s.end - q), s.viseme))
+        for start, end, v in phones:
+            if v == _V.P_B_M:
+                closed, release = sampling.closure(start, end, fps)
+                holds.append((closed, max(closed, release), v))
+            elif v == _V.F_V:
+                q = (end - start) / 4
+                touch = sampling.on_a_frame(start + q, end - q, fps) if fps else start + q
+                holds.append((min(touch, start + q), max(touch, end - q), v))
         return sorted(holds)
+
+    def _hold_at(self, t: float) -> Viseme | None:
+        """The contact held at t, if any (the earliest, where two meet)."""
+        lo = bisect.bisect_left(self._hold_starts, t - self._longest_hold - 1e-9)
+        hi = bisect.bisect_right(self._hold_starts, t + 1e-9)
+        return next((v for a, b, v in self._holds[lo:hi] if a - 1e-9 <= t <= b + 1e-9), None)
 
     def _labels_of(self, least: float) -> tuple[list[float], list[Viseme]]:
         """FAP 1's viseme over time: the most dominant shape on a 10 ms grid (a contact
-        names the frames it holds), each run shorter
-        than `least` given to its longer neighbour, the weakest shapes first (a contact's
-        kept), so that no shape's
-        name flickers through either."""
+        names the frames it holds), each run shorter than `least` given to its longer
+        neighbour, the weakest shapes first (a contact's kept), so that no shape's name
+        flickers through either."""
         if not self.segs:
             return [0.0], [_V.SILENCE]
         grid = np.arange(0.0, self.segs[-1].start, 0.01)
-        shaped = np.array([s.viseme not in (_V.P_B_M, _V.F_V) for s in self.segs])
+        shaped = np.array([s.viseme not in CONTACTS for s in self.segs])
         top = []
         for t in grid:  # a contact names the frames it holds (frame_at), a shape the rest
-            held = next((v for a, b, v in self._holds if a - 1e-9 <= t <= b + 1e-9), None)
+            held = self._hold_at(t)
             if held is not None:
                 top.append(held)
                 continue
             ids, w = self._weights(t + LEAD)
             w = np.where(shaped[ids], w, 0.0)
             top.append(self.segs[ids[int(np.argmax(w))]].viseme if w.any() else _V.SILENCE)
-        runs: list[list] = []  # [start, end, viseme]
-        for t, v in zip(grid, top):
-            if runs and runs[-1][2] == v:
-                runs[-1][1] = t + 0.01
-            else:
-                runs.append([t, t + 0.01, v])
+        runs = []  # [start, end, viseme]
+        for v, run in itertools.groupby(zip(grid, top), key=lambda tv: tv[1]):
+            times = [t for t, _ in run]
+            runs.append([times[0], times[-1] + 0.01, v])
         while True:
             def shape(j):  # a neighbour that is a shape, not a contact
                 return runs[j] if 0 <= j < len(runs) and runs[j][2] not in CONTACTS else None
@@ -246,14 +244,11 @@ class Blend:
         blend = max(int(round(BLEND_MAX * w1 / max(w1 + w2, 1e-9))), (BLEND_MAX + 1) // 2)
         if v2 == v1 or blend == BLEND_MAX:
             v2, blend = v1, BLEND_MAX
-        contact = float(sum(wi for i, wi in zip(ids, w)
-                            if self.segs[i].viseme in (_V.P_B_M, _V.F_V)) / total)
-        for start, end, v in self._holds:
-            if start - 1e-9 <= t <= end + 1e-9:
-                own = list(MOUTH if v == _V.P_B_M else LOWER_LIP)
-                faps = faps.copy()
-                faps[own] = table[v][own]
-                return v, v, BLEND_MAX, np.rint(faps), 1.0
-            if start > t:
-                break
+        held = self._hold_at(t)
+        if held is not None:
+            own = list(MOUTH if held == _V.P_B_M else LOWER_LIP)
+            faps[own] = table[held][own]
+            return held, held, BLEND_MAX, np.rint(faps), 1.0
+        contact = float(sum(wi for i, wi in zip(ids, w) if self.segs[i].viseme in CONTACTS)
+                        / total)
         return v1, v2, blend, np.rint(faps), contact

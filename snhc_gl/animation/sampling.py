@@ -52,6 +52,15 @@ def half_frame(fps: float) -> float:
     return 0.5 / fps
 
 
+def closure(start: float, end: float, fps: float | None) -> tuple[float, float]:
+    """When a bilabial in [start, end) shuts the lips and until when it holds them: from a
+    frame inside it (on_a_frame) to half a frame before its release, so that a frame draws
+    it however short it is; without a frame rate, its onset to its release."""
+    if not fps:
+        return start, end
+    return on_a_frame(start, end, fps), end - half_frame(fps)
+
+
 def whole_frame(fps: float) -> float:
     """The shortest hold that every sampling at `fps` draws at least once."""
     return 1.0 / fps + 1e-3
