@@ -171,7 +171,7 @@ class Animation:
         ex = expr.at(t, g.start, self._changes)
         brow = max((idle.brow_level(b, t) for b in g.brows), default=0.0)
         blink = idle.closure_at(g.blinks, t, self.fps)
-        moves = self.motion.faps_at(t, g.gaze)
+        moves = self.motion.faps_at(t)
         return Frame(index, t, vis, ex, blink, brow, layered(vis, ex, brow, blink, moves))
 
     def faps_at(self, t: float) -> np.ndarray:

@@ -45,13 +45,13 @@ class Motion:
     _WEIGHTS = (0.5, 0.33, 0.22)
     _AXES = (1.0, 1.0, 0.6)  # pitch, yaw, roll shares of the sway
 
-    def __init__(self, gestures: Gestures, timeline: tuple[Timed, ...], gaze: bool = True):
+    def __init__(self, gestures: Gestures, timeline: tuple[Timed, ...]):
         self.nods = sorted(gestures.nods, key=lambda n: n.start)
         self._nod_starts = [n.start for n in self.nods]
         self._longest = max((n.length for n in self.nods), default=0.0)
         self.saccades = sorted(gestures.saccades, key=lambda s: s.time)
         self._times = [s.time for s in self.saccades]
-        self.sway = gestures.sway
+        self.sway, self.eyes = gestures.sway, gestures.gaze
         self.pauses = speech_pauses(timeline)
         if self.sway is not None:
             rng = np.random.default_rng([self.sway.seed, 5])
@@ -99,12 +99,12 @@ class Motion:
         ease = u * u * u * (10 - 15 * u + 6 * u * u)  # minimum jerk
         return (before[0] + (s.yaw - before[0]) * ease, before[1] + (s.pitch - before[1]) * ease)
 
-    def faps_at(self, t: float, eyes: str = "natural") -> dict[int, float]:
+    def faps_at(self, t: float) -> dict[int, float]:
         """FAPs 48-50 (the head) and 23-26 (the eyeballs: the gaze less the head's turn;
-        none when `eyes` is "none")."""
+        none when the gestures' gaze is "none", the eyes fixed in the head)."""
         pitch, yaw, roll = self.head_at(t)
         out = {Fap.HEAD_PITCH: pitch, Fap.HEAD_YAW: yaw, Fap.HEAD_ROLL: roll}
-        if eyes != "none":
+        if self.eyes != "none":
             g_yaw, g_pitch = self.gaze_at(t)
             for f in (Fap.YAW_L_EYEBALL, Fap.YAW_R_EYEBALL):
                 out[f] = g_yaw - yaw

@@ -165,7 +165,7 @@ class Preview:
         now = (time.perf_counter() - self._started) % IDLE_SECONDS
         closure = idle.closure_at(self._blinks, now)
         return animate.layered(animate.REST, self.expression, 0.0, closure,
-                               self._idle.faps_at(now, self.gaze))
+                               self._idle.faps_at(now))
 
     def on_draw(self) -> None:
         faps = self.current_faps()

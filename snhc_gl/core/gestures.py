@@ -49,6 +49,11 @@ HEAD_STYLES: dict[str, HeadStyle | None] = {
 GAZE_STYLES = ("none", "viewer", "natural")
 
 
+def carries_loudness(symbol: str) -> bool:
+    """Whether a timeline segment has a loudness of its own: a vowel (the jaw's syllable)."""
+    return symbol != SILENCE and is_vowel(symbol)
+
+
 def speech_pauses(timeline: tuple[Timed, ...]) -> list[tuple[float, float]]:
     return [(s.start, s.end) for s in timeline
             if s.symbol == SILENCE and s.end - s.start >= PHRASE_PAUSE]
@@ -74,7 +79,7 @@ def _styles(start: str, changes, which: int):
 def loudness_of(timeline: tuple[Timed, ...], samples: np.ndarray, rate: int) -> tuple[int, ...]:
     """Each segment's loudness in whole dB from the median vowel's (its RMS); 0 for a
     consonant or a pause (the jaw follows the syllables, which the vowels carry)."""
-    vowel = [s.symbol != SILENCE and is_vowel(s.symbol) for s in timeline]
+    vowel = [carries_loudness(s.symbol) for s in timeline]
     rms = np.array([_prominence(samples, rate, s) if v else 0.0 for s, v in zip(timeline, vowel)])
     if not any(vowel) or samples is None or not len(samples):
         return tuple(0 for _ in timeline)
@@ -127,7 +132,7 @@ def plan_nods(seed: int, timeline: tuple[Timed, ...], style_at,
                        round(float(rng.uniform(-0.5, 0.5)), 1),
                        round(side * float(rng.uniform(*style.turn)), 1),
                        round(side * float(rng.uniform(*style.tilt)), 1)))
-    return sorted(out, key=lambda n: n.start)
+    return out  # (plan sorts them with the rest)
 
 
 def plan_saccades(seed: int, timeline: tuple[Timed, ...], duration: float, gaze_at

@@ -25,7 +25,8 @@ from ..animation import animate
 from ..animation.head import AU_PER_DEGREE, GAZE_FAPS, HEAD_FAPS
 from ..core.files import Outputs
 from ..core.performance import Timed
-from ..core.phonetics import SILENCE, ipa_of, is_vowel, shown, split_diphthong, viseme_of
+from ..core.gestures import carries_loudness
+from ..core.phonetics import SILENCE, ipa_of, shown, split_diphthong, viseme_of
 from ..render import Placement
 from . import exporters
 from .video import FRAME_NAME, PNG_FRAMES, PNG_FRAMES_ALPHA, VideoWriter, container_of
@@ -289,7 +290,7 @@ def phoneme_entries(timeline: tuple[Timed, ...], loudness: tuple[int, ...] = ())
                      "end": round(end, 6), "word": seg.word, "stress": seg.stress}
             if len(parts) > 1:
                 entry["part"] = shown(part)
-            if k < len(loudness) and is_vowel(seg.symbol):
+            if k < len(loudness) and carries_loudness(seg.symbol):
                 entry["loudness"] = loudness[k]
             out.append(entry)
     return out

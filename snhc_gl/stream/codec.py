@@ -1,18 +1,20 @@
-"""What one utterance is on the wire, and back: the stream header and the arithmetic-coded
-utterance (docs/stream.md has the byte-by-byte layout).
+"""What one utterance is on the wire, and back: the arithmetic-coded utterance (the header is
+header.py's; docs/stream.md has the byte-by-byte layout).
 
 An utterance is sent as timed events, not frames: each word (its text, and the pause
 before it), each phoneme (Table 1 symbol, stress, duration in ms), each silence, and the
 expression changes, blinks, brow raises, head gestures and saccades at millisecond offsets
-into the phoneme or silence they fall in (angles in tenths of a degree). Everything the receiver draws follows from these with the same code
-the sender used, and its speech from the phonemes with the same espeak-ng
-settings, so nothing is lost.
+into the phoneme or silence they fall in (angles in tenths of a degree), or as the plan
+the receiver makes again. Everything the receiver draws follows from these with the same
+code the sender used, and its speech from the phonemes with the same espeak-ng settings, so
+nothing is lost.
 """
 
 from __future__ import annotations
 
 
 from ..core import gestures as planning
+from ..core.gestures import carries_loudness
 from ..core.errors import SnhcError
 from ..core.expression import Change, Expression
 from ..core.limits import (MAX_EVENTS, MAX_EVENT_MS, MAX_UTTERANCE_SECONDS, MAX_WORD_BYTES,
@@ -81,7 +83,7 @@ def encode_utterance(u: Performance, sample_rate: int, ipa: bool = False,
     enc.symbol(m.plan, plan, PART_ANIMATION)
     loud = bool(g.loudness)
     if loud and (len(g.loudness) != len(u.timeline) or any(
-            v for v, seg in zip(g.loudness, u.timeline) if not _voiced(seg.symbol))):
+            v for v, seg in zip(g.loudness, u.timeline) if not carries_loudness(seg.symbol))):
         raise ValueError("the loudness is one value a timeline segment, 0 but for vowels")
     measured = g.loudness is None or (loud and resynthesised and u.audio is not None and
                                       planning.loudness_of(u.timeline, u.audio, u.sample_rate)
@@ -158,7 +160,7 @@ def encode_utterance(u: Performance, sample_rate: int, ipa: bool = False,
             raise ValueError(f"the timeline has a gap or overlap at {seg.start}")
         enc.uint(m.duration[duration_class(seg.symbol, seg.stress)], end - start,
                  PART_PHONEMES)
-        if loud and _voiced(seg.symbol):
+        if loud and carries_loudness(seg.symbol):
             enc.uint(m.lengths["loud"], zigzag(g.loudness[i] - prev_loud), PART_ANIMATION)
             prev_loud = g.loudness[i]
         clock = end
@@ -294,11 +296,11 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
             prev_phone = symbol
         length = _bounded(dec.uint(m.duration[duration_class(symbol, stress)]))
         if loud:
-            if _voiced(symbol):
+            if carries_loudness(symbol):
                 prev_loud += unzigzag(dec.uint(m.lengths["loud"]))
                 if abs(prev_loud) > 99:
                     raise CodingError(f"a loudness of {prev_loud} dB")
-            loudness.append(prev_loud if _voiced(symbol) else 0)
+            loudness.append(prev_loud if carries_loudness(symbol) else 0)
         timeline.append(Timed(symbol, clock / 1000, (clock + length) / 1000, word, stress, index))
         clock += length
         if clock > MAX_UTTERANCE_SECONDS * 1000:
@@ -322,11 +324,6 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
                                 tuple(nods), tuple(saccades), sway, gaze, TWEENS[tween],
                                 None if measured else tuple(loudness)), samples,
                        sample_rate, timing="synthesis")
-
-
-def _voiced(symbol: str) -> bool:
-    """Whether a segment carries a loudness (a vowel: the jaw's syllable)."""
-    return symbol != SILENCE and is_vowel(symbol)
 
 
 def _angle(dec: Decoder, m: Models) -> float:
