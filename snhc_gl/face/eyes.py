@@ -22,11 +22,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from .affine import polygon_mask
-from .model import EYE_LOOPS, PUPILS, Face, load_photo
+from .lips import pixels_of
+from .model import EYE_LOOPS, PUPILS, Face
 
 IRIS_SHARE = 0.21  # iris radius / eye width
 MIN_OPENING = 3.0  # photo pixels between the lids
 BEHIND = 1.15  # the part of the iris radius filled in behind it
+LUMA = np.array([0.299, 0.587, 0.114])  # a pixel's brightness from its RGB (Rec. 601)
 
 
 @dataclass(frozen=True)
@@ -40,11 +42,11 @@ class PhotoEye:
     radius: float
 
 
-def _darkest_disc(grey: np.ndarray, opening: np.ndarray, xs: np.ndarray, y: float,
+def _darkest_disc(photo: np.ndarray, opening: np.ndarray, xs: np.ndarray, y: float,
                   r: float) -> float:
     """The x (among xs) whose disc of radius r at height y is darkest inside the opening."""
     ys, xx = np.nonzero(opening)
-    px, py, value = xx + 0.5, ys + 0.5, grey[ys, xx]
+    px, py, value = xx + 0.5, ys + 0.5, photo[ys, xx, :3].astype(float) @ LUMA
     best, best_x = np.inf, float(xs[len(xs) // 2])
     for x in xs:
         inside = (px - x) ** 2 + (py - y) ** 2 <= r * r
@@ -67,14 +69,13 @@ def find(photo: np.ndarray, points: np.ndarray, loop: tuple[int, ...], pupil: in
     opening = polygon_mask(polygon, photo.shape[:2])
     if opening.sum() < 8:
         return None
-    grey = photo[..., :3].astype(float) @ np.array([0.299, 0.587, 0.114])
     r = IRIS_SHARE * width
     lo, hi = sorted((corners[0][0], corners[1][0]))
     xs = np.arange(lo + 0.6 * r, hi - 0.6 * r + 1e-9, 0.5)
     if not len(xs):
         xs = np.array([(lo + hi) / 2])
     y = float(points[pupil][1])
-    return PhotoEye(tuple(loop), pupil, np.array([_darkest_disc(grey, opening, xs, y, r), y]),
+    return PhotoEye(tuple(loop), pupil, np.array([_darkest_disc(photo, opening, xs, y, r), y]),
                     r)
 
 
@@ -87,7 +88,7 @@ def _fill_behind(photo: np.ndarray, eye: PhotoEye, polygon: np.ndarray) -> None:
     cx, cy = eye.iris
     reach = BEHIND * eye.radius
     colours = photo[ys, xs].astype(float)
-    bright = colours @ np.array([0.299, 0.587, 0.114])
+    bright = colours @ LUMA
     lo, hi = np.quantile(bright, [0.6, 0.95])
     sclera = (bright >= lo) & (bright <= hi)  # the white of the eye, not its glints
     fallback = np.median(colours[sclera], 0) if sclera.any() else np.median(colours, 0)
@@ -118,7 +119,7 @@ def _fill_behind(photo: np.ndarray, eye: PhotoEye, polygon: np.ndarray) -> None:
 def of_face(face: Face) -> tuple[PhotoEye | None, PhotoEye | None]:
     """The face's two eyes (right, left) as its photo shows them; None for one without an
     eye layer."""
-    photo = np.asarray(load_photo(face.photo))
+    photo, _ = pixels_of(face)
     return tuple(find(photo, face.texture, tuple(face.index[n] for n in loop),
                       face.index[pupil]) for loop, pupil in zip(EYE_LOOPS, PUPILS))
 

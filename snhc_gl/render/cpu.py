@@ -335,7 +335,7 @@ class CpuRenderer:
             return np.zeros(frame.shape[:2], bool)
         hit = self._sample_back(frame, self.placement.apply(eyes.plates), eyes.plate_texels,
                                 self._photo, False)
-        split = np.array([[0, 1, 2], [0, 2, 3]])
+        split = np.array(QUAD_TRIANGLES)
         self._sample_back(frame, self.placement.apply(eyes.irises[:, split].reshape(-1, 3, 2)),
                           eyes.iris_texels[:, split].reshape(-1, 3, 2), self._atlas, True)
         return hit

@@ -12,13 +12,14 @@ and within the middle half of the lids' gap), so it never leaves it.
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ..core.fap import Fap
 from ..face import eyes as photo_eyes
-from ..face.model import Face, load_photo
+from ..face.lips import pixels_of
+from ..face.model import Face
 
 EYEBALL = 0.45  # its radius / the eye's width
 PLATE = 1.6  # how far past the opening (from its centre) the sclera is drawn
@@ -75,7 +76,7 @@ def iris_atlas(face: Face) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
     """The photo's irises side by side as RGBA (alpha: the disc, its edge a pixel soft), and
     each one's corners in it (atlas pixels). The disc carries a rim of the white around
     the iris, taken out of the photo with it."""
-    photo = np.asarray(load_photo(face.photo))
+    photo, _ = pixels_of(face)
     h, w = photo.shape[:2]
     patches, boxes, at = [], [], 0
     for _, eye in layered_eyes(face):
@@ -101,40 +102,52 @@ def _fan(polygon: np.ndarray, scale: float) -> np.ndarray:
     return np.array([[c, ring[i], ring[(i + 1) % len(ring)]] for i in range(len(ring))])
 
 
-def eye_layer(face: Face, local: np.ndarray, faps: np.ndarray, move=None) -> EyeLayer:
-    """The eye layer of a frame whose vertices, before the head's motion, are `local`;
-    `move` carries points with the head."""
-    plates, texels, irises, iris_texels, centres, pupils = [], [], [], [], [], []
-    boxes = iris_atlas(face)[1]
-    for (k, eye), box in zip(layered_eyes(face), boxes):
+@functools.cache
+def _at_rest(face: Face) -> tuple[EyeLayer, tuple[tuple[int, photo_eyes.PhotoEye, float], ...]]:
+    """The face's eye layer at rest, and each layered eye's (index in EYE_LOOPS, the eye,
+    its eyeball's radius): what every frame's layer starts from."""
+    plates, texels, irises, boxes, balls = [], [], [], iris_atlas(face)[1], []
+    for k, eye in layered_eyes(face):
         rest = face.neutral[list(eye.loop)]
-        plate = _fan(rest, PLATE)
-        plates.append(plate)
+        plates.append(_fan(rest, PLATE))
         texels.append(_fan(face.texture[list(eye.loop)], PLATE))
-        width = float(np.linalg.norm(rest[len(rest) // 2 + 1] - rest[0]))
-        ball = EYEBALL * width
-        q = eye.iris + ball * np.array([np.sin(faps[_YAW[k]] * 1e-5),
-                                        np.sin(faps[_PITCH[k]] * 1e-5)])
-        now = local[list(eye.loop)]
-        lo, hi = now[:, 0].min() + 0.7 * eye.radius, now[:, 0].max() - 0.7 * eye.radius
-        q[0] = np.clip(q[0], min(lo, hi), max(lo, hi))
-        top, bottom = now[2, 1], now[-1, 1]
-        gap = max(bottom - top, 0.0)
-        q[1] = np.clip(q[1], top + 0.25 * gap, bottom - 0.25 * gap)
         x0, y0, side = _patch(eye)
-        corners = np.array([[x0, y0], [x0 + side, y0], [x0 + side, y0 + side], [x0, y0 + side]],
-                           float)
-        irises.append(corners + (q - eye.iris))
-        iris_texels.append(box)
-        centres.append(q)
-        pupils.append(eye.pupil)
+        irises.append(np.array([[x0, y0], [x0 + side, y0], [x0 + side, y0 + side],
+                                [x0, y0 + side]], float))
+        balls.append((k, eye, EYEBALL * float(np.linalg.norm(rest[len(rest) // 2 + 1] - rest[0]))))
     if not plates:
         empty = np.zeros((0, 3, 2))
         return EyeLayer(empty, empty, np.zeros((0, 4, 2)), np.zeros((0, 4, 2)),
-                        np.zeros((0, 2)), ())
+                        np.zeros((0, 2)), ()), ()
     layer = EyeLayer(np.concatenate(plates), np.concatenate(texels), np.array(irises),
-                     np.array(iris_texels), np.array(centres), tuple(pupils))
+                     np.array(boxes), np.array([e.iris for _, e, _ in balls]),
+                     tuple(e.pupil for _, e, _ in balls))
+    return layer, tuple(balls)
+
+
+def _iris_at(eye: photo_eyes.PhotoEye, k: int, ball: float, local: np.ndarray,
+             faps: np.ndarray) -> np.ndarray:
+    """Where the iris's centre is, turned by the eyeball FAPs and kept inside the opening
+    whose lids are at `local`."""
+    q = eye.iris + ball * np.array([np.sin(faps[_YAW[k]] * 1e-5),
+                                    np.sin(faps[_PITCH[k]] * 1e-5)])
+    now = local[list(eye.loop)]
+    lo, hi = now[:, 0].min() + 0.7 * eye.radius, now[:, 0].max() - 0.7 * eye.radius
+    q[0] = np.clip(q[0], min(lo, hi), max(lo, hi))
+    top, bottom = now[2, 1], now[-1, 1]
+    gap = max(bottom - top, 0.0)
+    q[1] = np.clip(q[1], top + 0.25 * gap, bottom - 0.25 * gap)
+    return q
+
+
+def eye_layer(face: Face, local: np.ndarray, faps: np.ndarray, move=None) -> EyeLayer:
+    """The eye layer of a frame whose vertices, before the head's motion, are `local`;
+    `move` carries points with the head."""
+    rest, eyes = _at_rest(face)
+    if not eyes:
+        return rest
+    centres = np.array([_iris_at(eye, k, ball, local, faps) for k, eye, ball in eyes])
+    irises = rest.irises + (centres - rest.centres)[:, None, :]
     if move is None:
-        return layer
-    return EyeLayer(move(layer.plates), layer.plate_texels, move(layer.irises),
-                    layer.iris_texels, move(layer.centres), layer.pupils)
+        return replace(rest, irises=irises, centres=centres)
+    return replace(rest, plates=move(rest.plates), irises=move(irises), centres=move(centres))

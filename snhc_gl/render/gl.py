@@ -225,7 +225,7 @@ class GlRenderer:
         pw, ph = self.face.size
         plate = np.concatenate([eyes.plates.reshape(-1, 2), eyes.plate_texels.reshape(-1, 2)
                                 / [pw, ph], np.ones((3 * self._n_plate, 1))], 1)
-        split = [0, 1, 2, 0, 2, 3]
+        split = _QUAD_INDEX
         iris = np.concatenate([eyes.irises[:, split].reshape(-1, 2),
                                eyes.iris_texels[:, split].reshape(-1, 2) / self._atlas_size,
                                np.ones((6 * self._n_iris, 1))], 1)
