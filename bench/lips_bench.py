@@ -15,6 +15,7 @@
 
 from __future__ import annotations
 
+import itertools
 import sys
 import tempfile
 import time
@@ -46,15 +47,8 @@ def flicker(perf, frames) -> tuple[float, float]:
     step = np.sign(np.round(np.diff(gap), 3))
     turns = [k for k in range(1, len(step)) if step[k] and step[k - 1] and step[k] != step[k - 1]]
     close = sum(1 for a, b in zip(turns, turns[1:]) if b - a < 2)
-    sel = [f.viseme.viseme_select1 for f in frames]
-    runs, n = [], 1
-    for a, b in zip(sel, sel[1:]):
-        if a == b:
-            n += 1
-        else:
-            runs.append((a, n))
-            n = 1
-    runs.append((sel[-1], n))
+    runs = [(v, len(list(g))) for v, g in itertools.groupby(f.viseme.viseme_select1
+                                                               for f in frames)]
     contact = (1, 2)  # /p b m/ and /f v/ must show, however short; a shape between two may too
     short = sum(1 for k, (v, r) in enumerate(runs) if r / FPS < 0.07 and v not in contact and
                 not (0 < k < len(runs) - 1 and runs[k - 1][0] in contact and

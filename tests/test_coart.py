@@ -1,6 +1,7 @@
 """Coarticulation (issue 26): dominance blending of the mouth's targets, with the rules a
 viewer notices, and loudness driving the jaw; the paper's linear tweens kept."""
 
+import itertools
 from pathlib import Path
 
 import numpy as np
@@ -60,14 +61,8 @@ def test_f_and_v_put_the_lower_lip_to_the_upper_teeth(story):
 
 def test_no_shape_shorter_than_70_ms_flickers_through(story):
     frames = animate.animate(story.timeline, story.duration, 30, story.gestures)
-    sel = [f.viseme.viseme_select1 for f in frames]
-    runs, n = [], 1
-    for a, b in zip(sel, sel[1:]):
-        if a == b:
-            n += 1
-        else:
-            runs.append((a, n))
-            n = 1
+    runs = [(v, len(list(g))) for v, g in itertools.groupby(f.viseme.viseme_select1
+                                                               for f in frames)]
     contacts = {Viseme.P_B_M, Viseme.F_V}  # which must show, however short
     short = [k for k, (v, n) in enumerate(runs) if n / 30 < coart.MIN_SHAPE
              and v not in contacts and 0 < k < len(runs) - 1]
