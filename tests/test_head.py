@@ -250,3 +250,24 @@ def test_a_bad_scene_layer_in_a_face_file_is_one_line_or_built_anew(tmp_path, ca
     (tmp_path / "f.face.json").write_text(json.dumps(data))
     assert main(["say", "Hi", "--face", str(tmp_path / "f.face.json"), "--trace",
                  str(tmp_path / "t.json")]) == 0
+
+
+def test_a_head_at_the_photos_edge_leaves_the_border_still(tmp_path):
+    """The photo cut just above the hat: the head's outline would reach past the border, so
+    it is kept inside it, and no pixel of the border moves."""
+    from snhc_gl.face.model import Face
+    photo = Image.open(FACE.photo).convert("RGB")
+    top = int(FACE.neutral[:, 1].min()) - 25  # 25 px above the face's outer ring
+    photo.crop((0, top, photo.width, photo.height)).save(tmp_path / "cut.png")
+    face = Face.from_parts(tmp_path / "cut.png", FACE.names, FACE.neutral - [0, top],
+                           FACE.triangles)
+    assert face.scene.vertices[:, 1].min() >= 3 - 1e-9  # inside the still margin
+    pixels = np.asarray(Image.open(tmp_path / "cut.png")).astype(int)
+    r = GlRenderer(face, face.size)
+    try:
+        for faps in extremes():
+            frame = r.render_frame(FrameGeometry.of(face, faps))[..., :3].astype(int)
+            assert np.array_equal(frame[:3], pixels[:3]) and \
+                np.array_equal(frame[:, :3], pixels[:, :3])
+    finally:
+        r.close()

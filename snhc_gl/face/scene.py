@@ -18,7 +18,8 @@ eye separation ES0:
 A ring vertex is kept inside the photo, STILL_MARGIN pixels off its border (no triangle
 reaches those pixels: they are the photo's, always), and its share of the head's motion
 falls to 0 within 0.5 ES0 of the border, so the border never moves even where the head
-touches it.
+touches it; only where the face's own ring comes within MIN_BAND (0.25 ES0) of the border
+(a face the photo cuts) do the rings go past it, and the border moves with the face there.
 Triangles: the face's ring and `H` stitched by angle, `H` and `B` by quads. Indices below 85
 are the face's vertices, from 85 the scene's.
 """
@@ -36,6 +37,7 @@ N_RAYS = 24
 SIDE, TOP, NECK, BAND = 0.35, 1.1, 0.3, 0.9  # in ES0
 BORDER_FADE = 0.5  # ES0
 STILL_MARGIN = 3.0  # photo pixels along its border that no triangle reaches: they never move
+MIN_BAND = 0.25  # ES0: the least band kept between the face's ring and the border
 
 
 @dataclass(frozen=True, eq=False)
@@ -151,11 +153,13 @@ def build(ring: np.ndarray, ring_ids: list[int], es0: float, size: tuple[int, in
         up, down = max(0.0, -u[1]), max(0.0, u[1])
         r_face = _ray_exit(ring, c, u)
         border = _to_border(inside_c, u, size, STILL_MARGIN) + float(np.dot(inside_c - c, u))
+        # each ring inside the one beyond it, and both inside the photo's still margin where
+        # a band of MIN_BAND is left there beyond the face's own ring (a face the border cuts
+        # moves its border with it: a thinner band would fold)
         r_head = r_face + es0 * (SIDE + (TOP - SIDE) * up - (SIDE - NECK) * down)
-        r_still = r_head + BAND * es0
-        r_still = max(min(r_still, border), r_head + 2.0)
-        r_head = max(min(r_head, r_still - 2.0), r_face + 1.0)
-        r_still = max(r_still, r_head + 2.0)
+        if border - 2.0 >= r_face + MIN_BAND * es0:
+            r_head = min(r_head, border - 2.0)
+        r_still = max(min(r_head + BAND * es0, border), r_head + 2.0)
         p_head = c + r_head * u
         head.append(p_head)
         still.append(c + r_still * u)
