@@ -32,5 +32,6 @@ bench: install
 	$(VENV)/bin/python bench/batch_bench.py
 	$(VENV)/bin/python bench/head_bench.py
 	$(VENV)/bin/python bench/lips_bench.py
+	$(VENV)/bin/python bench/prosody_bench.py
 
 .PHONY: install demo test bench

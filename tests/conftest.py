@@ -1,5 +1,5 @@
 """Shared fixtures and helpers: one real `say` run whose MP4, frames and trace several tests
-read; the loudness match of two recordings."""
+read; the loudness match of two recordings; the mouth's opening over frames."""
 
 import json
 from pathlib import Path
@@ -35,3 +35,11 @@ def envelope_match(a, b, per=735):
     n = min(len(a), len(b)) // per
     ea, eb = (np.sqrt((x[:n * per].astype(float).reshape(n, per) ** 2).mean(1)) for x in (a, b))
     return float(np.corrcoef(ea, eb)[0, 1])
+
+
+def mouth_opening(frames, face=None):
+    """The inner lips' gap (mid-lip feature points 2.2 and 2.3, pixels) of each frame."""
+    from snhc_gl.face.model import default_face
+    face = face or default_face()
+    top, low = face.index["2.2"], face.index["2.3"]
+    return np.array([face.deform(f.faps)[low, 1] - face.deform(f.faps)[top, 1] for f in frames])

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from conftest import mouth_opening
 from snhc_gl.animation import animate, coart
 from snhc_gl.app.cli import main
 from snhc_gl.core.fap import Fap, viseme_faps
@@ -30,8 +31,7 @@ def timeline(*phones):
 
 
 def gap(frames):
-    top, low = FACE.index["2.2"], FACE.index["2.3"]
-    return np.array([FACE.deform(f.faps)[low, 1] - FACE.deform(f.faps)[top, 1] for f in frames])
+    return mouth_opening(frames, FACE)
 
 
 @pytest.fixture(scope="module")

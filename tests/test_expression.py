@@ -144,7 +144,7 @@ def test_expression_at_zero_renders_the_same_frames_as_neutral(tmp_path):
 def test_tags_are_tokens_and_bad_tags_are_bad_input():
     toks = transcribe("[joy 12] Good [neutral] morning")
     assert [type(t).__name__ for t in toks] == ["Mark", "Word", "Mark", "Word"]
-    assert toks[0] == Mark(E.Expression(1, 12))
+    assert toks[0] == Mark(E.Expression(1, 12), name="joy 12")
     for bad in ("[happy] hi", "[joy 16] hi", "[joy 12 hi", "hi ] there", "[] hi"):
         with pytest.raises(SnhcError):
             transcribe(bad)

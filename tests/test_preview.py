@@ -75,6 +75,14 @@ def test_a_lang_line_switches_the_language_of_what_is_typed_next(app):
     assert app.utterance.performance.language == "en-us"
 
 
+def test_a_typed_ssml_line_is_spoken_with_its_break_and_a_bad_one_is_one_line(app):
+    app.speak('<speak>Wait <break time="800ms"/> now</speak>')
+    gaps = [p.end - p.start for p in app.utterance.performance.timeline if p.word_index < 0]
+    assert max(gaps) == pytest.approx(0.8, abs=1e-6)
+    app.speak("<speak>Wait <break time='x'/></speak>")
+    assert "a time is like 700ms" in app.out.getvalue()
+
+
 def test_the_window_shows_the_same_face_as_the_headless_render(app):
     app.speak("Hello there, how are you today?")
     for _ in range(8):

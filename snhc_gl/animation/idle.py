@@ -4,7 +4,8 @@ Both are seeded (numpy's PCG64 from `seed`), so the same text and seed give the 
 frames. Blinks come every 2-6 s (uniform), each lasting 100-300 ms: the upper lids close
 quickly down onto the lower lids, stay shut for at least one frame, and open more slowly.
 Brow raises mark stressed words (visual prosody): some primary-stressed content words lift
-the brows a little around their stressed vowel.
+the brows a little around their stressed vowel, and every emphasised word (SSML emphasis) and
+a question's last word around its vowels.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import numpy as np
 
 from ..core.fap import EYELID_FAPS, EYE_CLOSED, Fap
 from ..core.performance import Blink, BrowRaise, Timed
+from ..core.phonetics import is_vowel
 from . import sampling
 
 BLINK_GAP = (2.0, 6.0)  # seconds between blink starts
@@ -89,9 +91,11 @@ def brow_level(raise_: BrowRaise, t: float) -> float:
     return _ease(1 - (t - raise_.end) / BROW_FALL)
 
 
-def brow_raises(seed: int, timeline: tuple[Timed, ...], content_words: set[int]
-                ) -> list[BrowRaise]:
-    """Raises on the primary-stressed vowels of some content words (by word index)."""
+def brow_raises(seed: int, timeline: tuple[Timed, ...], content_words: set[int],
+                marked_words: frozenset[int] = frozenset()) -> list[BrowRaise]:
+    """Raises on the primary-stressed vowels of some content words (by word index), and
+    over the vowels of every marked word (an emphasised word, a question's last), which
+    the chance ones keep BROW_GAP away from."""
     rng = np.random.default_rng([seed, 2])
     out: list[BrowRaise] = []
     for seg in timeline:
@@ -102,4 +106,11 @@ def brow_raises(seed: int, timeline: tuple[Timed, ...], content_words: set[int]
         if out and seg.start - out[-1].end < BROW_GAP:
             continue
         out.append(BrowRaise(seg.start, seg.end))
-    return out
+    marked = []
+    for word in sorted(marked_words):
+        vowels = [s for s in timeline if s.word_index == word and is_vowel(s.symbol)]
+        if vowels:
+            marked.append(BrowRaise(vowels[0].start, vowels[-1].end))
+    out = [r for r in out if all(r.start - m.end >= BROW_GAP or m.start - r.end >= BROW_GAP
+                                 for m in marked)]
+    return sorted(out + marked, key=lambda r: r.start)

@@ -19,6 +19,7 @@ from ..engine.request import Look, SayOptions
 from ..outputs.sinks import OUTPUTS, Targets
 from ..render.registry import RENDERERS
 from ..speech import languages, synth
+from ..ttp import ssml
 
 
 class _Once(argparse.Action):
@@ -94,9 +95,7 @@ def _place(text: str | None) -> tuple[float, float, float] | None:
     return x, y, scale
 
 
-def read_text(args: argparse.Namespace) -> str:
-    """The text a command is given: the argument, -f FILE, or '-' for stdin (UTF-8; at most
-    MAX_TEXT_CHARS characters, read no further)."""
+def _given_text(args: argparse.Namespace) -> str:
     if args.file is not None:
         if args.text is not None:
             raise SnhcError("give the text either as an argument or with -f, not both")
@@ -112,6 +111,13 @@ def read_text(args: argparse.Namespace) -> str:
     if args.text is None:
         raise SnhcError("no text given; pass it as an argument, with -f FILE, or - for stdin")
     return args.text
+
+
+def read_text(args: argparse.Namespace) -> str:
+    """The text a command is given: the argument, -f FILE, or '-' for stdin (UTF-8; at most
+    MAX_TEXT_CHARS characters, read no further); with --ssml, as SSML."""
+    text = _given_text(args)
+    return ssml.wrapped(text) if getattr(args, "ssml", False) else text
 
 
 def _bounded_text(stream, name: str) -> str:
@@ -147,6 +153,13 @@ def source_of(args: argparse.Namespace):
 def _text_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("text", nargs="?", help="the text to speak ('-' reads stdin)")
     p.add_argument("-f", "--file", help="read the text from FILE ('-' for stdin)")
+    _ssml_argument(p)
+
+
+def _ssml_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--ssml", action="store_true",
+                   help="the text is SSML (a text that begins with <speak> always is): "
+                        "break, prosody, emphasis, say-as, sub, s, p, mark")
 
 
 def _language_argument(p: argparse.ArgumentParser) -> None:
@@ -254,6 +267,7 @@ def build_parser() -> argparse.ArgumentParser:
     snd.add_argument("-f", "--file", help="speak each line of FILE ('-': stdin, as typed)")
     snd.add_argument("--to", required=True, help="HOST:PORT of the receiver or relay")
     snd.add_argument("--key", help="the relay's publisher key (relay --publish-key)")
+    _ssml_argument(snd)
     _recording_argument(snd)
     _face_arguments(snd)
     _speech_arguments(snd)

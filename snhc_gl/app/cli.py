@@ -18,9 +18,10 @@ from ..core.limits import MAX_STREAM_BYTES
 from ..core.phonetics import ipa_of, shown, split_diphthong, viseme_of
 from ..engine.performances import Recording, transcribe
 from ..face.sources import fit_face, load_face
-from ..outputs.sinks import OUTPUTS
+from ..outputs.sinks import OUTPUTS, mark_entry
 from ..speech import languages
 from ..speech.front_ends import front_end
+from ..ttp import ssml
 from .arguments import build_parser, language_of, options_of, read_text, source_of
 from .progress import terminal_progress
 
@@ -92,14 +93,16 @@ def cmd_send(args: argparse.Namespace) -> int:
         count, sent = pipeline.send(address, Recording(args.audio, transcript), opts,
                                     key=args.key)
     elif args.file is not None:
-        count, sent = pipeline.send(address, _lines(args.file), opts, skip_bad=True,
-                                    key=args.key)
+        as_given = ssml.wrapped if args.ssml else str
+        count, sent = pipeline.send(address, map(as_given, _lines(args.file)), opts,
+                                    skip_bad=True, key=args.key)
     else:
         if not args.text:
             raise SnhcError("no text given; pass texts as arguments or -f FILE ('-': stdin)")
-        for text in args.text:  # every argument is checked before anything is sent
+        texts = [ssml.wrapped(t) if args.ssml else t for t in args.text]
+        for text in texts:  # every argument is checked before anything is sent
             transcribe(text, opts.voice.language)
-        count, sent = pipeline.send(address, args.text, opts, key=args.key)
+        count, sent = pipeline.send(address, texts, opts, key=args.key)
     _say(f"sent {count} utterance(s), {sent} bytes, to {address[0]}:{address[1]}")
     return 0
 
@@ -245,12 +248,17 @@ def cmd_phonemes(args: argparse.Namespace) -> int:
     rows = []
     for tok in tokens:
         if isinstance(tok, ttp.Pause):
-            rows.append({"pause": tok.mark})
+            rows.append({"pause": tok.mark} | ({} if tok.seconds is None else
+                                               {"seconds": tok.seconds}))
             continue
         if isinstance(tok, ttp.Mark):
-            rows.append({"expression": tok.expression.name,
-                         "intensity": tok.expression.intensity} if tok.expression else
-                        {k: v for k, v in (("head", tok.head), ("gaze", tok.gaze)) if v})
+            rows.append({"mark": tok.name} | ({"expression": tok.expression.name,
+                                                "intensity": tok.expression.intensity}
+                                               if tok.expression else
+                        {k: v for k, v in (("head", tok.head), ("gaze", tok.gaze)) if v}))
+            continue
+        if isinstance(tok, ttp.Prosody):
+            rows.append(mark_entry(tok))
             continue
         visemes = [viseme_of(part) for s in tok.sounds
                    for part, _, _ in split_diphthong(s.symbol, 0.0, 1.0)]

@@ -27,6 +27,7 @@ from ..core.errors import SnhcError
 from ..core.limits import MAX_TEXT_CHARS
 from ..engine.request import SayOptions
 from ..outputs.sinks import OUTPUTS, OUTPUT_KINDS
+from ..ttp import ssml
 
 #: Outputs a job asks for with `"KEY": true` (a Targets field): the file each makes, from
 #: the job's id (sinks.OUTPUT_KINDS). The video is always made (ID.mp4; ID.webm when
@@ -143,6 +144,8 @@ def _job(row, n: int, path: Path, read) -> Job:
         raise SnhcError(f"{where}: every job needs an id of letters, digits, . _ - "
                         f"(it names its files), not {ident[:40]!r}")
     text = row.pop("text", None)
+    if text is not None and _true(row.pop("ssml", False)):
+        text = ssml.wrapped(str(text))
     if text is None and "audio" not in row:
         raise SnhcError(f"{where}: the job {ident} has no text (or audio) to speak")
     if text is not None and len(str(text)) > MAX_TEXT_CHARS:

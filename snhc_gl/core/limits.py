@@ -34,3 +34,8 @@ MAX_RECORDING_SECONDS = 3 * 3600
 
 #: .fap files: frames, and bytes read before the header's promise is checked.
 MAX_FAP_FRAMES = 1_000_000
+
+#: SSML: the longest `<break>` (a stream codes a pause in whole ms up to MAX_EVENT_MS), and
+#: how deep elements may nest.
+MAX_BREAK_SECONDS = 10
+MAX_SSML_DEPTH = 32

@@ -136,6 +136,21 @@ class Performance:
         return " ".join(t.text for t in self.tokens if isinstance(t, Word))
 
 
+def token_times(tokens: tuple[Token, ...], timeline: tuple[Timed, ...]
+                ) -> list[tuple[Token, float]]:
+    """Each token that is not a word with the time it takes effect: the start of the next
+    word's first phoneme, or the end of the speech after the last word."""
+    starts = word_starts(timeline)
+    speech_end = max((p.end for p in timeline if p.word_index >= 0), default=0.0)
+    out, words = [], 0
+    for tok in tokens:
+        if isinstance(tok, Word):
+            words += 1
+        else:
+            out.append((tok, starts.get(words, speech_end)))
+    return out
+
+
 def word_starts(timeline: tuple[Timed, ...]) -> dict[int, float]:
     """Word index -> the start of its first phoneme (silence's index -1 included)."""
     starts: dict[int, float] = {}

@@ -25,7 +25,7 @@ from ..core import expression as expr
 from ..core.errors import SnhcError
 from ..core.gestures import loudness_of, plan as plan_motion
 from ..core.limits import MAX_RECORDING_SECONDS, MAX_UTTERANCE_SECONDS
-from ..core.performance import Gestures, Performance, Timed, word_starts
+from ..core.performance import Gestures, Performance, Timed, token_times
 from ..speech import languages, synth
 from ..speech.front_ends import front_end
 from ..stream.header import Header
@@ -221,19 +221,12 @@ def plan_gestures(tokens: tuple[ttp.Token, ...], timeline: tuple[Timed, ...],
     and sway, the eyes' saccades, the tween and each vowel's loudness of an utterance
     (`samples`: its audio; with `loud_nods`, a recording's, it also tells the loud syllables
     to nod on, its timeline having no stress marks)."""
-    first_phoneme = word_starts(timeline)
-    speech_end = max((p.end for p in timeline if p.word_index >= 0), default=0.0)
     changes, styles = [], []
-    words_seen = 0
-    for tok in tokens:
-        if isinstance(tok, ttp.Mark):  # it takes effect with the next word
-            when = first_phoneme.get(words_seen, speech_end)
-            if tok.expression is not None:
-                changes.append(expr.Change(when, tok.expression))
-            else:
-                styles.append((when, tok.head, tok.gaze))
-        elif isinstance(tok, ttp.Word):
-            words_seen += 1
+    for tok, when in token_times(tokens, timeline):  # a mark takes effect with the next word
+        if isinstance(tok, ttp.Mark) and tok.expression is not None:
+            changes.append(expr.Change(when, tok.expression))
+        elif isinstance(tok, ttp.Mark) and (tok.head or tok.gaze):
+            styles.append((when, tok.head, tok.gaze))
     content = {i for i, w in enumerate(ttp.words_of(tokens))
                if w.source != "weak form" and len(w.sounds) >= 3}
     nods, saccades, sway = plan_motion(seed, timeline, duration, options.head, options.gaze,
@@ -241,6 +234,23 @@ def plan_gestures(tokens: tuple[ttp.Token, ...], timeline: tuple[Timed, ...],
     return Gestures(
         start=options.expression, changes=tuple(changes),
         blinks=tuple(idle.blinks(seed, duration)) if options.blinks else (),
-        brows=tuple(idle.brow_raises(seed, timeline, content)) if options.brows else (),
+        brows=tuple(idle.brow_raises(seed, timeline, content, marked_words(tokens)))
+        if options.brows else (),
         nods=nods, saccades=saccades, sway=sway, gaze=options.gaze, tween=options.tween,
         loudness=loudness_of(timeline, samples, rate) if samples is not None else ())
+
+
+def marked_words(tokens: tuple[ttp.Token, ...]) -> frozenset[int]:
+    """The words (by index) the brows mark: those spoken with emphasis, and each question's
+    last."""
+    out, words, stressed = set(), 0, False
+    for tok in tokens:
+        if isinstance(tok, ttp.Prosody):
+            stressed = tok.emphasis
+        elif isinstance(tok, ttp.Word):
+            if stressed:
+                out.add(words)
+            words += 1
+        elif isinstance(tok, ttp.Pause) and tok.mark[:1] == "?" and words:
+            out.add(words - 1)
+    return frozenset(out)

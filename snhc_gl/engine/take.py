@@ -20,9 +20,9 @@ import numpy as np
 
 from .. import ttp
 from ..animation import animate, sampling
-from ..core.performance import Performance, word_starts
+from ..core.performance import Performance, token_times, word_starts
 from ..outputs import exporters
-from ..outputs.sinks import Take, phoneme_entries
+from ..outputs.sinks import Take, mark_entry, phoneme_entries
 from ..outputs.video import wav_writer
 from .performances import fit_length
 
@@ -65,8 +65,11 @@ def take_of(performances: Iterable[Performance], fps: float, wav: Path,
                  "end": round(e["end"] + p.offset, 6)}
                 for p in parts for e in phoneme_entries(p.performance.timeline,
                                                          p.performance.gestures.loudness or ())]
-    cues = _cues(parts, text, fps, duration, sound_file) if text is not None else None
-    return Take(fps, duration, first.seed, wav, phonemes, cues, frames, first.timing,
+    marks = [{"time": round(p.offset + when, 6), **mark_entry(tok)} for p in parts
+             for tok, when in token_times(p.performance.tokens, p.performance.timeline)
+             if isinstance(tok, (ttp.Mark, ttp.Prosody))]
+    cues = _cues(parts, text, fps, duration, sound_file, marks) if text is not None else None
+    return Take(fps, duration, first.seed, wav, phonemes, marks, cues, frames, first.timing,
                 first.language), parts
 
 
@@ -81,7 +84,7 @@ def frames(parts: list[Part], fps: float) -> Iterator[animate.Frame]:
 
 
 def _cues(parts: list[Part], text: str, fps: float, duration: float,
-          sound_file: str) -> exporters.Cues:
+          sound_file: str, marks: list[dict]) -> exporters.Cues:
     words, phonemes = [], []
     for p in parts:
         perf = p.performance
@@ -90,4 +93,5 @@ def _cues(parts: list[Part], text: str, fps: float, duration: float,
                   for i, w in enumerate(ttp.words_of(perf.tokens))]
         phonemes += [(s.symbol, p.offset + s.start, p.offset + s.end) for s in perf.timeline]
     return exporters.Cues(text=text, words=words, phonemes=phonemes, frames=[], fps=fps,
-                          duration=duration, sound_file=sound_file)
+                          duration=duration, sound_file=sound_file,
+                          marks=[(m["mark"], m["time"]) for m in marks if "mark" in m])

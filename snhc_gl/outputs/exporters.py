@@ -15,7 +15,7 @@ import csv
 import io
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ..animation import sampling
 from ..core.fap import BLEND_MAX
@@ -34,6 +34,7 @@ class Cues:
     fps: float
     duration: float
     sound_file: str = ""
+    marks: list[tuple[str, float]] = field(default_factory=list)  # (name, time): marks, tags
 
 
 def _shape_cues(cues: Cues) -> list[tuple[float, float, str]]:
@@ -80,7 +81,8 @@ def moho_dat(cues: Cues) -> str:
 
 
 def polly_speech_marks(cues: Cues) -> str:
-    """Word events (with byte offsets of the written word in the text) and viseme events."""
+    """Word events (with byte offsets of the written word in the text), `ssml` events (a
+    mark's name where it is in the text) and viseme events."""
     text_bytes = cues.text.encode("utf-8")
     cursor = 0
     events = []
@@ -94,6 +96,14 @@ def polly_speech_marks(cues: Cues) -> str:
             cursor = end
         events.append((start, 0, {"time": round(start * 1000), "type": "word", "start": at,
                                   "end": end, "value": written or word}))
+    cursor = 0
+    for name, time in cues.marks:  # Polly's "ssml" events: <mark>s (and inline tags)
+        needle = name.encode("utf-8")
+        at = text_bytes.find(needle, cursor)
+        at, end = (cursor, cursor) if at < 0 else (at, at + len(needle))
+        cursor = end
+        events.append((time, -1, {"time": round(time * 1000), "type": "ssml", "start": at,
+                                  "end": end, "value": name}))
     previous = None
     for sym, start, _ in cues.phonemes:
         parts = [(SILENCE, start, start)] if sym == SILENCE else split_diphthong(sym, start, _)

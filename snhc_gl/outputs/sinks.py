@@ -27,6 +27,7 @@ from ..core.files import Outputs
 from ..core.performance import Timed
 from ..core.gestures import carries_loudness
 from ..core.phonetics import SILENCE, ipa_of, shown, split_diphthong, viseme_of
+from ..core.tokens import Mark, Prosody
 from ..render import Placement
 from . import exporters
 from .video import FRAME_NAME, PNG_FRAMES, PNG_FRAMES_ALPHA, VideoWriter, container_of
@@ -51,6 +52,7 @@ class Take:
     seed: int = 0
     audio: Path | None = None  # the speech, a WAV file (written before playing starts)
     phonemes: list[dict] = field(default_factory=list)  # the trace's phoneme entries
+    marks: list[dict] = field(default_factory=list)  # the trace's marks and prosody changes
     cues: exporters.Cues | None = None  # for the cue exports (what `say` spoke)
     frame_count: int = 0
     timing: str = "synthesis"  # where the phoneme times came from (performance.timing)
@@ -162,6 +164,7 @@ class TraceSink:
             "frame_count": take.frame_count,
             "fapu": {k: round(v * p.scale, 3) for k, v in self._face.fapu.as_dict().items()},
             "phonemes": take.phonemes,
+            "marks": take.marks,
         }
         self._out = open(self._path, "w", encoding="utf-8")
         self._out.write(_json(head)[:-1] + ',"frames":[')
@@ -294,3 +297,11 @@ def phoneme_entries(timeline: tuple[Timed, ...], loudness: tuple[int, ...] = ())
                 entry["loudness"] = loudness[k]
             out.append(entry)
     return out
+
+
+def mark_entry(tok: Mark | Prosody) -> dict:
+    """A mark's or a prosody change's entry in the trace (its time beside it)."""
+    if isinstance(tok, Mark):
+        return {"mark": tok.name}
+    return {"prosody": {"rate": tok.rate, "pitch": tok.pitch, "volume": tok.volume,
+                        "range": tok.range, "emphasis": tok.emphasis}}

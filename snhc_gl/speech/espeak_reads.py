@@ -3,7 +3,7 @@ reads the words (ttp/scripts.py gives them, without sounds) and speaks them; its
 events, in IPA, give each word its phonemes and each phoneme its onset. Audio and visemes
 still come from one phoneme sequence: the one espeak-ng spoke.
 
-What espeak-ng is given is made from the words and pauses alone (`spoken_text`: words
+What espeak-ng is given is made from the words, pauses and prosody alone (`spoken_text`: words
 joined by spaces, a pause as a comma or a full stop), so a receiver of the stream, which
 has only those, says the same text and gets the same samples. A phoneme is `/ipa/`
 (phonetics reads its viseme from the IPA table, ipa.py); stress is espeak-ng's (ˈ 1, ˌ 2,
@@ -23,10 +23,11 @@ from ..core import ipa
 from ..core.errors import SnhcError
 from ..core.performance import Timed
 from ..core.phonetics import SILENCE, ipa_of, ipa_symbol
-from ..core.tokens import Pause, Sound, Token, Word
+from ..core.tokens import Pause, Prosody, Sound, Token, Word
 from . import espeak
 from .languages import Language
-from .synth import LEAD_IN, SAMPLE_RATE, Speech, check_voice, share_zero_length, whole_milliseconds
+from .synth import (DEFAULT_PITCH, DEFAULT_RATE_WPM, LEAD_IN, SAMPLE_RATE, Speech, check_voice,
+                    commands, punctuation, share_zero_length, whole_milliseconds)
 
 log = logging.getLogger("snhc_gl")
 
@@ -40,20 +41,27 @@ SAID_AS = {"kl": lambda word: re.sub(r"(?<!\d)0+", lambda m: " nul" * len(m.grou
                                      word).strip()}
 
 
-def spoken_text(tokens: tuple[Token, ...],
-                code: str = "") -> tuple[str, list[tuple[int, int]]]:
+def spoken_text(tokens: tuple[Token, ...], code: str = "", rate_wpm: int = DEFAULT_RATE_WPM,
+                pitch: int = DEFAULT_PITCH) -> tuple[str, list[tuple[int, int]]]:
     """What espeak-ng is given in the language `code`, and where each word is in it
-    (0-based characters)."""
+    (0-based characters); a change of prosody is espeak's embedded commands before the
+    next word, as in synth.phoneme_text."""
     text, spans = "", []
     said_as = SAID_AS.get(code, str)
+    prefix = ""
     for tok in tokens:
         if isinstance(tok, Word):
             text += " " if text else ""
+            start = len(text)  # espeak-ng places a word at the commands before it
+            text += prefix
+            prefix = ""
             said = said_as(tok.text)
-            spans.append((len(text), len(text) + len(said)))
+            spans.append((start, len(text) + len(said)))
             text += said
         elif isinstance(tok, Pause) and text:
-            text += "." if tok.long else ","
+            text += punctuation(tok)
+        elif isinstance(tok, Prosody):
+            prefix = commands(tok, rate_wpm, pitch)
     return text, spans
 
 
@@ -63,7 +71,7 @@ def speak_in(tokens: tuple[Token, ...], language: Language, rate_wpm: int,
     for is dropped and the rest said again (so that what was said is what the tokens say)."""
     check_voice(rate_wpm, pitch)
     for _ in range(3):
-        text, spans = spoken_text(tokens, language.code)
+        text, spans = spoken_text(tokens, language.code, rate_wpm, pitch)
         try:
             samples, rate, events = espeak.synthesize(text, language.voice, rate_wpm, pitch,
                                                        ipa=True)

@@ -19,7 +19,9 @@ import numpy as np
 
 from .. import ttp
 from ..core.performance import Timed
-from ..ttp import scripts
+from ..core.errors import SnhcError
+from ..core.tokens import tidy
+from ..ttp import scripts, ssml
 from . import espeak_reads, languages, synth
 
 log = logging.getLogger("snhc_gl")
@@ -31,7 +33,8 @@ class FrontEnd(Protocol):
     recognises: bool  # whether a recording's phones can be found with no transcript
 
     def transcribe(self, text: str, lang: languages.Language) -> Tokens:
-        """The words, pauses and marks of a text; SnhcError if it has no words to speak."""
+        """The words, pauses, marks and prosody of a text or an SSML text; SnhcError if it
+        has no words to speak."""
 
     def speak(self, tokens: Tokens, lang: languages.Language, rate_wpm: int,
               pitch: int) -> tuple[Tokens, synth.Speech]:
@@ -48,17 +51,62 @@ class FrontEnd(Protocol):
         the recording."""
 
 
-class OwnEnglish:
-    recognises = True
+class _Reader:
+    """What every front end shares: an SSML text (ttp/ssml.py) read piece by piece, its
+    text as the kind reads plain text (`_plain`, `_spelled`)."""
 
     def transcribe(self, text, lang):
-        return ttp.transcribe(text)
+        if not ssml.is_ssml(text):
+            return self._plain(text, lang, False)
+        doc = ssml.read(text)
+        for code in doc.languages:
+            _check_language(code, lang)
+        tokens: list[ttp.Token] = []
+        for piece in doc.pieces:
+            if isinstance(piece, str):
+                tokens += self._plain(piece, lang, True)
+            elif isinstance(piece, ssml.Spelled):
+                tokens += self._spelled(piece.text, lang)
+            else:
+                tokens.append(piece)
+        if not any(isinstance(t, ttp.Word) for t in tokens):
+            raise SnhcError("the SSML has no words to speak; give a sentence inside <speak>")
+        return tidy(tokens)
 
     def speak(self, tokens, lang, rate_wpm, pitch):
+        tokens, speech = self._speak(tokens, lang, rate_wpm, pitch)
+        return tokens, synth.timed_pauses(speech, tokens)
+
+
+def _check_language(code: str, lang: languages.Language) -> None:
+    """An SSML xml:lang must be the language the text is spoken in (one per text)."""
+    try:
+        asked = languages.find(code)
+    except SnhcError:
+        asked = None
+    if asked is not None and asked.code == lang.code or \
+            code.lower().split("-")[0] == lang.code.split("-")[0]:
+        return
+    raise SnhcError(f'the SSML asks for xml:lang="{code}", but the text is spoken in '
+                    f"{lang.name} ({lang.code}); give --lang {asked.code if asked else code} "
+                    "(one language per text)")
+
+
+class OwnEnglish(_Reader):
+    recognises = True
+
+    def _plain(self, text, lang, part):
+        return ttp.transcribe(text, part=part)
+
+    def _spelled(self, text, lang):
+        return ttp.spelled(text)
+
+    def _speak(self, tokens, lang, rate_wpm, pitch):
         return tokens, synth.synthesize(tokens, rate_wpm, pitch)
 
     def sounded(self, text, lang, lexicon=True):
-        return ttp.transcribe(text, use_lexicon=lexicon)
+        return self.transcribe(text, lang) if ssml.is_ssml(text) else \
+            ttp.transcribe(text, use_lexicon=lexicon)
 
     def time_recording(self, transcript, audio16k, duration, lang, rate_wpm, pitch, where):
         from ..recorded import alignment, recognise
@@ -75,13 +123,16 @@ class OwnEnglish:
         return tuple(words), recognise.timeline(phones, duration), "recognition"
 
 
-class Espeak:
+class Espeak(_Reader):
     recognises = False
 
-    def transcribe(self, text, lang):
-        return scripts.transcribe_in(text, lang.scripts)
+    def _plain(self, text, lang, part):
+        return scripts.transcribe_in(text, lang.scripts, part=part)
 
-    def speak(self, tokens, lang, rate_wpm, pitch):
+    def _spelled(self, text, lang):
+        return scripts.transcribe_in(" ".join(text), lang.scripts, part=True)
+
+    def _speak(self, tokens, lang, rate_wpm, pitch):
         return espeak_reads.speak_in(tokens, lang, rate_wpm, pitch)
 
     def sounded(self, text, lang, lexicon=True):

@@ -15,7 +15,7 @@ import numpy as np
 from ..core.errors import SnhcError
 from ..core.performance import Timed, on_ms_grid
 from ..core.phonetics import SILENCE
-from ..core.tokens import Pause, Token, Word
+from ..core.tokens import Pause, Prosody, Token, Word
 from ..recorded.sequences import match
 from . import espeak
 
@@ -24,6 +24,7 @@ DEFAULT_RATE_WPM = 175
 DEFAULT_PITCH = 50
 VOICE = "en-us"
 LEAD_IN = 0.1  # seconds of silence before the first phoneme
+RATE_RANGE = (80, 450)  # words per minute espeak-ng speaks at
 
 #: Table 1 symbol -> espeak-ng en-us mnemonic (ph_english_us; reference/lipsync_peers.md §7.3).
 ESPEAK_MNEMONIC = {
@@ -55,26 +56,82 @@ def mnemonic(symbol: str, stress: int | None) -> str:
     return _STRESS_MARK.get(stress, "") + base
 
 
-def phoneme_text(tokens: tuple[Token, ...]) -> str:
-    """espeak input for the tokens: words in `[[ ]]`, pauses as punctuation between them.
+def phoneme_text(tokens: tuple[Token, ...], rate_wpm: int = DEFAULT_RATE_WPM,
+                 pitch: int = DEFAULT_PITCH) -> str:
+    """espeak input for the tokens: words in `[[ ]]`, pauses as punctuation between them,
+    a change of prosody as espeak's embedded commands before the next word.
 
     Phonemes are separated by `|` so that neighbours never fuse into another mnemonic
     (AE + IH would otherwise read as the diphthong `aI`)."""
     parts: list[str] = []
     run: list[str] = []
+    prefix = ""
     for tok in tokens:
         if isinstance(tok, Word):
             run.append("|".join(mnemonic(s.symbol, s.stress) for s in tok.sounds))
         elif isinstance(tok, Pause):
-            parts.append("[[" + " ".join(run) + "]]" + ("." if tok.long else ","))
-            run = []
+            parts.append(prefix + "[[" + " ".join(run) + "]]" + punctuation(tok))
+            run, prefix = [], ""
+        elif isinstance(tok, Prosody):
+            if run:
+                parts.append(prefix + "[[" + " ".join(run) + "]]")
+                run = []
+            prefix = commands(tok, rate_wpm, pitch)
     if run:
-        parts.append("[[" + " ".join(run) + "]]")
+        parts.append(prefix + "[[" + " ".join(run) + "]]")
     return " ".join(parts)
 
 
+def punctuation(pause: Pause) -> str:
+    """What espeak-ng is given for a pause: a question's or an exclamation's own mark (its
+    intonation), else a full stop or a comma."""
+    return pause.mark[0] if pause.intoned else "." if pause.long else ","
+
+
+def commands(p: Prosody, rate_wpm: int, pitch: int) -> str:
+    """espeak-ng's embedded commands for a prosody (what its own SSML reader makes of
+    `prosody`): speed in words per minute, pitch 0-100, amplitude (100 normal) and pitch
+    range (50 normal), each the voice's value times the percentage, within espeak's range."""
+    def within(value: float, low: int, high: int) -> int:
+        return min(max(round(value), low), high)
+    return (f"\x01{within(rate_wpm * p.rate / 100, *RATE_RANGE)}S "
+            f"\x01{within(pitch * p.pitch / 100, 0, 100)}P "
+            f"\x01{within(p.volume, 0, 300)}A \x01{within(50 * p.range / 100, 0, 100)}R ")
+
+
+def timed_pauses(speech: Speech, tokens: tuple[Token, ...]) -> Speech:
+    """The speech with each timed pause (an SSML break) exactly its length: the silence
+    espeak-ng made from the end of the word before it to the start of the word after is
+    replaced by that many seconds of silence."""
+    breaks, words = [], 0
+    for tok in tokens:
+        if isinstance(tok, Word):
+            words += 1
+        elif isinstance(tok, Pause) and tok.seconds is not None and words:
+            breaks.append((words - 1, tok.seconds))
+    timeline, samples, rate = list(speech.phonemes), speech.samples, speech.sample_rate
+    for before, seconds in reversed(breaks):
+        last = max(k for k, seg in enumerate(timeline) if seg.word_index == before)
+        after = next((k for k in range(last + 1, len(timeline))
+                      if timeline[k].word_index >= 0), None)
+        if after is None:
+            continue
+        end, start = timeline[last].end, timeline[after].start
+        resume = on_ms_grid(end + seconds)
+        samples = np.concatenate([samples[:round(end * rate)],
+                                  np.zeros(round(resume * rate) - round(end * rate), np.int16),
+                                  samples[round(start * rate):]])
+        shift = resume - start
+        timeline = timeline[:last + 1] + ([Timed(SILENCE, end, resume)] if resume > end else []) \
+            + [replace(seg, start=seg.start + shift, end=seg.end + shift)
+               for seg in timeline[after:]]
+    if not breaks:
+        return speech
+    return Speech(samples, rate, whole_milliseconds(tuple(timeline), len(samples) / rate))
+
+
 def check_voice(rate_wpm: int, pitch: int) -> None:
-    if not 80 <= rate_wpm <= 450:
+    if not RATE_RANGE[0] <= rate_wpm <= RATE_RANGE[1]:
         raise SnhcError(f"the speaking rate {rate_wpm} is out of range; give 80-450 words per minute")
     if not 0 <= pitch <= 100:
         raise SnhcError(f"the voice pitch {pitch} is out of range; give 0-100")
@@ -83,7 +140,8 @@ def check_voice(rate_wpm: int, pitch: int) -> None:
 def synthesize(tokens: tuple[Token, ...], rate_wpm: int = DEFAULT_RATE_WPM,
                pitch: int = DEFAULT_PITCH) -> Speech:
     check_voice(rate_wpm, pitch)
-    samples, rate, events = espeak.synthesize(phoneme_text(tokens), VOICE, rate_wpm, pitch)
+    samples, rate, events = espeak.synthesize(phoneme_text(tokens, rate_wpm, pitch), VOICE,
+                                               rate_wpm, pitch)
     if rate != SAMPLE_RATE:
         raise RuntimeError(f"espeak-ng produced {rate} Hz audio, expected {SAMPLE_RATE}")
     # espeak starts speaking at sample 0; a short silence first lets the face start at rest

@@ -1,13 +1,14 @@
 """What one utterance is on the wire, and back: the arithmetic-coded utterance (the header is
 header.py's; docs/stream.md has the byte-by-byte layout).
 
-An utterance is sent as timed events, not frames: each word (its text, and the pause
-before it), each phoneme (Table 1 symbol, stress, duration in ms), each silence, and the
-expression changes, blinks, brow raises, head gestures and saccades at millisecond offsets
-into the phoneme or silence they fall in (angles in tenths of a degree), or as the plan
-the receiver makes again. Everything the receiver draws follows from these with the same
-code the sender used, and its speech from the phonemes with the same espeak-ng settings, so
-nothing is lost.
+An utterance is sent as timed events, not frames: each word (its text, and the pauses,
+prosody changes and marks before it), each phoneme (Table 1 symbol, stress, duration in
+ms), each silence, and the expression changes, blinks, brow raises, head gestures and
+saccades at millisecond offsets into the phoneme or silence they fall in (angles in tenths
+of a degree), or as the plan the receiver makes again. Everything the receiver draws follows from these with the same
+code the sender used, and its speech from the phonemes and prosody with the same espeak-ng
+settings, so nothing is lost. A mark arrives as its name (what it did to the face came as
+events).
 """
 
 from __future__ import annotations
@@ -22,11 +23,11 @@ from ..core.limits import (MAX_EVENTS, MAX_EVENT_MS, MAX_UTTERANCE_SECONDS, MAX_
 from ..core.performance import (Blink, BrowRaise, Gestures, Nod, Performance, Saccade, Sway,
                                 Timed, in_ms)
 from ..core.phonetics import SILENCE, ipa_of, ipa_symbol, is_ipa, is_vowel
-from ..core.tokens import Pause, Sound, Token, Word
+from ..core.tokens import Mark, Pause, Prosody, Sound, Token, Word
 from .arith import CodingError, Decoder, Encoder
 from .models import (BLINK, BROW, END, END_OF_WORD, EXPRESSION, GAZES, MAX_IPA_BYTES, NOD,
                      TWEENS,
-                     PART_ANIMATION, PART_PHONEMES, PART_TEXT, PAUSES, PHONE, PLANS, SACCADE,
+                     PART_ANIMATION, PART_PHONEMES, PART_TEXT, BETWEEN, PHONE, PLANS, SACCADE,
                      SILENCE_EVENT, STRESSES, SYMBOLS, WORD, Models, duration_class, unzigzag,
                      zigzag)
 
@@ -101,7 +102,7 @@ def encode_utterance(u: Performance, sample_rate: int, ipa: bool = False,
         enc.symbol(m.kind[kind], k, part)
         kind = k
 
-    pauses = _pauses_before_words(u.tokens)
+    between = _between_words(u.tokens)
     words = [t for t in u.tokens if isinstance(t, Word)]
     pending = _timed_events(u.gestures, explicit=not plan)
     word_index, prev_phone, prev_loud = -1, "^", 0
@@ -136,17 +137,8 @@ def encode_utterance(u: Performance, sample_rate: int, ipa: bool = False,
             if seg.word_index != word_index:
                 word_index = seg.word_index
                 event(WORD, PART_TEXT)
-                for long in pauses[word_index] + [None]:
-                    enc.symbol(m.pause, PAUSES.index(long), PART_TEXT)
-                text = words[word_index].text.encode("utf-8")
-                if len(text) > MAX_WORD_BYTES:
-                    raise SnhcError(f"the word {words[word_index].text[:20]!r}... is longer "
-                                    f"than the stream's {MAX_WORD_BYTES} bytes")
-                prev = None
-                for byte in text:
-                    enc.symbol(m.letter_after(prev), byte, PART_TEXT)
-                    prev = byte
-                enc.symbol(m.letter_after(prev), END_OF_WORD, PART_TEXT)
+                _encode_between(enc, m, between[word_index])
+                _encode_text(enc, m, words[word_index].text, "word")
                 prev_phone = "^"
             event(PHONE, PART_PHONEMES)
             if ipa:
@@ -166,9 +158,38 @@ def encode_utterance(u: Performance, sample_rate: int, ipa: bool = False,
         clock = end
     event(END, PART_PHONEMES)
     enc.uint(m.lengths["end"], zigzag(u.samples - clock * sample_rate // 1000), PART_PHONEMES)
-    for long in pauses[-1] + [None]:  # after the last word
-        enc.symbol(m.pause, PAUSES.index(long), PART_TEXT)
+    _encode_between(enc, m, between[-1])  # after the last word
     return enc.finish(), dict(enc.cost)
+
+
+def _encode_text(enc: Encoder, m: Models, text: str, what: str) -> None:
+    data = text.encode("utf-8")
+    if len(data) > MAX_WORD_BYTES:
+        raise SnhcError(f"the {what} {text[:20]!r}... is longer than the stream's "
+                        f"{MAX_WORD_BYTES} bytes")
+    prev = None
+    for byte in data:
+        enc.symbol(m.letter_after(prev), byte, PART_TEXT)
+        prev = byte
+    enc.symbol(m.letter_after(prev), END_OF_WORD, PART_TEXT)
+
+
+def _encode_between(enc: Encoder, m: Models, tokens: list[Token]) -> None:
+    """The pauses, prosody changes and marks between two words (models.BETWEEN)."""
+    for tok in tokens:
+        if isinstance(tok, Pause):
+            mark = tok.mark[0] if tok.intoned else "." if tok.long else ","
+            enc.symbol(m.between, BETWEEN.index(mark), PART_TEXT)
+            enc.uint(m.lengths["pause"], 0 if tok.seconds is None else
+                     1 + in_ms(tok.seconds), PART_TEXT)
+        elif isinstance(tok, Prosody):
+            enc.symbol(m.between, BETWEEN.index("prosody"), PART_TEXT)
+            for value in (tok.rate, tok.pitch, tok.volume, tok.range, int(tok.emphasis)):
+                enc.uint(m.lengths["prosody"], value, PART_TEXT)
+        else:
+            enc.symbol(m.between, BETWEEN.index("mark"), PART_TEXT)
+            _encode_text(enc, m, tok.name, "mark")
+    enc.symbol(m.between, BETWEEN.index("end"), PART_TEXT)
 
 
 def _encode_ipa(enc: Encoder, m: Models, symbol: str) -> None:
@@ -195,15 +216,15 @@ def _decode_ipa(dec: Decoder, m: Models) -> str:
         raise CodingError("a phoneme that is not UTF-8") from None
 
 
-def _pauses_before_words(tokens: tuple[Token, ...]) -> list[list[bool]]:
-    """For each word the pauses (long or not) just before it, and last those after the
-    last word: all that espeak-ng's input has besides the words."""
-    out: list[list[bool]] = [[]]
+def _between_words(tokens: tuple[Token, ...]) -> list[list[Token]]:
+    """For each word the tokens just before it (pauses, prosody, marks), and last those
+    after the last word: all that espeak-ng's input has besides the words, and the marks."""
+    out: list[list[Token]] = [[]]
     for tok in tokens:
-        if isinstance(tok, Pause):
-            out[-1].append(tok.long)
-        elif isinstance(tok, Word):
+        if isinstance(tok, Word):
             out.append([])
+        else:
+            out[-1].append(tok)
     return out
 
 
@@ -231,7 +252,7 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
             raise CodingError(f"a sway of {sway_tenths - 1} tenths of a degree")
         sway = Sway((sway_tenths - 1) / 10, seed) if sway_tenths else None
     kind = END
-    order: list[Pause | int] = []  # the pauses, and each word by its index in `words`
+    order: list[Token | int] = []  # what is between words, and each word by its index
     words: list[tuple[str, list[Sound]]] = []
     timeline: list[Timed] = []
     changes, blinks, brows, nods, saccades = [], [], [], [], []
@@ -244,20 +265,8 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
         if kind == END:
             break
         if kind == WORD:
-            order += _decode_pauses(dec, m)
-            text, prev = bytearray(), None
-            while True:
-                byte = dec.symbol(m.letter_after(prev))
-                if byte == END_OF_WORD:
-                    break
-                if len(text) >= MAX_WORD_BYTES:
-                    raise CodingError(f"a word longer than {MAX_WORD_BYTES} bytes")
-                text.append(byte)
-                prev = byte
-            try:
-                words.append((text.decode("utf-8"), []))
-            except UnicodeDecodeError:
-                raise CodingError("a word that is not UTF-8") from None
+            order += _decode_between(dec, m)
+            words.append((_decode_text(dec, m, "word"), []))
             order.append(len(words) - 1)
             prev_phone = "^"
             continue
@@ -306,7 +315,7 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
         if clock > MAX_UTTERANCE_SECONDS * 1000:
             raise CodingError(f"an utterance longer than {MAX_UTTERANCE_SECONDS // 60} minutes")
     samples = clock * sample_rate // 1000 + unzigzag(dec.uint(m.lengths["end"]))
-    order += _decode_pauses(dec, m)
+    order += _decode_between(dec, m)
     if not timeline or samples <= 0 or int(samples * 1000 // sample_rate) != clock:
         raise CodingError("the utterance's audio length does not match its phonemes")
     timeline[-1] = Timed(timeline[-1].symbol, timeline[-1].start, samples / sample_rate,
@@ -333,12 +342,34 @@ def _angle(dec: Decoder, m: Models) -> float:
     return tenths / 10
 
 
-def _decode_pauses(dec: Decoder, m: Models) -> list[Pause]:
-    out = []
-    while (long := PAUSES[dec.symbol(m.pause)]) is not None:
-        if len(out) >= 16:
-            raise CodingError("more than 16 pauses in a row")
-        out.append(Pause("." if long else ",", long))
+def _decode_text(dec: Decoder, m: Models, what: str) -> str:
+    data, prev = bytearray(), None
+    while (byte := dec.symbol(m.letter_after(prev))) != END_OF_WORD:
+        if len(data) >= MAX_WORD_BYTES:
+            raise CodingError(f"a {what} longer than {MAX_WORD_BYTES} bytes")
+        data.append(byte)
+        prev = byte
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise CodingError(f"a {what} that is not UTF-8") from None
+
+
+def _decode_between(dec: Decoder, m: Models) -> list[Token]:
+    out: list[Token] = []
+    while (item := BETWEEN[dec.symbol(m.between)]) != "end":
+        if len(out) >= 64:
+            raise CodingError("more than 64 pauses, prosody changes and marks in a row")
+        if item == "prosody":
+            values = [dec.uint(m.lengths["prosody"]) for _ in range(5)]
+            if max(values[:4]) > 1000 or values[4] > 1:
+                raise CodingError(f"a prosody of {values}")
+            out.append(Prosody(*values[:4], bool(values[4])))
+        elif item == "mark":
+            out.append(Mark(name=_decode_text(dec, m, "mark")))
+        else:
+            timed = dec.uint(m.lengths["pause"])  # 0: the voice's own length, else 1 + ms
+            out.append(Pause(item, item != ",", _bounded(timed - 1) / 1000 if timed else None))
     return out
 
 

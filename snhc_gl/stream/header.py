@@ -14,7 +14,7 @@ MAGIC = b"SNHC"
 #: utterance's own audio travels before it in AUDIO packets (stream/audio.py).
 RECORDED = ""
 US_ENGLISH = "en-us"  # the voice whose phonemes are Table 1's
-FORMAT_VERSION = 2  # 2: head gestures, saccades, sway and gaze
+FORMAT_VERSION = 3  # 2: head gestures, saccades, sway and gaze; 3: prosody, breaks, marks
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,9 @@ HEADS = tuple(planning.HEAD_STYLES)
 #: as the plan of style PLANS[k - 1] (head, gaze), which the receiver makes again.
 PLANS = tuple((h, g) for h in HEADS for g in GAZES)
 TWEENS = ("linear", "coarticulated")
-PAUSES = (None, False, True)  # the pauses before a word: no more, short (comma), long (stop)
+#: What may come between two words, each sent as its index here: no more; a pause (its mark,
+#: then 0 for the voice's own length or 1 + its length in ms); a prosody; a mark's name.
+BETWEEN = ("end", ",", ".", "?", "!", "prosody", "mark")
 END_OF_WORD = 256  # the text alphabet: bytes 0-255 (UTF-8), then this
 MAX_IPA_BYTES = 32  # one phoneme's IPA, UTF-8
 #: Which part of the stream each coded symbol belongs to (the bitrate bench's split).
@@ -49,11 +51,12 @@ class Models:
         self.duration = {k: lengths_model() for k in range(4)}
         self.letters: dict[str, Model] = {}
         self.ipa: dict[int | None, Model] = {}  # an IPA phoneme's bytes, after the last
-        self.pause = Model(len(PAUSES))
+        self.between = Model(len(BETWEEN))
         self.select = Model(len(NAMES))
         self.intensity = Model(MAX_INTENSITY + 1)
         self.lengths = {p: lengths_model() for p in ("seed", "offset", "ramp", "blink", "brow",
-                                                    "end", "sway", "nod", "angle", "loud")}
+                                                    "end", "sway", "nod", "angle", "loud",
+                                                    "pause", "prosody")}
         self.gaze = Model(len(GAZES))
         self.plan = Model(len(PLANS) + 1)
         # the tween, and the vowels' loudness: none, sent, or measured by the receiver

@@ -18,17 +18,20 @@ import logging
 
 from ..core.errors import SnhcError
 from ..core.limits import MAX_TEXT_CHARS, MAX_WORD_LETTERS, MAX_WORD_PHONEMES
-from ..core.tokens import Mark, Pause, Sound, Token, Word
+from ..core.tokens import Mark, Pause, Prosody, Sound, Token, Word, tidy
 from . import lexicon, normalise, rules
 from .marks import mark_of
 
-__all__ = ["Mark", "Pause", "Sound", "Token", "Word", "transcribe", "words_of"]
+__all__ = ["Mark", "Pause", "Prosody", "Sound", "Token", "Word", "spelled", "transcribe",
+           "words_of"]
 
 log = logging.getLogger("snhc_gl")
 
 
-def transcribe(text: str, use_lexicon: bool = True) -> tuple[Token, ...]:
-    """Words, pauses and expression marks of a text; SnhcError if nothing can be spoken."""
+def transcribe(text: str, use_lexicon: bool = True, part: bool = False) -> tuple[Token, ...]:
+    """Words, pauses and expression marks of a text; SnhcError if nothing can be spoken.
+    With `part` (a piece of an SSML text, ssml.py), the tokens as they are: it may have no
+    words, and its pauses are kept for the whole text's tidying."""
     if len(text) > MAX_TEXT_CHARS:
         raise SnhcError(f"the text has more than {MAX_TEXT_CHARS:,} characters; split it")
     known = (lambda w: lexicon.lookup(w) is not None) if use_lexicon else (lambda w: False)
@@ -46,10 +49,7 @@ def transcribe(text: str, use_lexicon: bool = True) -> tuple[Token, ...]:
         if piece.kind == "tag":
             tokens.append(mark_of(piece.text))
         elif piece.kind == "pause":
-            if tokens and isinstance(tokens[-1], Pause):  # never two in a row: keep the longer
-                tokens[-1] = Pause(tokens[-1].mark, tokens[-1].long or piece.long)
-            elif any(isinstance(t, Word) for t in tokens):  # no pause before the first word
-                tokens.append(Pause(piece.text, piece.long))
+            tokens.append(Pause(piece.text, piece.long))
         else:
             nxt = next((p for p in pieces[i + 1:] if p.kind != "tag"), None)
             words = _bounded_words(piece, nxt, use_lexicon)
@@ -60,11 +60,24 @@ def transcribe(text: str, use_lexicon: bool = True) -> tuple[Token, ...]:
         log.warning("read %d word%s longer than %d letters or %d phonemes in parts: %s",
                     len(split), "" if len(split) == 1 else "s", MAX_WORD_LETTERS,
                     MAX_WORD_PHONEMES, split[0][:24] + ("..." if len(split[0]) > 24 else ""))
-    while tokens and isinstance(tokens[-1], Pause):
-        tokens.pop()
-    if not any(isinstance(t, Word) and t.sounds for t in tokens):
+    tokens = [t for t in tokens if not isinstance(t, Word) or t.sounds]
+    if part:
+        return tuple(tokens)
+    if not any(isinstance(t, Word) for t in tokens):
         raise SnhcError("the text has no words to speak; give a sentence with letters in it")
-    return tuple(t for t in tokens if not isinstance(t, Word) or t.sounds)
+    return tidy(tokens)
+
+
+def spelled(text: str) -> tuple[Token, ...]:
+    """The letters of a text said by their names and its digits one by one (SSML say-as
+    characters or digits)."""
+    pieces: list[normalise.Piece] = []
+    for ch in normalise.fold(text)[0]:
+        if ch.isalpha():
+            pieces += normalise.spell(ch, text)
+        elif ch.isdigit():
+            pieces += normalise.digit_words(ch, text)
+    return tuple(w for p in pieces for w in _bounded_words(p, None, True))
 
 
 def words_of(tokens: tuple[Token, ...]) -> tuple[Word, ...]:

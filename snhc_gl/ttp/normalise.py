@@ -228,6 +228,11 @@ def spell(letters: str, origin: str) -> list[Piece]:
             for ch in letters if ch.isalpha()]
 
 
+def digit_words(digit: str, origin: str) -> list[Piece]:
+    """A digit read on its own ("7": seven)."""
+    return _words(number(digit), origin)
+
+
 def _words(words: list[str], origin: str) -> list[Piece]:
     out = []
     for w in words:

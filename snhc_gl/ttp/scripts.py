@@ -17,7 +17,7 @@ import unicodedata
 
 from ..core.errors import SnhcError
 from ..core.limits import MAX_TEXT_CHARS, MAX_WORD_LETTERS
-from ..core.tokens import Pause, Token, Word
+from ..core.tokens import Pause, Token, Word, tidy
 from . import normalise
 from .marks import mark_of
 
@@ -36,9 +36,9 @@ def script_of(ch: str) -> str:
     return unicodedata.name(ch, "").split(" ", 1)[0]
 
 
-def transcribe_in(text: str, scripts: tuple[str, ...]) -> tuple[Token, ...]:
+def transcribe_in(text: str, scripts: tuple[str, ...], part: bool = False) -> tuple[Token, ...]:
     """Words (no sounds yet), pauses and marks of a text in a language written in
-    `scripts`; SnhcError if it has nothing to speak."""
+    `scripts`; SnhcError if it has nothing to speak. `part`: as ttp.transcribe's."""
     if len(text) > MAX_TEXT_CHARS:
         raise SnhcError(f"the text has more than {MAX_TEXT_CHARS:,} characters; split it")
     outside = normalise.TAG.sub(" ", text)
@@ -52,19 +52,9 @@ def transcribe_in(text: str, scripts: tuple[str, ...]) -> tuple[Token, ...]:
         if m is not None:
             tokens.append(mark_of(m.group()[1:-1]))
             at = m.end()
-    out: list[Token] = []
-    for tok in tokens:  # no pause first, none twice in a row (the longer kept), none last
-        if isinstance(tok, Pause):
-            if out and isinstance(out[-1], Pause):
-                out[-1] = Pause(out[-1].mark, out[-1].long or tok.long)
-                continue
-            if not any(isinstance(t, Word) for t in out):
-                continue
-        out.append(tok)
-    while out and isinstance(out[-1], Pause):
-        out.pop()
+    out = tokens if part else tidy(tokens)
     sample = "".join(dict.fromkeys(dropped))[:10]
-    if not any(isinstance(t, Word) for t in out):
+    if not part and not any(isinstance(t, Word) for t in out):
         raise SnhcError("the text has no words to speak in this language"
                         + (f" (not in its script: {sample})" if dropped else "")
                         + "; give a sentence in its script")
