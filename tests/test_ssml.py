@@ -16,6 +16,8 @@ from snhc_gl.core.errors import SnhcError
 from snhc_gl.core.expression import Expression
 from snhc_gl.core.tokens import Mark, Pause, Prosody, Word
 from snhc_gl.engine import prepare
+from snhc_gl import ttp
+from snhc_gl.engine import performances
 from snhc_gl.engine.performances import Voice, transcribe
 from snhc_gl.speech import languages
 from snhc_gl.speech.front_ends import front_end
@@ -94,7 +96,7 @@ def test_a_question_keeps_its_mark_so_the_voice_rises():
     ("<speak>Hi <break time='11s'/> there</speak>", "longer than 10 s"),
     ("<speak>Hi <mark/> there</speak>", "has no name"),
     ("<speak>Hi <mark name='joy:99'/> there</speak>", "out of range"),
-    ("<speak xml:lang='de'>Hallo</speak>", "give --lang de"),
+    ("<speak xml:lang='tlh'>nuqneH</speak>", "xml:lang=\"tlh\": no language"),
     ('<?xml version="1.0"?><!DOCTYPE x [<!ENTITY a "aaaa">]><speak>&a;</speak>', "DOCTYPE"),
     ("<speak><break time='1s'/></speak>", "no words to speak"),
     ("<?xml version='1.0'?><voice>Hi</voice>", "not <speak>"),
@@ -232,3 +234,25 @@ def test_ssml_flag_wraps_plain_text_and_batch_and_recordings_accept_it(tmp_path,
     assert a.text == b.text and not a.error
     with pytest.raises(SnhcError, match="malformed"):
         transcribe("<speak>Hi <emphasis>you</speak>")
+
+
+def test_a_language_switch_is_a_part_in_that_language_and_decode_equals_say(tmp_path):
+    text = ('<speak>Good morning. <voice xml:lang="de">Guten Morgen, <emphasis>Freunde'
+            '</emphasis>.</voice> And <s xml:lang="fr-FR">bonjour.</s> Bye?</speak>')
+    perfs = list(performances.parts(text, 3))
+    assert [p.language for p in perfs] == ["en-us", "de", "en-us", "fr-fr", "en-us"]
+    assert [[w.text for w in ttp.words_of(p.tokens)] for p in perfs] == [
+        ["Good", "morning"], ["Guten", "Morgen", "Freunde"], ["And"], ["bonjour"], ["Bye"]]
+    assert perfs[1].timeline[1].symbol.startswith("/")  # German phonemes are espeak-ng's IPA
+    assert prepare('<speak xml:lang="de">Guten Tag</speak>').language == "de"
+    assert prepare('<speak xml:lang="en">Hello</speak>').language == "en-us"  # no region: as is
+    with pytest.raises(SnhcError, match="changes language midway"):
+        prepare(text)  # one performance (a preview line) has one language
+    d = tmp_path
+    assert main(["say", text, "-o", str(d / "a.mp4"), "--wav", str(d / "a.wav"), "--trace",
+                 str(d / "a.json")]) == 0
+    assert main(["encode", text, "-o", str(d / "a.snhc")]) == 0
+    assert main(["decode", str(d / "a.snhc"), "-o", str(d / "b.mp4"), "--wav",
+                 str(d / "b.wav"), "--trace", str(d / "b.json")]) == 0
+    for ext in ("mp4", "wav", "json"):
+        assert (d / f"a.{ext}").read_bytes() == (d / f"b.{ext}").read_bytes(), ext

@@ -77,13 +77,21 @@ class Prosody:
     emphasis: bool = False
 
 
-Token = Word | Pause | Mark | Prosody
+@dataclass(frozen=True)
+class Language:
+    """From here on the text is in another language (espeak-ng's code): an SSML xml:lang.
+    A text with one is spoken in parts, one per language (engine/performances.py)."""
+
+    code: str
+
+
+Token = Word | Pause | Mark | Prosody | Language
 
 
 def tidy(tokens: list[Token]) -> tuple[Token, ...]:
     """No pause before the first word or after the last (but a question's or an
-    exclamation's end), none twice in a row (merged), and no change of prosody that nothing
-    is spoken in (the last one before a word holds)."""
+    exclamation's end), none twice in a row (merged), and no change of prosody or language
+    that nothing is spoken in (the last prosody before a word holds)."""
     out: list[Token] = []
     for tok in tokens:
         if isinstance(tok, Pause):
@@ -99,6 +107,6 @@ def tidy(tokens: list[Token]) -> tuple[Token, ...]:
             out[k:] = [t for t in out[k:] if not isinstance(t, Prosody)]
         out.append(tok)
     end = [t for t in out[-1:] if isinstance(t, Pause) and t.intoned]
-    while out and isinstance(out[-1], (Pause, Prosody)):
+    while out and isinstance(out[-1], (Pause, Prosody, Language)):
         out.pop()
     return tuple(out + end)

@@ -90,12 +90,14 @@ def _from_recording(rec: Recording, seed: int, voice: Voice,
     from the audio alone ("recognition")."""
     from ..recorded import recognise
     _check_seed(seed)
-    lang = languages.find(voice.language)
+    lang, said = languages.find(voice.language), None
+    if rec.transcript is not None:  # (an SSML transcript may name its language)
+        said, voice = spoken_in(front_end(lang).transcribe(rec.transcript, lang), voice)
+        lang = languages.find(voice.language)
     reader = front_end(lang)
     if rec.transcript is None and not reader.recognises:
         raise SnhcError(f"a recording in {lang.name} needs its transcript (phones are "
                         "recognised from the audio alone in US English only)")
-    said = None if rec.transcript is None else reader.transcribe(rec.transcript, lang)
     samples, rate, audio16k = recognise.read_audio(rec.audio, *rec.bound)
     duration = len(samples) / rate
     tokens, timeline, timing = reader.time_recording(said, audio16k, duration, lang,
@@ -119,6 +121,7 @@ def parts(text: str, seed: int = 0, voice: Voice = Voice(),
     _check_seed(seed)
     start = gestures.expression
     for k, tokens in enumerate(split_parts(transcribe(text, voice.language))):
+        tokens, voice = spoken_in(tokens, voice)  # the next part goes on in its language
         perf = _from_tokens(tokens, (seed + k) % (MAX_SEED + 1), voice,
                             replace(gestures, expression=start))
         g = perf.gestures
@@ -127,17 +130,23 @@ def parts(text: str, seed: int = 0, voice: Voice = Voice(),
 
 
 def split_parts(tokens: tuple[ttp.Token, ...]) -> list[tuple[ttp.Token, ...]]:
-    """Tokens cut into parts: after PART_WORDS words at the next long pause (a sentence
-    end), after twice that at any pause, after three times that anywhere. The pause at a
-    cut is dropped (each part ends and starts in silence); a tag goes with the next word."""
+    """Tokens cut into parts: where the language changes (the Language token starts the
+    next part), after PART_WORDS words at the next long pause (a sentence end), after twice
+    that at any pause, after three times that anywhere. No part starts with a pause (the
+    pause at a cut is dropped: each part ends and starts in silence); a tag goes with the
+    next word."""
     out: list[tuple[ttp.Token, ...]] = []
     part: list[ttp.Token] = []
     words = 0
     for tok in tokens:
-        if isinstance(tok, ttp.Pause) and part and (
-                (words >= PART_WORDS and tok.long) or words >= 2 * PART_WORDS):
+        if isinstance(tok, ttp.Language) and words:
             out.append(tuple(part))
             part, words = [], 0
+        if isinstance(tok, ttp.Pause) and (not words or (words >= PART_WORDS and tok.long)
+                                           or words >= 2 * PART_WORDS):
+            if words:
+                out.append(tuple(part))
+                part, words = [], 0
             continue
         if isinstance(tok, ttp.Word):
             if words >= 3 * PART_WORDS:
@@ -166,7 +175,24 @@ def transcribe(text: str, language: str = languages.DEFAULT) -> tuple[ttp.Token,
 
 def _from_text(text: str, seed: int, voice: Voice, options: GestureOptions) -> Performance:
     _check_seed(seed)
-    return _from_tokens(transcribe(text, voice.language), seed, voice, options)
+    tokens, voice = spoken_in(transcribe(text, voice.language), voice)
+    return _from_tokens(tokens, seed, voice, options)
+
+
+def spoken_in(tokens: tuple[ttp.Token, ...],
+              voice: Voice) -> tuple[tuple[ttp.Token, ...], Voice]:
+    """The tokens of one performance without their Language tokens, and the voice in the
+    language they are in; SnhcError if it changes after the first word (only `parts`
+    speaks such a text, a part to each language)."""
+    first = next((i for i, t in enumerate(tokens) if isinstance(t, ttp.Word)), len(tokens))
+    if any(isinstance(t, ttp.Language) for t in tokens[first:]):
+        raise SnhcError("the text changes language midway (an SSML xml:lang): say, encode, "
+                        "send and batch speak it in parts, one per language, but a preview "
+                        "line or a recording's transcript is in one language")
+    for tok in tokens[:first]:
+        if isinstance(tok, ttp.Language):
+            voice = replace(voice, language=tok.code)
+    return tuple(t for t in tokens if not isinstance(t, ttp.Language)), voice
 
 
 def _from_tokens(tokens: tuple[ttp.Token, ...], seed: int, voice: Voice,

@@ -20,7 +20,7 @@ import numpy as np
 from .. import ttp
 from ..core.performance import Timed
 from ..core.errors import SnhcError
-from ..core.tokens import tidy
+from ..core.tokens import Language, tidy
 from ..ttp import scripts, ssml
 from . import espeak_reads, languages, synth
 
@@ -52,21 +52,25 @@ class FrontEnd(Protocol):
 
 
 class _Reader:
-    """What every front end shares: an SSML text (ttp/ssml.py) read piece by piece, its
-    text as the kind reads plain text (`_plain`, `_spelled`)."""
+    """What every front end shares: an SSML text (ttp/ssml.py) read piece by piece, each
+    piece's text by the front end of the language it is in (`_plain`, `_spelled`); where
+    the language changes, a Language token."""
 
     def transcribe(self, text, lang):
         if not ssml.is_ssml(text):
             return self._plain(text, lang, False)
-        doc = ssml.read(text)
-        for code in doc.languages:
-            _check_language(code, lang)
         tokens: list[ttp.Token] = []
-        for piece in doc.pieces:
-            if isinstance(piece, str):
-                tokens += self._plain(piece, lang, True)
+        current = lang
+        for piece in ssml.read(text).pieces:
+            if isinstance(piece, ssml.Switch):
+                now = lang if piece.code is None else _language(piece.code, current)
+                if now.code != current.code:
+                    tokens.append(Language(now.code))
+                    current = now
+            elif isinstance(piece, str):
+                tokens += front_end(current)._plain(piece, current, True)
             elif isinstance(piece, ssml.Spelled):
-                tokens += self._spelled(piece.text, lang)
+                tokens += front_end(current)._spelled(piece.text, current)
             else:
                 tokens.append(piece)
         if not any(isinstance(t, ttp.Word) for t in tokens):
@@ -78,18 +82,15 @@ class _Reader:
         return tokens, synth.timed_pauses(speech, tokens)
 
 
-def _check_language(code: str, lang: languages.Language) -> None:
-    """An SSML xml:lang must be the language the text is spoken in (one per text)."""
+def _language(code: str, current: languages.Language) -> languages.Language:
+    """The language an SSML xml:lang names: the one in force where it names its language
+    without a region (`en` in US English), else languages.find's."""
+    if "-" not in code and code.lower() == current.code.split("-")[0]:
+        return current
     try:
-        asked = languages.find(code)
-    except SnhcError:
-        asked = None
-    if asked is not None and asked.code == lang.code or \
-            code.lower().split("-")[0] == lang.code.split("-")[0]:
-        return
-    raise SnhcError(f'the SSML asks for xml:lang="{code}", but the text is spoken in '
-                    f"{lang.name} ({lang.code}); give --lang {asked.code if asked else code} "
-                    "(one language per text)")
+        return languages.find(code)
+    except SnhcError as exc:
+        raise SnhcError(f'the SSML\'s xml:lang="{code[:40]}": {exc}') from None
 
 
 class OwnEnglish(_Reader):

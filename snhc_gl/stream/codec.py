@@ -186,9 +186,11 @@ def _encode_between(enc: Encoder, m: Models, tokens: list[Token]) -> None:
             enc.symbol(m.between, BETWEEN.index("prosody"), PART_TEXT)
             for value in (tok.rate, tok.pitch, tok.volume, tok.range, int(tok.emphasis)):
                 enc.uint(m.lengths["prosody"], value, PART_TEXT)
-        else:
+        elif isinstance(tok, Mark):
             enc.symbol(m.between, BETWEEN.index("mark"), PART_TEXT)
             _encode_text(enc, m, tok.name, "mark")
+        else:  # a Language: an utterance is in its header's language
+            raise ValueError(f"an utterance cannot hold {tok!r}")
     enc.symbol(m.between, BETWEEN.index("end"), PART_TEXT)
 
 

@@ -45,8 +45,12 @@ class StreamWriter:
         return self._packet(HEADER, self.header.pack())
 
     def utterance(self, u: Performance) -> bytes:
-        """The utterance's packet, after a header when one is due."""
+        """The utterance's packet, after a header when one is due: every HEADER_EVERY
+        seconds, and where the language changes (a text in several, SSML xml:lang)."""
         out = b""
+        if not self.header.recorded and u.language != self.header.voice:
+            self.header = replace(self.header, voice=u.language)
+            self.since_header = None
         if self.since_header is None or self.since_header >= HEADER_EVERY:
             out += self.header_packet()
         if self.header.recorded:

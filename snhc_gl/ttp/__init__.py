@@ -18,11 +18,11 @@ import logging
 
 from ..core.errors import SnhcError
 from ..core.limits import MAX_TEXT_CHARS, MAX_WORD_LETTERS, MAX_WORD_PHONEMES
-from ..core.tokens import Mark, Pause, Prosody, Sound, Token, Word, tidy
+from ..core.tokens import Language, Mark, Pause, Prosody, Sound, Token, Word, tidy
 from . import lexicon, normalise, rules
 from .marks import mark_of
 
-__all__ = ["Mark", "Pause", "Prosody", "Sound", "Token", "Word", "spelled", "transcribe",
+__all__ = ["Language", "Mark", "Pause", "Prosody", "Sound", "Token", "Word", "spelled", "transcribe",
            "words_of"]
 
 log = logging.getLogger("snhc_gl")

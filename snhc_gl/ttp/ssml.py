@@ -18,7 +18,9 @@ scripts are handled as there) and the tokens the markup makes:
 * `s` and `p`: a sentence's end before and after. `mark name`: marks.named.
 * `sub alias`: the alias is read instead. `say-as interpret-as` characters/tts:char: spelled;
   digits/tts:digits/telephone: digit by digit; any other is read as plain text would be.
-* `speak` and `voice` xml:lang: the language the text is in (one per text, `languages`).
+* xml:lang (on `speak`, `voice`, `s`, `p`, any element): the language of what is inside it
+  (a Switch); the front ends read each piece in its language, and a text that changes
+  language is spoken in parts, one per language (engine/performances.py).
 * `phoneme` and `audio`: their text is read (a warning says so); `metadata`, `desc`,
   `lexicon`, `meta` are skipped. Any other element is refused.
 """
@@ -66,10 +68,17 @@ class Spelled:
     text: str
 
 
+@dataclass(frozen=True)
+class Switch:
+    """From here on the text is in the language `code` (an xml:lang); None: back in the
+    text's own."""
+
+    code: str | None
+
+
 @dataclass
 class Document:
-    pieces: list[str | Spelled | Token] = field(default_factory=list)
-    languages: list[str] = field(default_factory=list)  # every xml:lang, in order
+    pieces: list[str | Spelled | Switch | Token] = field(default_factory=list)
 
 
 def is_ssml(text: str) -> bool:
@@ -112,17 +121,19 @@ class _Reader:
         self.doc = Document()
         self.prosody = Prosody()  # the prosody elements' values in force (no emphasis)
         self.emphasis = "none"
+        self.language: str | None = None  # the xml:lang in force (None: the text's own)
 
     def element(self, el: ET.Element, depth: int) -> None:
         name = _name(el)
         if depth > MAX_SSML_DEPTH:
             raise SnhcError(f"the SSML nests elements deeper than {MAX_SSML_DEPTH}")
-        if LANG in el.attrib:
-            self.doc.languages.append(el.attrib[LANG])
         if name in SKIPPED:
             self.text(el.tail)
             return
-        saved = (self.prosody, self.emphasis)
+        saved = (self.prosody, self.emphasis, self.language)
+        if LANG in el.attrib:
+            self.language = el.attrib[LANG].strip()
+            self.doc.pieces.append(Switch(self.language))
         if name in ("speak", "voice", "s", "p") + READ_AS_TEXT:
             if name in ("s", "p"):
                 self.doc.pieces.append(Pause(".", True))
@@ -166,8 +177,11 @@ class _Reader:
             raise SnhcError(f"the SSML element <{name}> is not one snhc-gl reads; it reads "
                             "speak, voice, prosody, emphasis, break, mark, sub, say-as, s, p")
         if name in ("prosody", "emphasis"):
-            self.prosody, self.emphasis = saved
+            self.prosody, self.emphasis = saved[:2]
             self.changed()
+        if self.language != saved[2]:
+            self.language = saved[2]
+            self.doc.pieces.append(Switch(self.language))
         self.text(el.tail)
 
     def children(self, el: ET.Element, depth: int) -> None:
