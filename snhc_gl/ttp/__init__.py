@@ -22,8 +22,8 @@ from ..core.tokens import Language, Mark, Pause, Prosody, Sound, Token, Word, ti
 from . import lexicon, normalise, rules
 from .marks import mark_of
 
-__all__ = ["Language", "Mark", "Pause", "Prosody", "Sound", "Token", "Word", "spelled", "transcribe",
-           "words_of"]
+__all__ = ["Language", "Mark", "Pause", "Prosody", "Sound", "Token", "Word", "spelled",
+           "transcribe", "words_of"]
 
 log = logging.getLogger("snhc_gl")
 
