@@ -227,6 +227,8 @@ def test_ssml_flag_wraps_plain_text_and_batch_and_recordings_accept_it(tmp_path,
     assert main(["phonemes", "--json", "--ssml", 'Hi <break time="1s"/> there']) == 0
     rows = json.loads(capsys.readouterr().out)
     assert {"pause": ",", "seconds": 1.0} in rows
+    assert main(["phonemes", '<speak>Hi <s xml:lang="de">Hallo</s></speak>']) == 2
+    assert "one language" in capsys.readouterr().err
     (tmp_path / "jobs.jsonl").write_text(
         '{"id": "a", "text": "Hi <emphasis>you</emphasis>", "ssml": true}\n'
         '{"id": "b", "text": "<speak>Hi <emphasis>you</emphasis></speak>"}\n', encoding="utf-8")

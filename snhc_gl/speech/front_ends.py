@@ -77,6 +77,14 @@ class _Reader:
             raise SnhcError("the SSML has no words to speak; give a sentence inside <speak>")
         return tidy(tokens)
 
+    def in_one_language(self, text, lang):
+        """transcribe's tokens, which must stay in `lang` (`phonemes`)."""
+        tokens = self.transcribe(text, lang)
+        if any(isinstance(t, Language) for t in tokens):
+            raise SnhcError("phonemes reads a text in one language; give its language with "
+                            "--lang (an SSML xml:lang cannot switch it)")
+        return tokens
+
     def speak(self, tokens, lang, rate_wpm, pitch):
         tokens, speech = self._speak(tokens, lang, rate_wpm, pitch)
         return tokens, synth.timed_pauses(speech, tokens)
@@ -106,7 +114,7 @@ class OwnEnglish(_Reader):
         return tokens, synth.synthesize(tokens, rate_wpm, pitch)
 
     def sounded(self, text, lang, lexicon=True):
-        return self.transcribe(text, lang) if ssml.is_ssml(text) else \
+        return self.in_one_language(text, lang) if ssml.is_ssml(text) else \
             ttp.transcribe(text, use_lexicon=lexicon)
 
     def time_recording(self, transcript, audio16k, duration, lang, rate_wpm, pitch, where):
@@ -137,7 +145,7 @@ class Espeak(_Reader):
         return espeak_reads.speak_in(tokens, lang, rate_wpm, pitch)
 
     def sounded(self, text, lang, lexicon=True):
-        return self.speak(self.transcribe(text, lang), lang, synth.DEFAULT_RATE_WPM,
+        return self.speak(self.in_one_language(text, lang), lang, synth.DEFAULT_RATE_WPM,
                           synth.DEFAULT_PITCH)[0]
 
     def time_recording(self, transcript, audio16k, duration, lang, rate_wpm, pitch, where):
