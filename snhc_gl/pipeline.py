@@ -17,13 +17,13 @@ from .core.files import check_writable, claim_numbered, write_bytes
 from .core.performance import Performance
 from .engine.frame_loop import Played, Stage, play
 from .engine.performances import MAX_SEED, Recording, parts, prepare
-from .engine.request import SayOptions, check_fps, check_targets, stage_of
+from .engine.request import SayOptions, check_fps, check_targets, stage_of, voiced
 from .engine.take import frames as frames_of, take_of
 from .face.model import Face
 from .face.sources import load_face
 from .outputs.sinks import Take, Targets
 from .outputs.video import read_wav
-from .speech import languages, synth
+from .speech import languages, voices
 from .stream.header import Header, RECORDED
 from .stream.session import StreamWriter, read_all
 
@@ -62,6 +62,7 @@ def say(source: str | Recording, opts: SayOptions, progress=None) -> Played:
     check_fps(opts.fps)
     check_targets(opts.targets, opts.look.transparent)
     stage = stage_of(opts.look)
+    opts = voiced(opts, stage.face)
     text = (source.transcript or "") if isinstance(source, Recording) else source
     return _play(performances(source, opts), opts.fps, stage, opts.targets, progress, text)
 
@@ -73,8 +74,10 @@ def stream_header(face: Face, opts: SayOptions, recorded: Performance | None = N
     if recorded is not None:
         return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch,
                       RECORDED, recorded.sample_rate)
+    name = opts.voice.name or ""
     return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch,
-                  languages.find(opts.voice.language).code, synth.SAMPLE_RATE)
+                  languages.find(opts.voice.language).code, voices.sample_rate(name),
+                  voices.canonical(name))
 
 
 @dataclass(frozen=True)
@@ -95,10 +98,12 @@ def encode(source: str | Recording, opts: SayOptions,
     identity; a recording's own audio goes in the stream (Opus)."""
     if target is not None:
         check_writable(Path(target))
+    face = load_face(opts.look.face, opts.look.face_index)
+    opts = voiced(opts, face)
     perfs = ([prepare(source.as_utterance(), opts.seed, opts.voice, opts.gestures)]
              if isinstance(source, Recording) else performances(source, opts))
-    writer = StreamWriter(stream_header(load_face(opts.look.face, opts.look.face_index), opts,
-                                        perfs[0] if isinstance(perfs, list) else None))
+    writer = StreamWriter(stream_header(face, opts, perfs[0] if isinstance(perfs, list)
+                                        else None))
     data, seconds = bytearray(), 0.0
     for perf in perfs:
         data += writer.utterance(perf)
@@ -171,6 +176,7 @@ def send(address: tuple[str, int], texts: Iterable[str] | Recording, opts: SayOp
     (typed lines). Returns (utterances, bytes sent)."""
     from .stream import link
     face = load_face(opts.look.face, opts.look.face_index)
+    opts = voiced(opts, face)
     if isinstance(texts, Recording):
         recorded = prepare(texts.as_utterance(), opts.seed, opts.voice, opts.gestures)
         writer = StreamWriter(stream_header(face, opts, recorded))

@@ -178,12 +178,21 @@ def _speech_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"speaking rate in words per minute (default {synth.DEFAULT_RATE_WPM})")
     p.add_argument("--pitch", type=int, default=synth.DEFAULT_PITCH,
                    help=f"voice pitch 0-100 (default {synth.DEFAULT_PITCH})")
+    _voice_argument(p)
     p.add_argument("--expression", default="neutral",
                    help="starting expression NAME[:0-15]: neutral, joy, sadness, anger, "
                         "fear, disgust, surprise (inline tags like [joy 12] change it)")
     p.add_argument("--no-blinks", action="store_true", help="no random blinks")
     p.add_argument("--no-brows", action="store_true", help="no brow raises on stressed words")
     _motion_arguments(p)
+
+
+def _voice_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--voice", metavar="NAME",
+                   help="who speaks: espeak:VARIANT (f3, m2, klatt2, whisper, ...; any "
+                        "language), flite:NAME (kal, awb, rms, slt; US English), "
+                        "piper:VOICE.onnx (the piper extra); default: the face's voice, else "
+                        "espeak-ng's (`snhc-gl voices` lists this machine's)")
 
 
 def _motion_arguments(p: argparse.ArgumentParser) -> None:
@@ -317,6 +326,9 @@ def build_parser() -> argparse.ArgumentParser:
     ft.add_argument("--points", type=Path,
                     help="feature points by hand instead of the landmark model: JSON of "
                          "MPEG-4 names to [x, y] pixels")
+    ft.add_argument("--voice", metavar="NAME",
+                    help="the voice the face speaks with (stored in FACE.json; --voice of say "
+                         "overrides it)")
 
     sh = sub.add_parser("sheet", help="render contact sheets: visemes, expressions, a blink")
     sh.add_argument("-o", "--output", type=Path, default=Path("."),
@@ -342,6 +354,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="pronounce every word by the letter-to-sound rules alone")
 
     sub.add_parser("languages", help="list the languages (espeak-ng's codes and names)")
+    sub.add_parser("voices", help="list the voices this machine has (kind:name, languages, "
+                                  "sample rate, licence)")
 
     bt = sub.add_parser("batch", help="render many jobs (JOBS.jsonl or .csv) on Dask: a local "
                                       "cluster of worker processes, or an existing one")
@@ -370,7 +384,7 @@ def options_of(args: argparse.Namespace, with_outputs: bool = True) -> SayOption
         return getattr(args, name, default)
     parts = {}
     if hasattr(args, "rate"):
-        parts["voice"] = Voice(args.rate, args.pitch, language_of(args))
+        parts["voice"] = Voice(args.rate, args.pitch, language_of(args), arg("voice"))
     if hasattr(args, "expression"):
         parts["gestures"] = GestureOptions(expression.parse(args.expression),
                                            not args.no_blinks, not args.no_brows,

@@ -9,6 +9,7 @@ import logging
 import os
 import signal
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 from .. import pipeline, ttp
@@ -19,7 +20,7 @@ from ..core.phonetics import ipa_of, shown, split_diphthong, viseme_of
 from ..engine.performances import Recording, transcribe
 from ..face.sources import fit_face, load_face
 from ..outputs.sinks import OUTPUTS, mark_entry
-from ..speech import languages
+from ..speech import languages, voices
 from ..speech.front_ends import front_end
 from ..ttp import ssml
 from .arguments import build_parser, language_of, options_of, read_text, source_of
@@ -171,10 +172,13 @@ def cmd_fit(args: argparse.Namespace) -> int:
         if target is not None:
             from ..core.files import check_writable
             check_writable(target)
+    if args.voice is not None:
+        voices.check(args.voice)
     fitted = fit_face(args.photo, args.points, args.face_index)
     print(fitted.quality.summary(), file=sys.stderr)
     if args.output is not None:
-        fitted.face.save_atomic(args.output)
+        face = fitted.face if args.voice is None else replace(fitted.face, voice=args.voice)
+        face.save_atomic(args.output)
         print(f"wrote {args.output}", file=sys.stderr)
     if args.preview_png is not None:
         from ..face.overlay import draw_fit
@@ -236,6 +240,13 @@ def cmd_languages(args: argparse.Namespace) -> int:
     for lang in sorted(table.values(), key=lambda la: (la.code != languages.DEFAULT, la.code)):
         print(f"{lang.code}\t{'+'.join(s.title() for s in lang.scripts)}\t{lang.name}"
               + ("\t(default; snhc-gl's own front end)" if lang.own_front_end else ""))
+    return 0
+
+
+def cmd_voices(args: argparse.Namespace) -> int:
+    """Every voice this machine has: the name --voice takes, languages, rate, licence."""
+    for v in voices.listing():
+        print(f"{v.name or 'espeak'}\t{v.languages}\t{v.sample_rate} Hz\t{v.licence}")
     return 0
 
 
@@ -338,7 +349,7 @@ def main(argv: list[str] | None = None) -> int:
                     "send": cmd_send, "receive": cmd_receive, "relay": cmd_relay,
                     "render": cmd_render, "fit": cmd_fit, "sheet": cmd_sheet,
                     "preview": cmd_preview, "phonemes": cmd_phonemes,
-                    "languages": cmd_languages, "batch": cmd_batch}
+                    "languages": cmd_languages, "voices": cmd_voices, "batch": cmd_batch}
         return commands[args.command](args)
     except SnhcError as exc:
         print(f"snhc-gl: {exc}", file=sys.stderr)

@@ -37,7 +37,7 @@ from ..engine.request import Look, SayOptions
 from ..face.model import Face
 from ..face.sources import load_face
 from ..outputs.sinks import Targets
-from ..speech import languages
+from ..speech import languages, voices
 from .preview_clock import AudioClock
 from .preview_window import Screen
 
@@ -73,6 +73,7 @@ class Preview:
 
         self.face, self.seed, self.out = face, seed, out
         self.language = languages.find(language).code
+        self.voice = face.voice  # who speaks typed lines (a /voice line changes it)
         self.face_source = face_source
         self.expression = start  # the one picked for idling and the next utterance
         self.shown = start  # the one on screen
@@ -101,18 +102,25 @@ class Preview:
 
     # ---- speaking ----------------------------------------------------------------------
     def prepare(self, text: str) -> Utterance:
-        perf = prepare(text, self.seed, Voice(language=self.language),
+        perf = prepare(text, self.seed, Voice(language=self.language, name=self.voice),
                        GestureOptions(self.expression, tween=self.tween, head=self.head,
                                       gaze=self.gaze))
         return Utterance.of(text, self.expression, perf)
 
     def speak(self, text: str) -> None:
-        """Speak a typed line (or, for `/lang CODE`, switch the language)."""
+        """Speak a typed line (or, for `/lang CODE`, switch the language; for `/voice NAME`,
+        the voice)."""
         try:
             if text.split()[:1] == ["/lang"]:
                 self.language = languages.find(" ".join(text.split()[1:]) or "?").code
                 print(f"snhc-gl: speaking {languages.find(self.language).name} "
                       f"({self.language})", file=self.out)
+                return
+            if text.split()[:1] == ["/voice"]:
+                name = " ".join(text.split()[1:])
+                voices.check(name)
+                self.voice = name
+                print(f"snhc-gl: the voice is {name or 'espeak'}", file=self.out)
                 return
             self.utterance = self.prepare(text)
         except SnhcError as exc:
@@ -144,7 +152,8 @@ class Preview:
             return None
         name = Path(f"snhc-gl-{datetime.now():%Y%m%d-%H%M%S}.mp4")
         pipeline.say(self.utterance.text, SayOptions(
-            self.seed, voice=Voice(language=self.utterance.performance.language),
+            self.seed, voice=Voice(language=self.utterance.performance.language,
+                                   name=self.utterance.performance.voice),
             gestures=GestureOptions(self.utterance.start, tween=self.tween, head=self.head,
                                     gaze=self.gaze),
             look=Look(self.face_source), targets=Targets(name)))

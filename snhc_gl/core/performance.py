@@ -126,6 +126,7 @@ class Performance:
     timing: str = "synthesis"  # where the phoneme times came from
     audio: np.ndarray | None = field(default=None, compare=False, repr=False)  # int16 mono
     language: str = "en-us"  # its language's code (languages.py)
+    voice: str = ""  # who spoke it (speech/voices.py's canonical name; "": espeak-ng's)
 
     @property
     def duration(self) -> float:

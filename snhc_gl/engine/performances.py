@@ -26,7 +26,7 @@ from ..core.errors import SnhcError
 from ..core.gestures import loudness_of, plan as plan_motion
 from ..core.limits import MAX_RECORDING_SECONDS, MAX_UTTERANCE_SECONDS
 from ..core.performance import Gestures, Performance, Timed, token_times
-from ..speech import languages, synth
+from ..speech import languages, synth, voices
 from ..speech.front_ends import front_end
 from ..stream.header import Header
 
@@ -42,6 +42,7 @@ class Voice:
     rate_wpm: int = synth.DEFAULT_RATE_WPM
     pitch: int = synth.DEFAULT_PITCH
     language: str = languages.DEFAULT  # espeak-ng's code; US English: the own front end
+    name: str | None = None  # speech/voices.py's (None: the face's voice, else espeak-ng's)
 
 
 @dataclass(frozen=True)
@@ -198,18 +199,19 @@ def spoken_in(tokens: tuple[ttp.Token, ...],
 def _from_tokens(tokens: tuple[ttp.Token, ...], seed: int, voice: Voice,
                  options: GestureOptions) -> Performance:
     lang = languages.find(voice.language)
-    tokens, spoken = speak(tokens, lang, voice.rate_wpm, voice.pitch)
+    name = voice.name or ""
+    tokens, spoken = speak(tokens, lang, voice.rate_wpm, voice.pitch, name)
     return Performance(seed, tokens, spoken.phonemes,
                        plan_gestures(tokens, spoken.phonemes, spoken.duration, seed, options,
                                      spoken.samples, spoken.sample_rate),
                        len(spoken.samples), spoken.sample_rate, "synthesis", spoken.samples,
-                       lang.code)
+                       lang.code, voices.canonical(name))
 
 
 def speak(tokens: tuple[ttp.Token, ...], lang: languages.Language, rate_wpm: int,
-          pitch: int) -> tuple[tuple[ttp.Token, ...], synth.Speech]:
-    """The tokens (with their sounds) and their speech, in the language."""
-    return front_end(lang).speak(tokens, lang, rate_wpm, pitch)
+          pitch: int, voice: str = "") -> tuple[tuple[ttp.Token, ...], synth.Speech]:
+    """The tokens (with their sounds) and their speech, in the language and the voice."""
+    return front_end(lang).speak(tokens, lang, rate_wpm, pitch, voice)
 
 
 def _from_stream(header: Header, u: Performance) -> Performance:
@@ -219,19 +221,44 @@ def _from_stream(header: Header, u: Performance) -> Performance:
         lang = languages.find(header.voice)
     except SnhcError:
         lang = None
-    if lang is None or header.sample_rate != synth.SAMPLE_RATE:
-        raise SnhcError(f"the stream's voice {header.voice} at {header.sample_rate} Hz is "
-                        f"not one of this snhc-gl's (espeak-ng at {synth.SAMPLE_RATE} Hz)")
-    _, spoken = speak(u.tokens, lang, header.rate_wpm, header.pitch)
+    if lang is None:
+        raise SnhcError(f"the stream's language {header.voice!r} is not one of this "
+                        "snhc-gl's (snhc-gl languages lists them)")
+    name = _voice_here(header.speaker, lang, header.sample_rate)
+    _, spoken = speak(u.tokens, lang, header.rate_wpm, header.pitch, name)
     samples = spoken.samples
+    if spoken.sample_rate != header.sample_rate:  # another voice, at its own rate
+        samples = resampled(samples, spoken.sample_rate, header.sample_rate)
     if spoken.phonemes != u.timeline or len(samples) != u.samples:
-        log.warning("the resynthesised speech differs from the sender's (another espeak-ng?);"
-                    " the face follows the sender's timing")
+        log.warning("the resynthesised speech differs from the sender's (another voice or "
+                    "espeak-ng?); the face follows the sender's timing")
         samples = fit_length(samples, u.samples)
     gestures = u.gestures if u.gestures.loudness is not None else replace(
         u.gestures, loudness=loudness_of(u.timeline, samples, header.sample_rate))
     return Performance(u.seed, u.tokens, u.timeline, gestures, u.samples,
-                       header.sample_rate, u.timing, samples, lang.code)
+                       header.sample_rate, u.timing, samples, lang.code, header.speaker)
+
+
+def _voice_here(name: str, lang: languages.Language, rate: int) -> str:
+    """The stream's voice if this machine has it (at the stream's rate), else espeak-ng's
+    default with a warning (the audio then differs; the face does not)."""
+    try:
+        voices.check(name, lang)
+        if voices.sample_rate(name) == rate:
+            return name
+        problem = f"this {name or 'espeak'} speaks at {voices.sample_rate(name)} Hz"
+    except SnhcError as exc:
+        problem = str(exc)
+    log.warning("the stream's voice %s is not here (%s); espeak-ng speaks instead",
+                name, problem)
+    return ""
+
+
+def resampled(samples: np.ndarray, rate: int, to: int) -> np.ndarray:
+    """Linear resampling (only for a stand-in voice: the sender's timing is kept)."""
+    n = round(len(samples) * to / rate)
+    return np.interp(np.arange(n) * rate / to, np.arange(len(samples)),
+                     samples.astype(float)).astype(np.int16)
 
 
 def fit_length(samples: np.ndarray, n: int) -> np.ndarray:

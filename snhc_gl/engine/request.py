@@ -6,7 +6,7 @@ checks here run before any work, so a bad option costs nothing."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -48,6 +48,14 @@ class SayOptions:
     gestures: GestureOptions = GestureOptions()
     look: Look = Look()
     targets: Targets = Targets()
+
+
+def voiced(opts: SayOptions, face: Face) -> SayOptions:
+    """The request with its voice named: --voice, else the face's own (FACE.json), else
+    espeak-ng's default."""
+    if opts.voice.name is not None:
+        return opts
+    return replace(opts, voice=replace(opts.voice, name=face.voice))
 
 
 def output_size(face: Face, size: tuple[int, int] | None) -> tuple[int, int]:

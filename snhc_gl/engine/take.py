@@ -70,7 +70,7 @@ def take_of(performances: Iterable[Performance], fps: float, wav: Path,
              if isinstance(tok, (ttp.Mark, ttp.Prosody))]
     cues = _cues(parts, text, fps, duration, sound_file, marks) if text is not None else None
     return Take(fps, duration, first.seed, wav, phonemes, marks, cues, frames, first.timing,
-                first.language), parts
+                first.language, first.voice), parts
 
 
 def frames(parts: list[Part], fps: float) -> Iterator[animate.Frame]:

@@ -8,6 +8,7 @@ vertices it influences by value x FAPU x weight along its direction.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import hashlib
 import json
@@ -31,7 +32,8 @@ log = logging.getLogger("snhc_gl")
 N_VERTICES = 85
 #: The FACE.json format: 2 added "texture" (where each vertex is drawn from, when that is not
 #: its neutral position); a file without it (version 1) is drawn from its vertices. 3 added
-#: "scene" (face/scene.py); a file without it gets the scene built from its face.
+#: "scene" (face/scene.py); a file without it gets the scene built from its face. An optional
+#: "voice" (speech/voices.py's name) is the voice the face speaks with unless told another.
 MODEL_VERSION = 3
 N_TRIANGLES = 144
 #: The inner-lip loop around the mouth opening, in order; no triangle covers it.
@@ -145,6 +147,7 @@ class Face:
     landmarks: np.ndarray | None = None
     texture: np.ndarray | None = None  # (85, 2); None: the neutral positions
     scene: scene_layer.Scene | None = None  # None: built from the face (face/scene.py)
+    voice: str = ""  # the voice it speaks with (speech/voices.py); "": espeak-ng's default
 
     def __post_init__(self) -> None:
         if self.texture is None:
@@ -161,7 +164,8 @@ class Face:
     # ---- construction, load, save -------------------------------------------------------
     @classmethod
     def from_parts(cls, photo: Path, names, vertices, triangles, about: str = "",
-                   landmarks=None, texture=None, scene: dict | None = None) -> Face:
+                   landmarks=None, texture=None, scene: dict | None = None,
+                   voice: str = "") -> Face:
         """A validated face; raises SnhcError if the photo or the mesh is unusable."""
         size = load_photo(photo).size
         try:
@@ -193,7 +197,9 @@ class Face:
         except KeyError as exc:
             raise SnhcError(f"face model has no vertex named {exc}; use the vertex names of "
                             "the bundled model (MPEG-4 feature points)") from None
-        return face
+        if not isinstance(voice, str) or len(voice) > 1000:
+            raise SnhcError("face model: its voice is a voice's name (espeak:f3, flite:slt)")
+        return dataclasses.replace(face, voice=voice) if voice else face
 
     @classmethod
     def load(cls, path: str | Path, photo: Path | None = None) -> Face:
@@ -207,7 +213,8 @@ class Face:
                                  f"snhc-gl reads up to {MODEL_VERSION}")
             return cls.from_parts(photo or path.parent / data["photo"], data["names"],
                                   data["vertices"], data["triangles"], data.get("about", ""),
-                                  data.get("landmarks"), data.get("texture"), data.get("scene"))
+                                  data.get("landmarks"), data.get("texture"), data.get("scene"),
+                                  data.get("voice", ""))
         except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError,
                 ValueError, OverflowError, RecursionError) as exc:
             what = f"no {exc}" if isinstance(exc, KeyError) else str(exc) or type(exc).__name__
@@ -231,6 +238,8 @@ class Face:
             data["texture"] = [[round(float(x), 3), round(float(y), 3)] for x, y in self.texture]
         if self.landmarks is not None:
             data["landmarks"] = self.landmarks.tolist()
+        if self.voice:
+            data["voice"] = self.voice
         path.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
 
     def save_atomic(self, path: str | Path) -> None:

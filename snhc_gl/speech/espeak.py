@@ -203,6 +203,9 @@ def _synthesize_here(text: str, voice: str, rate_wpm: int, pitch: int, ipa: bool
     with _lock:
         if lib.espeak_SetVoiceByName(voice.encode()) != 0:
             raise ValueError(f"espeak-ng has no voice {voice!r}")
+        # espeak-ng's own random numbers (the breath noise of variants like f2, f3) are
+        # seeded from the clock unless set: the same text must give the same samples
+        lib.espeak_ng_SetRandSeed(ctypes.c_long(1))
         lib.espeak_SetParameter(PARAM_RATE, rate_wpm, 0)
         lib.espeak_SetParameter(PARAM_PITCH, pitch, 0)
         lib.espeak_SetSynthCallback(callback)

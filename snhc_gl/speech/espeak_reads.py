@@ -27,7 +27,8 @@ from ..core.tokens import Pause, Prosody, Sound, Token, Word
 from . import espeak
 from .languages import Language
 from .synth import (DEFAULT_PITCH, DEFAULT_RATE_WPM, LEAD_IN, SAMPLE_RATE, Speech, check_voice,
-                    commands, punctuation, share_zero_length, whole_milliseconds)
+                    commands, punctuation, share_zero_length, whole_milliseconds,
+                    with_variant)
 
 log = logging.getLogger("snhc_gl")
 
@@ -66,15 +67,15 @@ def spoken_text(tokens: tuple[Token, ...], code: str = "", rate_wpm: int = DEFAU
 
 
 def speak_in(tokens: tuple[Token, ...], language: Language, rate_wpm: int,
-             pitch: int) -> tuple[tuple[Token, ...], Speech]:
+             pitch: int, variant: str = "") -> tuple[tuple[Token, ...], Speech]:
     """The tokens with their words' sounds, and the speech. A word espeak-ng says nothing
     for is dropped and the rest said again (so that what was said is what the tokens say)."""
     check_voice(rate_wpm, pitch)
     for _ in range(3):
         text, spans = spoken_text(tokens, language.code, rate_wpm, pitch)
         try:
-            samples, rate, events = espeak.synthesize(text, language.voice, rate_wpm, pitch,
-                                                       ipa=True)
+            samples, rate, events = espeak.synthesize(
+                text, with_variant(language.voice, variant), rate_wpm, pitch, ipa=True)
         except RuntimeError as exc:  # a crash in libespeak-ng (its child process)
             raise SnhcError(f"espeak-ng could not speak this text in {language.name} "
                             f"({language.code}): {exc}") from None

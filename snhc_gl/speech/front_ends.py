@@ -22,7 +22,7 @@ from ..core.performance import Timed
 from ..core.errors import SnhcError
 from ..core.tokens import Language, tidy
 from ..ttp import scripts, ssml
-from . import espeak_reads, languages, synth
+from . import espeak_reads, languages, synth, voices
 
 log = logging.getLogger("snhc_gl")
 
@@ -37,8 +37,8 @@ class FrontEnd(Protocol):
         has no words to speak."""
 
     def speak(self, tokens: Tokens, lang: languages.Language, rate_wpm: int,
-              pitch: int) -> tuple[Tokens, synth.Speech]:
-        """The tokens with their sounds, and their speech."""
+              pitch: int, voice: str = "") -> tuple[Tokens, synth.Speech]:
+        """The tokens with their sounds, and their speech in the voice (voices.py)."""
 
     def sounded(self, text: str, lang: languages.Language, lexicon: bool = True) -> Tokens:
         """The tokens of a text with the sounds they are spoken with (`phonemes`)."""
@@ -85,8 +85,8 @@ class _Reader:
                             "--lang (an SSML xml:lang cannot switch it)")
         return tokens
 
-    def speak(self, tokens, lang, rate_wpm, pitch):
-        tokens, speech = self._speak(tokens, lang, rate_wpm, pitch)
+    def speak(self, tokens, lang, rate_wpm, pitch, voice=""):
+        tokens, speech = voices.speak(voice, self, tokens, lang, rate_wpm, pitch)
         return tokens, synth.timed_pauses(speech, tokens)
 
 
@@ -110,8 +110,8 @@ class OwnEnglish(_Reader):
     def _spelled(self, text, lang):
         return ttp.spelled(text)
 
-    def _speak(self, tokens, lang, rate_wpm, pitch):
-        return tokens, synth.synthesize(tokens, rate_wpm, pitch)
+    def speak_espeak(self, tokens, lang, rate_wpm, pitch, variant):
+        return tokens, synth.synthesize(tokens, rate_wpm, pitch, variant)
 
     def sounded(self, text, lang, lexicon=True):
         return self.in_one_language(text, lang) if ssml.is_ssml(text) else \
@@ -141,8 +141,8 @@ class Espeak(_Reader):
     def _spelled(self, text, lang):
         return scripts.transcribe_in(" ".join(text), lang.scripts, part=True)
 
-    def _speak(self, tokens, lang, rate_wpm, pitch):
-        return espeak_reads.speak_in(tokens, lang, rate_wpm, pitch)
+    def speak_espeak(self, tokens, lang, rate_wpm, pitch, variant):
+        return espeak_reads.speak_in(tokens, lang, rate_wpm, pitch, variant)
 
     def sounded(self, text, lang, lexicon=True):
         return self.speak(self.in_one_language(text, lang), lang, synth.DEFAULT_RATE_WPM,

@@ -130,6 +130,11 @@ def timed_pauses(speech: Speech, tokens: tuple[Token, ...]) -> Speech:
     return Speech(samples, rate, whole_milliseconds(tuple(timeline), len(samples) / rate))
 
 
+def with_variant(voice: str, variant: str) -> str:
+    """espeak-ng's name of a language's voice with a variant (`en-us+f3`)."""
+    return f"{voice}+{variant}" if variant else voice
+
+
 def check_voice(rate_wpm: int, pitch: int) -> None:
     if not RATE_RANGE[0] <= rate_wpm <= RATE_RANGE[1]:
         raise SnhcError(f"the speaking rate {rate_wpm} is out of range; give 80-450 words per minute")
@@ -138,10 +143,12 @@ def check_voice(rate_wpm: int, pitch: int) -> None:
 
 
 def synthesize(tokens: tuple[Token, ...], rate_wpm: int = DEFAULT_RATE_WPM,
-               pitch: int = DEFAULT_PITCH) -> Speech:
+               pitch: int = DEFAULT_PITCH, variant: str = "") -> Speech:
+    """The tokens spoken by espeak-ng's US English voice (`variant`: one of its variants,
+    voices.py)."""
     check_voice(rate_wpm, pitch)
-    samples, rate, events = espeak.synthesize(phoneme_text(tokens, rate_wpm, pitch), VOICE,
-                                               rate_wpm, pitch)
+    samples, rate, events = espeak.synthesize(phoneme_text(tokens, rate_wpm, pitch),
+                                               with_variant(VOICE, variant), rate_wpm, pitch)
     if rate != SAMPLE_RATE:
         raise RuntimeError(f"espeak-ng produced {rate} Hz audio, expected {SAMPLE_RATE}")
     # espeak starts speaking at sample 0; a short silence first lets the face start at rest

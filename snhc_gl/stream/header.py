@@ -25,8 +25,9 @@ class Header:
     face_id: bytes  # 8 bytes: Face.identity of the face the sender rendered
     rate_wpm: int
     pitch: int
-    voice: str  # the espeak-ng voice; RECORDED: the audio travels in the stream
+    voice: str  # the language (espeak-ng's code); RECORDED: the audio travels in the stream
     sample_rate: int
+    speaker: str = ""  # who speaks it (speech/voices.py's canonical name; "": espeak-ng's)
 
     @property
     def recorded(self) -> bool:
@@ -38,10 +39,10 @@ class Header:
         return self.voice not in (RECORDED, US_ENGLISH)
 
     def pack(self) -> bytes:
-        voice = self.voice.encode("ascii")
+        voice, speaker = self.voice.encode("ascii"), self.speaker.encode("ascii")
         return (MAGIC + struct.pack(">BIIHB", FORMAT_VERSION, round(self.fps * 1000),
                                     self.sample_rate, self.rate_wpm, self.pitch)
-                + self.face_id + bytes([len(voice)]) + voice)
+                + self.face_id + bytes([len(voice)]) + voice + bytes([len(speaker)]) + speaker)
 
     @classmethod
     def unpack(cls, data: bytes) -> Header:
@@ -53,10 +54,14 @@ class Header:
         _, fps_milli, sample_rate, rate, pitch = struct.unpack(">BIIHB", data[4:16])
         face_id, n = data[16:24], data[24]
         voice = data[25:25 + n]
-        if len(voice) != n or len(data) != 25 + n or not voice.isascii():
+        m = data[25 + n] if len(data) > 25 + n else -1
+        speaker = data[26 + n:26 + n + m]
+        if len(voice) != n or m < 0 or len(data) != 26 + n + m or not voice.isascii() \
+                or not speaker.isascii():
             raise CodingError("malformed stream header")
         if not 1000 <= fps_milli <= 120_000:
             raise CodingError(f"its frame rate {fps_milli / 1000:g} fps is out of range (1-120)")
         if not 8000 <= sample_rate <= 96000:
             raise CodingError(f"its sample rate {sample_rate} Hz is out of range (8000-96000)")
-        return cls(fps_milli / 1000, face_id, rate, pitch, voice.decode("ascii"), sample_rate)
+        return cls(fps_milli / 1000, face_id, rate, pitch, voice.decode("ascii"), sample_rate,
+                   speaker.decode("ascii"))

@@ -46,10 +46,13 @@ class StreamWriter:
 
     def utterance(self, u: Performance) -> bytes:
         """The utterance's packet, after a header when one is due: every HEADER_EVERY
-        seconds, and where the language changes (a text in several, SSML xml:lang)."""
+        seconds, and where the language or the voice changes (a text in several languages,
+        SSML xml:lang; the header first made before the voice was known)."""
         out = b""
-        if not self.header.recorded and u.language != self.header.voice:
-            self.header = replace(self.header, voice=u.language)
+        if not self.header.recorded and (u.language, u.voice) != (self.header.voice,
+                                                                  self.header.speaker):
+            self.header = replace(self.header, voice=u.language, speaker=u.voice,
+                                  sample_rate=u.sample_rate)
             self.since_header = None
         if self.since_header is None or self.since_header >= HEADER_EVERY:
             out += self.header_packet()

@@ -1,0 +1,191 @@
+"""A Piper neural voice (piper-tts, the `piper` extra): a voice file (`.onnx` with its
+`.onnx.json`) speaks the phonemes it is given and says how many samples each took.
+
+It is given exactly the phonemes the face shows, so that the lips follow its own clock: in
+US English the words' Table 1 phonemes (RB-TTP's, as espeak-ng is given them) written in
+the espeak-ng IPA Piper's voices are trained on (ESPEAK_IPA); in any other language each
+word's IPA from Piper's own espeak-ng phonemizer, a base symbol with its modifiers one
+phoneme. Stress marks go before the vowel, a space after each word, a pause's punctuation
+between phrases. The per-symbol sample counts (`include_alignments`) sum to the audio.
+
+Piper's voices draw noise at every synthesis; both noise scales are 0 here, so the same
+phonemes give the same samples (a stream's receiver says them again sample for sample).
+Rate is the length scale; Piper takes no pitch and no SSML prosody (a warning says so).
+"""
+
+from __future__ import annotations
+
+import functools
+import importlib.util
+import json
+import logging
+import unicodedata
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..core import ipa
+from ..core.errors import SnhcError
+from ..core.performance import Timed
+from ..core.phonetics import SILENCE, TABLE1_IPA, ipa_symbol, is_vowel
+from ..core.tokens import Pause, Prosody, Sound, Token, Word
+from . import languages
+from .synth import DEFAULT_PITCH, DEFAULT_RATE_WPM, Speech, punctuation, whole_milliseconds
+
+log = logging.getLogger("snhc_gl")
+
+#: Table 1 symbol -> espeak-ng's en-us IPA (what Piper's English voices were trained on):
+#: TABLE1_IPA with espeak-ng's long vowels, and its unstressed forms of ER and IY.
+ESPEAK_IPA = {**TABLE1_IPA, "IY": "iː", "UW": "uː", "AA": "ɑː", "AO": "ɔː", "ER": "ɜː"}
+UNSTRESSED = {"ER": "ɚ", "IY": "i"}
+STRESS_MARK = {1: "ˈ", 2: "ˌ"}
+
+
+@dataclass(frozen=True)
+class Loaded:
+    voice: object  # piper.PiperVoice
+    language: str  # espeak-ng's code
+    sample_rate: int
+
+
+def available() -> bool:
+    return importlib.util.find_spec("piper") is not None
+
+
+@functools.cache
+def load(path: Path) -> Loaded:
+    """The voice in a file (once a process); SnhcError saying what is wrong with it."""
+    if not available():
+        raise SnhcError("Piper voices need the piper extra: pip install 'snhc-gl[piper]'")
+    if not path.is_file():
+        raise SnhcError(f"the voice file {path} does not exist")
+    config = path.with_name(path.name + ".json")
+    try:
+        settings = json.loads(config.read_text(encoding="utf-8"))
+        code = settings["espeak"]["voice"]
+        rate = int(settings["audio"]["sample_rate"])
+        settings["phoneme_id_map"]["_"]
+    except (OSError, ValueError, KeyError, TypeError):
+        raise SnhcError(f"{path} is not a Piper voice: a voice is a .onnx file with its "
+                        f".onnx.json beside it ({config.name} is missing or not one)") from None
+    from piper import PiperVoice
+    try:
+        voice = PiperVoice.load(path, config, include_alignments=True)
+    except Exception as exc:  # onnxruntime's own errors, whatever the file held
+        raise SnhcError(f"{path} is not a Piper voice ({type(exc).__name__})") from None
+    return Loaded(voice, languages.find(code).code, rate)
+
+
+@dataclass
+class _Unit:
+    """One phoneme (or a pause) and the symbols Piper is given for it."""
+
+    symbol: str
+    stress: int | None
+    word: int  # -1: a pause
+    chars: list[str]
+
+
+def speak(tokens: tuple[Token, ...], lang: languages.Language, path: Path, rate_wpm: int,
+          pitch: int) -> tuple[tuple[Token, ...], Speech]:
+    v = load(path)
+    if pitch != DEFAULT_PITCH or any(isinstance(t, Prosody) and t != Prosody() for t in tokens):
+        log.warning("Piper voices take no --pitch and no SSML prosody; they are ignored")
+    units = _units(tokens, lang, v.voice)
+    known = v.voice.config.phoneme_id_map
+    for u in units:
+        u.chars = [c for c in u.chars if c in known]
+    chars = [c for u in units for c in u.chars]
+    from piper import SynthesisConfig
+    settings = SynthesisConfig(noise_scale=0.0, noise_w_scale=0.0, normalize_audio=False,
+                               length_scale=(v.voice.config.length_scale or 1.0)
+                               * DEFAULT_RATE_WPM / rate_wpm)
+    ids = v.voice.phonemes_to_ids(chars)
+    audio, per_id = v.voice.phoneme_ids_to_audio(ids, settings, include_alignments=True)
+    if len(per_id) != 2 * len(chars) + 3:  # BOS, pad, each symbol and a pad, EOS
+        raise SnhcError(f"the voice {path.name} gave no alignments for these phonemes")
+    peak = float(np.abs(audio).max()) or 1.0
+    samples = np.round(np.clip(audio / peak, -1, 1) * 32767).astype(np.int16)
+    rate = v.sample_rate
+    counts = [int(per_id[2 + 2 * k] + per_id[3 + 2 * k]) for k in range(len(chars))]
+    at = int(per_id[0] + per_id[1])
+    timeline = [Timed(SILENCE, 0.0, at / rate)]
+    words = [t for t in tokens if isinstance(t, Word)]
+    sounds: list[list[Sound]] = [[] for _ in words]
+    k = 0
+    for u in units:
+        n = sum(counts[k:k + len(u.chars)])
+        k += len(u.chars)
+        start, at = at / rate, at + n
+        if u.word < 0:
+            timeline.append(Timed(SILENCE, start, at / rate))
+        elif n:
+            timeline.append(Timed(u.symbol, start, at / rate, words[u.word].text, u.stress,
+                                  u.word))
+            sounds[u.word].append(Sound(u.symbol, u.stress))
+    duration = len(samples) / rate
+    timeline.append(Timed(SILENCE, at / rate, duration))
+    merged: list[Timed] = []
+    for seg in timeline:
+        if seg.end <= seg.start:
+            continue
+        if merged and seg.symbol == SILENCE and merged[-1].symbol == SILENCE:
+            merged[-1] = replace(merged[-1], end=seg.end)
+        else:
+            merged.append(seg)
+    spoken, w = [], 0
+    for tok in tokens:
+        if isinstance(tok, Word):
+            tok, w = replace(tok, sounds=tuple(sounds[w])), w + 1
+        spoken.append(tok)
+    return tuple(spoken), Speech(samples, rate, whole_milliseconds(tuple(merged), duration))
+
+
+def _units(tokens: tuple[Token, ...], lang: languages.Language, voice) -> list[_Unit]:
+    units: list[_Unit] = []
+    w = 0
+    for tok in tokens:
+        if isinstance(tok, Word):
+            units += _english(tok, w) if lang.own_front_end else _phonemized(tok, w, voice)
+            units[-1].chars.append(" ")
+            w += 1
+        elif isinstance(tok, Pause) and units:
+            units.append(_Unit(SILENCE, None, -1, [punctuation(tok), " "]))
+    if units and units[-1].word >= 0:
+        units.append(_Unit(SILENCE, None, -1, ["."]))
+    return units
+
+
+def _english(word: Word, w: int) -> list[_Unit]:
+    out = []
+    for s in word.sounds:
+        spelled = UNSTRESSED.get(s.symbol, ESPEAK_IPA[s.symbol]) if s.stress == 0 else \
+            ESPEAK_IPA[s.symbol]
+        out.append(_Unit(s.symbol, s.stress, w, [STRESS_MARK.get(s.stress, "")] + list(spelled)
+                         if s.stress in STRESS_MARK else list(spelled)))
+    return out
+
+
+def _phonemized(word: Word, w: int, voice) -> list[_Unit]:
+    """A word's phonemes from Piper's espeak-ng: a base symbol and its modifiers one unit,
+    a stress mark going with the next."""
+    chars = [c for sentence in voice.phonemize(word.text) for c in sentence]
+    out: list[_Unit] = []
+    mark = None
+    for c in chars:
+        if c in ipa.STRESS:
+            mark = c
+        elif c.isspace() or unicodedata.category(c)[0] == "P":
+            continue
+        elif not ipa.base(c):  # a modifier (length, a tone, a diacritic): its phoneme's
+            if out:
+                out[-1].chars.append(c)
+        else:
+            out.append(_Unit("", ipa.STRESS.get(mark), w, ([mark] if mark else []) + [c]))
+            mark = None
+    for u in out:
+        spelled = "".join(c for c in u.chars if c not in ipa.STRESS)
+        u.symbol = ipa_symbol(spelled)
+        u.stress = (u.stress or 0) if is_vowel(u.symbol) else None
+    return out
