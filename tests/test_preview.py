@@ -83,6 +83,17 @@ def test_a_typed_ssml_line_is_spoken_with_its_break_and_a_bad_one_is_one_line(ap
     assert "a time is like 700ms" in app.out.getvalue()
 
 
+def test_a_voice_line_switches_the_voice_and_a_bad_one_is_one_line(app):
+    app.speak("/voice espeak:f4")
+    app.speak("Good morning.")
+    assert app.utterance.performance.voice == "espeak:f4"
+    app.speak("/voice espeak:nobody")
+    assert "no voice variant" in app.out.getvalue() and app.voice == "espeak:f4"
+    app.speak("/voice espeak")
+    app.speak("Good morning.")
+    assert app.utterance.performance.voice == ""
+
+
 def test_the_window_shows_the_same_face_as_the_headless_render(app):
     app.speak("Hello there, how are you today?")
     for _ in range(8):

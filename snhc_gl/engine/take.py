@@ -70,7 +70,8 @@ def take_of(performances: Iterable[Performance], fps: float, wav: Path,
              if isinstance(tok, (ttp.Mark, ttp.Prosody))]
     cues = _cues(parts, text, fps, duration, sound_file, marks) if text is not None else None
     return Take(fps, duration, first.seed, wav, phonemes, marks, cues, frames, first.timing,
-                first.language, first.voice), parts
+                first.language, (first.voice or "espeak") if first.timing == "synthesis"
+                else None), parts
 
 
 def frames(parts: list[Part], fps: float) -> Iterator[animate.Frame]:

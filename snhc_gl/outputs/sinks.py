@@ -57,7 +57,7 @@ class Take:
     frame_count: int = 0
     timing: str = "synthesis"  # where the phoneme times came from (performance.timing)
     language: str = "en-us"  # performance.language
-    voice: str = ""  # performance.voice (speech/voices.py's name; "": espeak-ng's default)
+    voice: str | None = None  # who spoke (voices.py's name); None: nobody synthesised it
 
 
 @dataclass(frozen=True)
@@ -162,7 +162,7 @@ class TraceSink:
             "audio_seconds": round(take.duration, 6),
             "timing": take.timing,
             "language": take.language,
-            "voice": take.voice or "espeak",
+            "voice": take.voice,
             "frame_count": take.frame_count,
             "fapu": {k: round(v * p.scale, 3) for k, v in self._face.fapu.as_dict().items()},
             "phonemes": take.phonemes,

@@ -96,36 +96,32 @@ def speak(tokens: tuple[Token, ...], lang: languages.Language, path: Path, rate_
     known = v.voice.config.phoneme_id_map
     for u in units:
         u.chars = [c for c in u.chars if c in known]
-    chars = [c for u in units for c in u.chars]
     from piper import SynthesisConfig
     settings = SynthesisConfig(noise_scale=0.0, noise_w_scale=0.0, normalize_audio=False,
                                length_scale=(v.voice.config.length_scale or 1.0)
                                * DEFAULT_RATE_WPM / rate_wpm)
-    ids = v.voice.phonemes_to_ids(chars)
-    audio, per_id = v.voice.phoneme_ids_to_audio(ids, settings, include_alignments=True)
-    if len(per_id) != 2 * len(chars) + 3:  # BOS, pad, each symbol and a pad, EOS
-        raise SnhcError(f"the voice {path.name} gave no alignments for these phonemes")
-    peak = float(np.abs(audio).max()) or 1.0
+    pieces, spans = [], []  # each sentence's audio; (unit or None: silence, samples)
+    for sentence in _sentences(units):
+        audio, counts = _said(v.voice, sentence, settings, path)
+        pieces.append(audio)
+        spans += counts
+    audio = np.concatenate(pieces)
+    peak = float(np.abs(audio).max()) or 1.0  # one gain for all: loudness moves the jaw
     samples = np.round(np.clip(audio / peak, -1, 1) * 32767).astype(np.int16)
     rate = v.sample_rate
-    counts = [int(per_id[2 + 2 * k] + per_id[3 + 2 * k]) for k in range(len(chars))]
-    at = int(per_id[0] + per_id[1])
-    timeline = [Timed(SILENCE, 0.0, at / rate)]
+    timeline: list[Timed] = []
     words = [t for t in tokens if isinstance(t, Word)]
     sounds: list[list[Sound]] = [[] for _ in words]
-    k = 0
-    for u in units:
-        n = sum(counts[k:k + len(u.chars)])
-        k += len(u.chars)
+    at = 0
+    for u, n in spans:
         start, at = at / rate, at + n
-        if u.word < 0:
+        if u is None or u.word < 0:
             timeline.append(Timed(SILENCE, start, at / rate))
         elif n:
             timeline.append(Timed(u.symbol, start, at / rate, words[u.word].text, u.stress,
                                   u.word))
             sounds[u.word].append(Sound(u.symbol, u.stress))
     duration = len(samples) / rate
-    timeline.append(Timed(SILENCE, at / rate, duration))
     merged: list[Timed] = []
     for seg in timeline:
         if seg.end <= seg.start:
@@ -140,6 +136,32 @@ def speak(tokens: tuple[Token, ...], lang: languages.Language, path: Path, rate_
             tok, w = replace(tok, sounds=tuple(sounds[w])), w + 1
         spoken.append(tok)
     return tuple(spoken), Speech(samples, rate, whole_milliseconds(tuple(merged), duration))
+
+
+def _sentences(units: list[_Unit]) -> list[list[_Unit]]:
+    """The units cut after each sentence's end: Piper speaks a sentence at a time (its
+    memory grows with the length of what it is given)."""
+    out: list[list[_Unit]] = [[]]
+    for u in units:
+        out[-1].append(u)
+        if u.word < 0 and u.chars and u.chars[0] in ".?!":
+            out.append([])
+    return [s for s in out if s]
+
+
+def _said(voice, units: list[_Unit], settings, path: Path):
+    """A sentence's audio (float) and the samples of its lead, each unit and its tail."""
+    chars = [c for u in units for c in u.chars]
+    ids = voice.phonemes_to_ids(chars)
+    audio, per_id = voice.phoneme_ids_to_audio(ids, settings, include_alignments=True)
+    if len(per_id) != 2 * len(chars) + 3:  # BOS, pad, each symbol and a pad, EOS
+        raise SnhcError(f"the voice {path.name} gave no alignments for these phonemes")
+    counts = [int(per_id[2 + 2 * k] + per_id[3 + 2 * k]) for k in range(len(chars))]
+    spans, k = [(None, int(per_id[0] + per_id[1]))], 0
+    for u in units:
+        spans.append((u, sum(counts[k:k + len(u.chars)])))
+        k += len(u.chars)
+    return audio, spans + [(None, int(per_id[-1]))]
 
 
 def _units(tokens: tuple[Token, ...], lang: languages.Language, voice) -> list[_Unit]:
