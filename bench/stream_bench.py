@@ -25,6 +25,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from snhc_gl import pipeline  # noqa: E402
+from snhc_gl.engine import request  # noqa: E402
 from snhc_gl.core.errors import SnhcError  # noqa: E402
 from snhc_gl.engine import SayOptions  # noqa: E402
 from snhc_gl.engine.request import Targets
@@ -65,7 +66,7 @@ PASSAGES = {
 def measure(lines: list[str], video: bool) -> dict:
     opts = SayOptions()
     face = load_face(None)
-    writer = StreamWriter(pipeline.stream_header(face, opts))
+    writer = StreamWriter(request.stream_header(face, opts))
     data, seconds, utterances = b"", 0.0, []
     for i, line in enumerate(lines):
         u = pipeline.perform(line, replace(opts, seed=i))

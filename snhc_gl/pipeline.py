@@ -17,14 +17,14 @@ from .core.files import check_writable, claim_numbered, write_bytes
 from .core.performance import Performance
 from .engine.frame_loop import Played, Stage, play
 from .engine.performances import MAX_SEED, Recording, parts, prepare
-from .engine.request import SayOptions, check_fps, check_targets, stage_of, voiced
+from .engine.request import (SayOptions, check_fps, check_targets, stage_of, stream_header,
+                             voiced)
 from .engine.take import frames as frames_of, take_of
 from .face.model import Face
 from .face.sources import load_face
 from .outputs.sinks import Take, Targets
 from .outputs.video import read_wav
-from .speech import languages, voices
-from .stream.header import Header, RECORDED
+from .stream.header import Header
 from .stream.session import StreamWriter, read_all
 
 log = logging.getLogger("snhc_gl")
@@ -65,19 +65,6 @@ def say(source: str | Recording, opts: SayOptions, progress=None) -> Played:
     opts = voiced(opts, stage.face)
     text = (source.transcript or "") if isinstance(source, Recording) else source
     return _play(performances(source, opts), opts.fps, stage, opts.targets, progress, text)
-
-
-def stream_header(face: Face, opts: SayOptions, recorded: Performance | None = None) -> Header:
-    """The header of a stream of text spoken by espeak-ng, or of a `recorded` performance
-    (its audio goes in the stream, at its own rate)."""
-    check_fps(opts.fps)
-    if recorded is not None:
-        return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch,
-                      RECORDED, recorded.sample_rate)
-    name = opts.voice.name or ""
-    return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch,
-                  languages.find(opts.voice.language).code, voices.sample_rate(name),
-                  voices.canonical(name))
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,7 @@ import time
 import pytest
 
 from snhc_gl import pipeline
+from snhc_gl.engine import request
 from snhc_gl.app.cli import main
 from snhc_gl.engine import SayOptions
 from snhc_gl.face.sources import load_face
@@ -25,7 +26,7 @@ LINES = ["Hello everyone.", "[joy] It is good to see you.", "Let us begin."]
 @pytest.fixture(scope="module")
 def stream():
     """A short stream as the packets a sender writes: header, three utterances, end."""
-    writer = session.StreamWriter(pipeline.stream_header(load_face(None),
+    writer = session.StreamWriter(request.stream_header(load_face(None),
                                                          SayOptions()))
     chunks = [writer.header_packet()]
     for i, line in enumerate(LINES):

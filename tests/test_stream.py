@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 
 from conftest import envelope_match
 from snhc_gl import pipeline
+from snhc_gl.engine import request
 from snhc_gl.app.cli import main
 from snhc_gl.core.expression import parse
 from snhc_gl.core.performance import Performance
@@ -229,7 +230,7 @@ def conference():
              "Let's start with the budget.", "Sales grew by twelve percent last quarter."]
     face = load_face(None)
     opts = SayOptions()
-    writer = session.StreamWriter(pipeline.stream_header(face, opts))
+    writer = session.StreamWriter(request.stream_header(face, opts))
     utterances, chunks = [], []
     for i, line in enumerate(lines):
         u = pipeline.perform(line, replace(opts, seed=i))

@@ -157,9 +157,8 @@ def _text_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _ssml_argument(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--ssml", action="store_true",
-                   help="the text is SSML (a text that begins with <speak> always is): "
-                        "break, prosody, emphasis, say-as, sub, s, p, mark")
+    p.add_argument("--ssml", action="store_true", help="the text is SSML (a text that "
+                   "begins with <speak> always is): break, prosody, emphasis, say-as, mark")
 
 
 def _language_argument(p: argparse.ArgumentParser) -> None:
@@ -341,6 +340,7 @@ def build_parser() -> argparse.ArgumentParser:
     pv.add_argument("--expression", default="neutral", help="starting expression NAME[:0-15]")
     pv.add_argument("--seed", type=_seed, default=0, help="random seed for blinks")
     _language_argument(pv)
+    _voice_argument(pv)
     _motion_arguments(pv)
     pv.add_argument("--frames", type=int, help="run for N frames, then close (scripts, tests)")
     pv.add_argument("--screenshot", type=Path, help="with --frames: save the last frame as PNG")

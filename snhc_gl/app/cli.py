@@ -206,6 +206,9 @@ def cmd_preview(args: argparse.Namespace) -> int:
         check_writable(args.screenshot)
     face = load_face(args.face)
     start = expression.parse(args.expression)
+    if args.voice is not None:
+        voices.check(args.voice)
+        face = replace(face, voice=args.voice)  # this session's voice, the file untouched
     from .preview import Preview
     app = Preview(face, start, args.seed, face_source=args.face, language=language_of(args),
                   head=args.head, gaze=args.gaze, tween=args.tween)

@@ -20,6 +20,9 @@ from ..outputs.sinks import OUTPUTS, Targets
 from ..outputs.video import container_of
 from ..render.registry import RENDERERS, composer, matted
 from .frame_loop import Stage
+from ..core.performance import Performance
+from ..speech import languages, voices
+from ..stream.header import Header, RECORDED
 from .performances import GestureOptions, Voice
 
 
@@ -56,6 +59,19 @@ def voiced(opts: SayOptions, face: Face) -> SayOptions:
     if opts.voice.name is not None:
         return opts
     return replace(opts, voice=replace(opts.voice, name=face.voice))
+
+
+def stream_header(face: Face, opts: SayOptions, recorded: Performance | None = None) -> Header:
+    """The header of a stream of text spoken by the request's voice, or of a `recorded`
+    performance (its audio goes in the stream, at its own rate)."""
+    check_fps(opts.fps)
+    if recorded is not None:
+        return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch,
+                      RECORDED, recorded.sample_rate)
+    name = opts.voice.name or ""
+    return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch,
+                  languages.find(opts.voice.language).code, voices.sample_rate(name),
+                  voices.canonical(name))
 
 
 def output_size(face: Face, size: tuple[int, int] | None) -> tuple[int, int]:

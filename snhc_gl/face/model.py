@@ -8,12 +8,11 @@ vertices it influences by value x FAPU x weight along its direction.
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import hashlib
 import json
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -30,10 +29,9 @@ from .shape import unfold, unstretch
 log = logging.getLogger("snhc_gl")
 
 N_VERTICES = 85
-#: The FACE.json format: 2 added "texture" (where each vertex is drawn from, when that is not
-#: its neutral position); a file without it (version 1) is drawn from its vertices. 3 added
-#: "scene" (face/scene.py); a file without it gets the scene built from its face. An optional
-#: "voice" (speech/voices.py's name) is the voice the face speaks with unless told another.
+#: The FACE.json format: 2 added "texture" (where each vertex is drawn from, when not its
+#: neutral position; version 1 is drawn from its vertices), 3 "scene" (face/scene.py; built
+#: from the face where missing) and an optional "voice" (speech/voices.py's name).
 MODEL_VERSION = 3
 N_TRIANGLES = 144
 #: The inner-lip loop around the mouth opening, in order; no triangle covers it.
@@ -164,8 +162,7 @@ class Face:
     # ---- construction, load, save -------------------------------------------------------
     @classmethod
     def from_parts(cls, photo: Path, names, vertices, triangles, about: str = "",
-                   landmarks=None, texture=None, scene: dict | None = None,
-                   voice: str = "") -> Face:
+                   landmarks=None, texture=None, scene: dict | None = None) -> Face:
         """A validated face; raises SnhcError if the photo or the mesh is unusable."""
         size = load_photo(photo).size
         try:
@@ -197,9 +194,7 @@ class Face:
         except KeyError as exc:
             raise SnhcError(f"face model has no vertex named {exc}; use the vertex names of "
                             "the bundled model (MPEG-4 feature points)") from None
-        if not isinstance(voice, str) or len(voice) > 1000:
-            raise SnhcError("face model: its voice is a voice's name (espeak:f3, flite:slt)")
-        return dataclasses.replace(face, voice=voice) if voice else face
+        return face
 
     @classmethod
     def load(cls, path: str | Path, photo: Path | None = None) -> Face:
@@ -211,10 +206,10 @@ class Face:
             if data.get("version", 1) > MODEL_VERSION:
                 raise ValueError(f"it is version {data['version']} of the format; this "
                                  f"snhc-gl reads up to {MODEL_VERSION}")
-            return cls.from_parts(photo or path.parent / data["photo"], data["names"],
-                                  data["vertices"], data["triangles"], data.get("about", ""),
-                                  data.get("landmarks"), data.get("texture"), data.get("scene"),
-                                  data.get("voice", ""))
+            return replace(cls.from_parts(
+                photo or path.parent / data["photo"], data["names"], data["vertices"],
+                data["triangles"], data.get("about", ""), data.get("landmarks"),
+                data.get("texture"), data.get("scene")), voice=str(data.get("voice", "")))
         except (OSError, UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError,
                 ValueError, OverflowError, RecursionError) as exc:
             what = f"no {exc}" if isinstance(exc, KeyError) else str(exc) or type(exc).__name__
