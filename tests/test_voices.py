@@ -254,3 +254,23 @@ def test_a_batch_job_chooses_a_voice(tmp_path):
     got = batch.render_job(a.text, a.request, a.outputs, {})
     assert json.loads(got["files"]["a.json"])["voice"] == "espeak:f2"
     assert "no voice variant 'zz'" in batch.render_job(b.text, b.request, b.outputs, {})["error"]
+
+
+@needs_piper
+def test_a_voice_without_alignments_is_timed_by_the_aligner(monkeypatch, caplog):
+    pytest.importorskip("pocketsphinx")
+    from snhc_gl.speech import piper_voice
+    voice = piper_voice.load(piper_voice.Path(JOE)).voice
+    real = type(voice).phoneme_ids_to_audio
+
+    def audio_only(self, ids, settings=None, include_alignments=False):
+        return real(self, ids, settings, include_alignments=True)[0]  # an older voice file
+    monkeypatch.setattr(type(voice), "phoneme_ids_to_audio", audio_only)
+    timed = prepare("Bob put my map on the car.", voice=Voice(name=f"piper:{JOE}"))
+    monkeypatch.undo()
+    own = prepare("Bob put my map on the car.", voice=Voice(name=f"piper:{JOE}"))
+    assert "found by alignment" in caplog.text
+    assert np.array_equal(timed.audio, own.audio)
+    a = [s.start for s in timed.timeline if s.word_index >= 0]
+    b = [s.start for s in own.timeline if s.word_index >= 0]
+    assert len(a) == len(b) and np.median(np.abs(np.subtract(a, b))) < 0.03  # 1 frame

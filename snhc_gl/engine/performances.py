@@ -23,6 +23,7 @@ from .. import ttp
 from ..animation import idle
 from ..core import expression as expr
 from ..core.errors import SnhcError
+from ..recorded.dtw import resample
 from ..core.gestures import loudness_of, plan as plan_motion
 from ..core.limits import MAX_RECORDING_SECONDS, MAX_UTTERANCE_SECONDS
 from ..core.performance import Gestures, Performance, Timed, token_times
@@ -228,7 +229,7 @@ def _from_stream(header: Header, u: Performance) -> Performance:
     _, spoken = speak(u.tokens, lang, header.rate_wpm, header.pitch, name)
     samples = spoken.samples
     if spoken.sample_rate != header.sample_rate:  # another voice, at its own rate
-        samples = resampled(samples, spoken.sample_rate, header.sample_rate)
+        samples = resample(samples, spoken.sample_rate, header.sample_rate).astype(np.int16)
     if spoken.phonemes != u.timeline or len(samples) != u.samples:
         log.warning("the resynthesised speech differs from the sender's (another voice or "
                     "espeak-ng?); the face follows the sender's timing")
@@ -253,12 +254,6 @@ def _voice_here(name: str, lang: languages.Language, rate: int) -> str:
                 name, problem)
     return ""
 
-
-def resampled(samples: np.ndarray, rate: int, to: int) -> np.ndarray:
-    """Linear resampling (only for a stand-in voice: the sender's timing is kept)."""
-    n = round(len(samples) * to / rate)
-    return np.interp(np.arange(n) * rate / to, np.arange(len(samples)),
-                     samples.astype(float)).astype(np.int16)
 
 
 def fit_length(samples: np.ndarray, n: int) -> np.ndarray:

@@ -6,7 +6,9 @@ US English the words' Table 1 phonemes (RB-TTP's, as espeak-ng is given them) wr
 the espeak-ng IPA Piper's voices are trained on (ESPEAK_IPA); in any other language each
 word's IPA from Piper's own espeak-ng phonemizer, a base symbol with its modifiers one
 phoneme. Stress marks go before the vowel, a space after each word, a pause's punctuation
-between phrases. The per-symbol sample counts (`include_alignments`) sum to the audio.
+between phrases. The per-symbol sample counts (`include_alignments`) sum to the audio; a
+voice file exported without them raises Untimed with its audio, which the forced aligner
+that times recordings then times (voices.py).
 
 Piper's voices draw noise at every synthesis; both noise scales are 0 here, so the same
 phonemes give the same samples (a stream's receiver says them again sample for sample).
@@ -77,6 +79,14 @@ def load(path: Path) -> Loaded:
     return Loaded(voice, languages.find(code).code, rate)
 
 
+class Untimed(Exception):
+    """The voice gave no per-phoneme times: its audio (for the aligner to time)."""
+
+    def __init__(self, audio: np.ndarray, rate: int = 0):
+        super().__init__("no alignments")
+        self.audio, self.rate = audio, rate
+
+
 @dataclass
 class _Unit:
     """One phoneme (or a pause) and the symbols Piper is given for it."""
@@ -101,14 +111,20 @@ def speak(tokens: tuple[Token, ...], lang: languages.Language, path: Path, rate_
                                length_scale=(v.voice.config.length_scale or 1.0)
                                * DEFAULT_RATE_WPM / rate_wpm)
     pieces, spans = [], []  # each sentence's audio; (unit or None: silence, samples)
+    timed = True
     for sentence in _sentences(units):
-        audio, counts = _said(v.voice, sentence, settings, path)
+        try:
+            audio, counts = _said(v.voice, sentence, settings, path)
+        except Untimed as exc:  # a voice file exported without its alignments
+            audio, counts, timed = exc.audio, [], False
         pieces.append(audio)
         spans += counts
     audio = np.concatenate(pieces)
     peak = float(np.abs(audio).max()) or 1.0  # one gain for all: loudness moves the jaw
     samples = np.round(np.clip(audio / peak, -1, 1) * 32767).astype(np.int16)
     rate = v.sample_rate
+    if not timed:
+        raise Untimed(samples, rate)
     timeline: list[Timed] = []
     words = [t for t in tokens if isinstance(t, Word)]
     sounds: list[list[Sound]] = [[] for _ in words]
@@ -153,9 +169,10 @@ def _said(voice, units: list[_Unit], settings, path: Path):
     """A sentence's audio (float) and the samples of its lead, each unit and its tail."""
     chars = [c for u in units for c in u.chars]
     ids = voice.phonemes_to_ids(chars)
-    audio, per_id = voice.phoneme_ids_to_audio(ids, settings, include_alignments=True)
-    if len(per_id) != 2 * len(chars) + 3:  # BOS, pad, each symbol and a pad, EOS
-        raise SnhcError(f"the voice {path.name} gave no alignments for these phonemes")
+    said = voice.phoneme_ids_to_audio(ids, settings, include_alignments=True)
+    audio, per_id = said if isinstance(said, tuple) else (said, None)
+    if per_id is None or len(per_id) != 2 * len(chars) + 3:  # BOS, pad, each and a pad, EOS
+        raise Untimed(audio)
     counts = [int(per_id[2 + 2 * k] + per_id[3 + 2 * k]) for k in range(len(chars))]
     spans, k = [(None, int(per_id[0] + per_id[1]))], 0
     for u in units:

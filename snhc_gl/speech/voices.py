@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import difflib
 import functools
+import logging
 import os
 import shutil
 from dataclasses import dataclass
@@ -28,6 +29,7 @@ import espeakng_loader
 from ..core.errors import SnhcError
 from .languages import Language
 
+log = logging.getLogger("snhc_gl")
 VOICES_ENV = "SNHC_GL_VOICES"
 
 
@@ -154,7 +156,18 @@ class _Piper:
 
     def speak(self, name, reader, tokens, lang, rate_wpm, pitch):
         from . import piper_voice
-        return piper_voice.speak(tokens, lang, self.path(name), rate_wpm, pitch)
+        try:
+            return piper_voice.speak(tokens, lang, self.path(name), rate_wpm, pitch)
+        except piper_voice.Untimed as said:  # timed as a recording of the tokens is
+            from ..recorded.dtw import resample
+            from .synth import Speech
+            log.warning("the voice %s gives no phoneme times; they are found by alignment",
+                        name)
+            duration = len(said.audio) / said.rate
+            tokens, timeline, _ = reader.time_recording(
+                tokens, resample(said.audio, said.rate).astype("int16"), duration, lang,
+                rate_wpm, pitch, f"the voice {name}'s speech")
+            return tokens, Speech(said.audio, said.rate, timeline)
 
     def sample_rate(self, name: str) -> int:
         from . import piper_voice
