@@ -6,20 +6,17 @@ from __future__ import annotations
 import argparse
 import difflib
 import math
-import sys
 from pathlib import Path
 
 from .. import __version__
 from ..core import expression
 from ..core.gestures import GAZE_STYLES, HEAD_STYLES
 from ..core.errors import SnhcError
-from ..core.limits import MAX_TEXT_CHARS
-from ..engine.performances import GestureOptions, MAX_SEED, Recording, Voice
+from ..engine.performances import GestureOptions, MAX_SEED, Voice
 from ..engine.request import Look, SayOptions
 from ..outputs.sinks import OUTPUTS, Targets
 from ..render.registry import RENDERERS
 from ..speech import languages, synth
-from ..ttp import ssml
 
 
 class _Once(argparse.Action):
@@ -95,59 +92,11 @@ def _place(text: str | None) -> tuple[float, float, float] | None:
     return x, y, scale
 
 
-def _given_text(args: argparse.Namespace) -> str:
-    if args.file is not None:
-        if args.text is not None:
-            raise SnhcError("give the text either as an argument or with -f, not both")
-        if args.file == "-":
-            return _bounded_text(getattr(sys.stdin, "buffer", sys.stdin), "stdin")
-        try:
-            with open(args.file, "rb") as f:
-                return _bounded_text(f, f"-f {args.file}")
-        except OSError as exc:
-            raise SnhcError(f"cannot read -f {args.file}: {exc.strerror}") from None
-    if args.text == "-":
-        return _bounded_text(getattr(sys.stdin, "buffer", sys.stdin), "stdin")
-    if args.text is None:
-        raise SnhcError("no text given; pass it as an argument, with -f FILE, or - for stdin")
-    return args.text
-
-
-def read_text(args: argparse.Namespace) -> str:
-    """The text a command is given: the argument, -f FILE, or '-' for stdin (UTF-8; at most
-    MAX_TEXT_CHARS characters, read no further); with --ssml, as SSML."""
-    text = _given_text(args)
-    return ssml.wrapped(text) if getattr(args, "ssml", False) else text
-
-
-def _bounded_text(stream, name: str) -> str:
-    data = stream.read(4 * MAX_TEXT_CHARS + 4)  # UTF-8 takes at most 4 bytes a character
-    try:
-        text = data if isinstance(data, str) else data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise SnhcError(f"cannot read {name}: it is not UTF-8 text (byte {exc.start})") from None
-    if len(text) > MAX_TEXT_CHARS:
-        raise SnhcError(f"{name} has more than {MAX_TEXT_CHARS:,} characters; split it")
-    return text
-
-
 def _recording_argument(p: argparse.ArgumentParser) -> None:
     p.add_argument("--audio", type=Path, metavar="VOICE",
                    help="recorded speech to animate (WAV, MP3, OGG, FLAC, M4A); the text, "
                         "if given, is its transcript, aligned to it; without one the phones "
                         "are recognised from the audio")
-
-
-def source_of(args: argparse.Namespace):
-    """What a command speaks: the text, or a recording with its transcript (or none)."""
-    if getattr(args, "audio", None) is None:
-        return read_text(args)
-    has_text = args.text is not None or args.file is not None
-    named = args.text if args.text not in (None, "-") and not args.text.split()[1:] else None
-    if named is not None and Path(named).is_file():
-        raise SnhcError(f"the transcript {named[:80]!r} is the name of a file; to read the "
-                        f"transcript from it give -f {named[:80]}")
-    return Recording(args.audio, read_text(args) if has_text else None)
 
 
 def _text_arguments(p: argparse.ArgumentParser) -> None:
@@ -357,19 +306,33 @@ def build_parser() -> argparse.ArgumentParser:
     sub.add_parser("voices", help="list the voices this machine has (kind:name, languages, "
                                   "sample rate, licence)")
 
+    sv = sub.add_parser("serve", help="the studio: a local web page for making clips")
+    sv.add_argument("--host", default="127.0.0.1", help="address to listen on (default "
+                    "127.0.0.1; any other needs the token)")
+    sv.add_argument("--port", type=int, default=8000, help="port (default 8000)")
+    sv.add_argument("--token", help="the token other addresses must give (default: made up "
+                    "and printed)")
+    sv.add_argument("--state", type=Path, help="folder for uploads and clips (default: "
+                    "$XDG_STATE_HOME/snhc-gl/studio)")
+    _engine_arguments(sv)
+
     bt = sub.add_parser("batch", help="render many jobs (JOBS.jsonl or .csv) on Dask: a local "
                                       "cluster of worker processes, or an existing one")
     bt.add_argument("jobs", type=Path, help="one JSON object a line (or CSV with a header): "
                                             '{"id": "intro", "text": "...", say options...}')
     bt.add_argument("-o", "--output", type=Path, required=True,
                     help="the folder for ID.mp4 (and ID.json, ...) and batch.json")
-    engine = bt.add_mutually_exclusive_group()
+    _engine_arguments(bt)
+    bt.add_argument("--dashboard", action="store_true", help="print the Dask dashboard's URL")
+    return parser
+
+
+def _engine_arguments(p: argparse.ArgumentParser) -> None:
+    engine = p.add_mutually_exclusive_group()
     engine.add_argument("--workers", type=int, help="worker processes of the local cluster "
                                                     "(default: one per core)")
     engine.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                         help="submit to an existing Dask cluster's scheduler instead")
-    bt.add_argument("--dashboard", action="store_true", help="print the Dask dashboard's URL")
-    return parser
 
 
 def language_of(args: argparse.Namespace) -> str:

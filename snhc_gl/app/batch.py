@@ -45,11 +45,11 @@ log = logging.getLogger("snhc_gl")
 # ---- on a worker --------------------------------------------------------------------------
 
 def render_job(text: str | None, request: SayOptions, outputs: dict[str, str],
-               files: dict[str, tuple[str, list[tuple[str, bytes]]]]) -> dict:
+               files: dict[str, tuple[str, list[tuple[str, bytes]]]], progress=None) -> dict:
     """Render one job in this process as `snhc-gl say` would: its request with the files it
     reads (face, scene, recording) and the outputs it writes placed here; the files' bytes
     back, or the error line (what went wrong is the job's, not the worker's). The text is
-    the source itself, never an argument."""
+    the source itself, never an argument; `progress` as pipeline.say's."""
     from ..engine.performances import Recording
     from .. import pipeline
     t = time.perf_counter()
@@ -61,7 +61,8 @@ def render_job(text: str | None, request: SayOptions, outputs: dict[str, str],
                           **{key: Path(scratch) / name for key, name in outputs.items()})
         source = text if "audio" not in here else Recording(here["audio"], text)
         try:
-            result = pipeline.say(source, replace(request, look=look, targets=targets))
+            result = pipeline.say(source, replace(request, look=look, targets=targets),
+                                  progress)
         except SnhcError as exc:
             return {"error": str(exc), "seconds": time.perf_counter() - t}
         got = {name: (Path(scratch) / name).read_bytes() for name in outputs.values()}

@@ -23,7 +23,8 @@ from ..outputs.sinks import OUTPUTS, mark_entry
 from ..speech import languages, voices
 from ..speech.front_ends import front_end
 from ..ttp import ssml
-from .arguments import build_parser, language_of, options_of, read_text, source_of
+from .arguments import build_parser, language_of, options_of
+from .inputs import read_text, source_of
 from .progress import terminal_progress
 
 
@@ -246,6 +247,15 @@ def cmd_languages(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_serve(args: argparse.Namespace) -> int:
+    from .studio import serve
+    state = args.state or Path(os.environ.get("XDG_STATE_HOME") or Path.home() / ".local" /
+                               "state") / "snhc-gl" / "studio"
+    serve(args.host, args.port, state, args.workers, args.scheduler, args.token,
+          lambda m: print(m, file=sys.stderr, flush=True))
+    return 0
+
+
 def cmd_voices(args: argparse.Namespace) -> int:
     """Every voice this machine has: the name --voice takes, languages, rate, licence."""
     for v in voices.listing():
@@ -352,7 +362,8 @@ def main(argv: list[str] | None = None) -> int:
                     "send": cmd_send, "receive": cmd_receive, "relay": cmd_relay,
                     "render": cmd_render, "fit": cmd_fit, "sheet": cmd_sheet,
                     "preview": cmd_preview, "phonemes": cmd_phonemes,
-                    "languages": cmd_languages, "voices": cmd_voices, "batch": cmd_batch}
+                    "languages": cmd_languages, "voices": cmd_voices, "batch": cmd_batch,
+                    "serve": cmd_serve}
         return commands[args.command](args)
     except SnhcError as exc:
         print(f"snhc-gl: {exc}", file=sys.stderr)

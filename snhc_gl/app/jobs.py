@@ -80,6 +80,12 @@ class Job:
         return list(self.outputs.values())
 
 
+def job_of(row: dict, where: Path) -> Job:
+    """One job from a row as a jobs file holds it (the studio's requests), its files named
+    by absolute paths; `where` names it in messages."""
+    return _job(row, 1, where, functools.cache(_bundle))
+
+
 def read_jobs(path: Path) -> list[Job]:
     """The jobs of a JOBS.jsonl or .csv; SnhcError naming the line of a malformed one, or
     the lines of two jobs that would write the same file."""

@@ -1,0 +1,113 @@
+// snhc-gl studio: plain JavaScript, no build step, nothing fetched from elsewhere.
+"use strict";
+const $ = (id) => document.getElementById(id);
+
+async function json(response) {
+  const body = await response.json().catch(() => ({ error: response.statusText }));
+  if (!response.ok) throw new Error(body.error || response.statusText);
+  return body;
+}
+
+function fill(select, items, chosen) {
+  for (const item of items) {
+    const [value, label] = Array.isArray(item) ? item : [item, item];
+    const option = new Option(label, value, false, value === chosen);
+    select.add(option);
+  }
+}
+
+async function start() {
+  const options = await json(await fetch("/api/options"));
+  fill($("lang"), options.languages, "en-us");
+  fill($("voice"), options.voices, "espeak");
+  fill($("expression"), options.expressions, "neutral");
+  fill($("head"), options.head, "calm");
+  fill($("gaze"), options.gaze, "natural");
+  for (const clip of await json(await fetch("/api/clips"))) follow(show(clip));
+}
+
+function show(clip) {
+  let item = document.querySelector(`[data-clip="${clip.id}"]`);
+  if (!item) {
+    item = $("clip-item").content.firstElementChild.cloneNode(true);
+    item.dataset.clip = clip.id;
+    $("clips").prepend(item);
+  }
+  item.querySelector(".said").textContent = clip.text || "(a recording)";
+  const bar = item.querySelector("progress");
+  bar.max = Math.max(clip.total, 1);
+  bar.value = clip.state === "done" ? bar.max : clip.done;
+  item.querySelector(".state").textContent =
+    clip.state === "rendering" ? `frame ${clip.done} of ${clip.total}` : clip.state;
+  item.querySelector(".error").textContent = clip.error;
+  item.dataset.state = clip.state;
+  if (clip.state === "done" && !item.dataset.shown) {
+    item.dataset.shown = "1";
+    const video = item.querySelector("video");
+    const mp4 = Object.keys(clip.files).find((n) => n.endsWith(".mp4"));
+    video.src = clip.files[mp4];
+    if (clip.files["subtitles.vtt"]) {
+      const track = document.createElement("track");
+      Object.assign(track, { kind: "subtitles", srclang: "en", label: "words",
+                             src: clip.files["subtitles.vtt"], default: true });
+      video.append(track);
+    }
+    video.hidden = false;
+    const links = item.querySelector(".downloads");
+    for (const [name, url] of Object.entries(clip.files)) {
+      if (name === "job.json") continue;
+      const a = document.createElement("a");
+      Object.assign(a, { href: url, download: name, textContent: name });
+      links.append(a);
+    }
+  }
+  return clip;
+}
+
+function follow(clip) {
+  if (clip.state === "done" || clip.state === "failed") return;
+  const events = new EventSource(`/api/clips/${clip.id}/events`);
+  events.onmessage = (message) => {
+    const now = show(JSON.parse(message.data));
+    if (now.state === "done" || now.state === "failed") events.close();
+  };
+}
+
+$("clip").addEventListener("submit", async (event) => {
+  event.preventDefault();
+  $("clip-error").textContent = "";
+  const form = new FormData($("clip"));
+  if (form.get("voice") === "espeak") form.delete("voice");
+  if (!$("audio").files.length) form.delete("audio");
+  try {
+    const made = await json(await fetch("/api/clips", { method: "POST", body: form }));
+    follow(show({ id: made.clip, text: form.get("text"), state: "queued", done: 0,
+                  total: 0, error: "", files: {} }));
+  } catch (error) {
+    $("clip-error").textContent = error.message;
+  }
+});
+
+$("face-form").addEventListener("submit", async (event) => {
+  event.preventDefault();
+  $("face-error").textContent = "";
+  $("fit").disabled = true;
+  try {
+    const fitted = await json(await fetch("/api/faces",
+      { method: "POST", body: new FormData($("face-form")) }));
+    $("face").value = fitted.face;
+    $("quality").textContent = fitted.quality;
+    $("warnings").replaceChildren(...fitted.warnings.map((w) => {
+      const li = document.createElement("li"); li.textContent = w; return li;
+    }));
+    $("mesh").src = fitted.mesh;
+    $("mesh").hidden = false;
+    $("face-note").textContent = "The next clips use this face.";
+  } catch (error) {
+    $("face-error").textContent = error.message;
+  } finally {
+    $("fit").disabled = false;
+  }
+});
+
+start().catch((error) => { $("clip-error").textContent = error.message; });

@@ -1,0 +1,259 @@
+"""The studio end to end: a real server process (`snhc-gl serve`, its renders on a local
+Dask cluster) driven by a real headless browser (Debian's chromium through Playwright)."""
+
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import imageio_ffmpeg
+import numpy as np
+import pytest
+
+playwright = pytest.importorskip("playwright.sync_api")
+pytest.importorskip("starlette")
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+pytestmark = pytest.mark.skipif(not os.path.exists(CHROMIUM),
+                                reason="Debian's chromium is not installed (.ci/run installs it)")
+FIXTURES = Path(__file__).parent / "fixtures"
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+        "--disable-component-update", "--autoplay-policy=no-user-gesture-required"]
+SENTENCE = "Good morning, and welcome to the studio."
+
+
+def free_port(host: str) -> int:
+    with socket.socket() as s:
+        s.bind((host, 0))
+        return s.getsockname()[1]
+
+
+class Server:
+    def __init__(self, state: Path, host: str = "127.0.0.1", token: str | None = None):
+        self.host, self.port, self.state = host, free_port(host), state
+        cmd = [sys.executable, "-m", "snhc_gl.app.cli", "serve", "--host", host, "--port",
+               str(self.port), "--state", str(state), "--workers", "1"]
+        self.proc = subprocess.Popen(cmd + (["--token", token] if token else []),
+                                     stderr=subprocess.PIPE, text=True)
+        self.banner = ""
+        while not self.banner.startswith("snhc-gl studio") and self.proc.poll() is None:
+            self.banner = self.proc.stderr.readline()  # printed once it is listening
+        deadline = time.time() + 60
+        while time.time() < deadline:
+            try:
+                socket.create_connection((host, self.port), 1).close()
+                return
+            except OSError:
+                time.sleep(0.2)
+        raise RuntimeError(f"the studio did not start: {self.banner}")
+
+    @property
+    def url(self) -> str:
+        return f"http://{self.host}:{self.port}/"
+
+    def stop(self, sig=signal.SIGTERM) -> None:
+        self.proc.send_signal(sig)
+        try:
+            self.proc.wait(30)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with playwright.sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    s = Server(tmp_path_factory.mktemp("studio"))
+    yield s
+    s.stop()
+
+
+def ready(page) -> None:
+    """The page has filled its choices from the server."""
+    page.wait_for_function("() => document.querySelectorAll('#lang option').length > 100")
+
+
+def render(page, text: str = SENTENCE, timeout: float = 120_000) -> dict:
+    """Type a text, click Render, wait for the clip; what the page showed and when."""
+    page.fill("#text", text)
+    clicked = time.perf_counter()
+    page.click("#render")
+    item = page.locator("#clips .clip").first
+    page.wait_for_function("() => document.querySelector('#clips .clip progress')"
+                           " && document.querySelector('#clips .clip progress').value > 0",
+                           timeout=timeout)
+    first_progress = time.perf_counter() - clicked
+    page.wait_for_function("() => ['done', 'failed'].includes("
+                           "document.querySelector('#clips .clip').dataset.state)",
+                           timeout=timeout)
+    return {"item": item, "first_progress": first_progress,
+            "state": item.get_attribute("data-state")}
+
+
+def frames_of(path: Path) -> list[np.ndarray]:
+    reader = imageio_ffmpeg.read_frames(str(path))
+    meta = next(reader)
+    w, h = meta["size"]
+    return [np.frombuffer(f, np.uint8).reshape(h, w, 3) for f in reader]
+
+
+def test_a_typed_sentence_renders_plays_and_equals_say(server, browser, tmp_path, capsys):
+    page = browser.new_page()
+    t = time.perf_counter()
+    page.goto(server.url)
+    ready(page)
+    answered = time.perf_counter() - t
+    assert page.locator("#lang option").count() > 100  # the real list of languages
+    got = render(page)
+    assert got["state"] == "done"
+    item = got["item"]
+    assert item.locator("progress").evaluate("p => p.value === p.max")
+    video = item.locator("video")
+    video.evaluate("v => { v.muted = true; return v.play(); }")
+    page.wait_for_function("() => document.querySelector('#clips video').currentTime > 0.3",
+                           timeout=20_000)
+    names = item.locator(".downloads a").all_inner_texts()
+    assert {"subtitles.vtt", "talk.snhc"} <= set(names) and any(n.endswith(".mp4")
+                                                                  for n in names)
+    with page.expect_download() as download:
+        item.locator(".downloads a", has_text=".mp4").click()
+    studio_mp4 = tmp_path / "studio.mp4"
+    download.value.save_as(studio_mp4)
+    from snhc_gl.app.cli import main
+    assert main(["say", SENTENCE, "-o", str(tmp_path / "say.mp4")]) == 0
+    a, b = frames_of(studio_mp4), frames_of(tmp_path / "say.mp4")
+    assert len(a) == len(b) and all(np.array_equal(x, y) for x, y in zip(a, b))
+    vtt = page.request.get(server.url + item.locator(".downloads a", has_text="vtt")
+                           .get_attribute("href").lstrip("/")).text()
+    assert vtt.startswith("WEBVTT") and "Good morning and welcome" in vtt
+    with capsys.disabled():
+        print(f"\n  studio: page answered in {answered:.2f} s; first progress event "
+              f"{got['first_progress']:.2f} s after the click")
+
+
+def test_a_page_reload_finds_the_visits_clips(server, browser):
+    context = browser.new_context()
+    page = context.new_page()
+    page.goto(server.url)
+    ready(page)
+    render(page, "One clip to find again.")
+    page.reload()
+    page.wait_for_selector("#clips .clip[data-state=done]")
+    assert "One clip to find again." in page.locator("#clips").inner_text()
+    other = browser.new_context().new_page()  # another visit sees none of them
+    other.goto(server.url)
+    ready(other)
+    assert other.locator("#clips .clip").count() == 0
+    context.close()
+
+
+def test_a_photo_is_fitted_and_renders_and_bad_uploads_are_one_line(server, browser):
+    pytest.importorskip("dlib")
+    page = browser.new_page()
+    page.goto(server.url)
+    ready(page)
+    stored = set((server.state / "uploads").iterdir())
+    page.set_input_files("#photo", {"name": "notes.png", "mimeType": "image/png",
+                                    "buffer": b"this is not an image"})
+    page.click("#fit")
+    page.wait_for_function("() => document.querySelector('#face-error').textContent")
+    assert "is not a photo" in page.inner_text("#face-error")
+    page.set_input_files("#photo", {"name": "huge.jpg", "mimeType": "image/jpeg",
+                                    "buffer": b"\xff\xd8\xff" + b"\0" * (41 * 2 ** 20)})
+    page.click("#fit")
+    page.wait_for_function("() => document.querySelector('#face-error').textContent"
+                           ".includes('larger')")
+    assert set((server.state / "uploads").iterdir()) == stored  # nothing kept of either
+    page.set_input_files("#photo", str(FIXTURES / "astronaut.jpg"))
+    page.click("#fit")
+    page.wait_for_selector("#mesh:not([hidden])", timeout=60_000)
+    assert page.inner_text("#quality").startswith("fit: minimum angle")
+    assert page.locator("#mesh").evaluate("i => i.naturalWidth") > 100
+    got = render(page, "Hello from space.")
+    assert got["state"] == "done"
+    trace_url = got["item"].locator(".downloads a", has_text=".json").first.get_attribute("href")
+    trace = page.request.get(server.url + trace_url.lstrip("/")).json()
+    assert trace["size"] != [512, 600]  # the astronaut's frame, not the bundled face's
+
+
+def test_two_visitors_render_at_once(server, browser):
+    pages = []
+    for _ in range(2):
+        page = browser.new_context().new_page()
+        page.goto(server.url)
+        ready(page)
+        pages.append(page)
+    for k, page in enumerate(pages):
+        page.fill("#text", f"Visitor number {k + 1} speaks.")
+        page.click("#render")
+    for page in pages:
+        page.wait_for_selector("#clips .clip[data-state=done]", timeout=180_000)
+        assert page.locator("#clips .clip").count() == 1
+
+
+def test_a_bad_request_is_the_clis_one_line_in_the_page(server, browser):
+    page = browser.new_page()
+    page.goto(server.url)
+    ready(page)
+    page.locator("#rate").evaluate("e => e.removeAttribute('min')")  # past the page's own check
+    page.fill("#rate", "5")
+    page.click("#render")
+    page.wait_for_selector("#clips .clip[data-state=failed]", timeout=60_000)
+    assert "the speaking rate 5 is out of range; give 80-450" in \
+        page.locator("#clips .clip .error").first.inner_text()
+
+
+def test_another_address_needs_the_token(tmp_path, browser):
+    s = Server(tmp_path / "state", host="127.0.0.2", token="s3cret-token")
+    try:
+        page = browser.new_context().new_page()
+        assert page.goto(s.url).status == 401
+        assert page.goto(s.url + "api/options").status == 401
+        assert page.goto(s.url + "?token=wrong").status == 401
+        assert page.goto(s.url + "?token=s3cret-token").status == 200
+        ready(page)  # the cookie carries it from here on
+        assert page.goto(s.url + "api/options").status == 200
+        bearer = page.context.request.get(s.url + "api/options",
+                                          headers={"Authorization": "Bearer s3cret-token"})
+        assert bearer.status == 200
+    finally:
+        s.stop()
+    made = Server(tmp_path / "state2", host="127.0.0.2")
+    try:
+        assert "?token=" in made.banner and "required" in made.banner
+    finally:
+        made.stop()
+
+
+def test_a_server_killed_mid_render_reports_the_clip_failed(tmp_path, browser):
+    s = Server(tmp_path / "state")
+    page = browser.new_page()
+    page.goto(s.url)
+    ready(page)
+    page.fill("#text", " ".join(["This is a long sentence to be killed in the middle."] * 8))
+    page.click("#render")
+    page.wait_for_function("() => document.querySelector('#clips .clip progress')"
+                           " && document.querySelector('#clips .clip progress').value > 0",
+                           timeout=120_000)
+    s.stop(signal.SIGKILL)
+    again = Server(tmp_path / "state")
+    try:
+        page.goto(again.url)
+        page.wait_for_selector("#clips .clip[data-state=failed]")
+        assert "stopped during this render" in page.inner_text("#clips")
+        clip = json.loads(next((tmp_path / "state" / "clips").glob("*/job.json")).read_text())
+        assert clip["files"] == [] and not any(
+            p.suffix == ".mp4" for p in (tmp_path / "state" / "clips").rglob("*"))
+    finally:
+        again.stop()
