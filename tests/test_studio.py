@@ -180,6 +180,11 @@ def test_a_photo_is_fitted_and_renders_and_bad_uploads_are_one_line(server, brow
     page.wait_for_selector("#mesh:not([hidden])", timeout=60_000)
     assert page.inner_text("#quality").startswith("fit: minimum angle")
     assert page.locator("#mesh").evaluate("i => i.naturalWidth") > 100
+    assert "found 2 faces" in page.inner_text("#warnings")  # and which one is used
+    page.click("#show-sheets")
+    page.wait_for_function("() => document.querySelectorAll('#sheets img').length === 3 && "
+                           "[...document.querySelectorAll('#sheets img')].every("
+                           "i => i.naturalWidth > 100)", timeout=90_000)
     got = render(page, "Hello from space.")
     assert got["state"] == "done"
     trace_url = got["item"].locator(".downloads a", has_text=".json").first.get_attribute("href")

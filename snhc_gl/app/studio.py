@@ -130,6 +130,23 @@ def make_app(state: Path, client, token: str | None):
             return error("no such face", 404)
         return FileResponse(face["mesh"])
 
+    async def sheets(request: Request) -> Response:
+        """The face's contact sheets (visemes, expressions, a blink), made when first asked."""
+        face_id = request.path_params["face"]
+        face = faces.get(face_id)
+        if face is None or face["visitor"] != visitor_of(request):
+            return error("no such face", 404)
+        folder = uploads / f"{face_id}.sheets"
+        if not folder.is_dir():
+            await asyncio.to_thread(_sheets, face["model"], folder)
+        kind = request.path_params.get("kind")
+        if kind is None:
+            return JSONResponse([f"/api/faces/{face_id}/sheets/{p.name}"
+                                 for p in sorted(folder.glob("*.png"))])
+        if not (folder / kind).is_file():
+            return error("no such sheet", 404)
+        return FileResponse(folder / kind)
+
     async def add_clip(request: Request) -> Response:
         visitor = visitor_of(request)
         if not visitor:
@@ -192,7 +209,8 @@ def make_app(state: Path, client, token: str | None):
 
     routes = [Route("/", page), Route("/api/options", options),
               Route("/api/faces", add_face, methods=["POST"]),
-              Route("/uploads/{name}", mesh),
+              Route("/uploads/{name}", mesh), Route("/api/faces/{face}/sheets", sheets),
+              Route("/api/faces/{face}/sheets/{kind}", sheets),
               Route("/api/clips", add_clip, methods=["POST"]),
               Route("/api/clips", list_clips), Route("/api/clips/{clip}/events", events),
               Route("/files/{clip}/{name}", file),
@@ -241,6 +259,15 @@ def _fit(photo: Path, index: int) -> dict:
     draw_fit(fitted.face, drawing, fitted.quality)
     return {"model": model, "mesh": drawing, "quality": fitted.quality.summary(),
             "warnings": [w.replace(str(photo), "the photo") for w in warnings]}
+
+
+def _sheets(model: Path, folder: Path) -> None:
+    from ..face.model import Face
+    from .sheet import write_sheets
+    made = folder.with_name(folder.name + ".part")
+    made.mkdir(exist_ok=True)
+    write_sheets(Face.load(model), made)
+    made.rename(folder)  # whole, or not there
 
 
 def _extras(row: dict, job) -> callable:

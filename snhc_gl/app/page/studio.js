@@ -103,10 +103,28 @@ $("face-form").addEventListener("submit", async (event) => {
     $("mesh").src = fitted.mesh;
     $("mesh").hidden = false;
     $("face-note").textContent = "The next clips use this face.";
+    $("show-sheets").hidden = false;
+    $("sheets").replaceChildren();
   } catch (error) {
     $("face-error").textContent = error.message;
   } finally {
     $("fit").disabled = false;
+  }
+});
+
+$("show-sheets").addEventListener("click", async () => {
+  $("show-sheets").disabled = true;
+  try {
+    const urls = await json(await fetch(`/api/faces/${$("face").value}/sheets`));
+    $("sheets").replaceChildren(...urls.map((url) => {
+      const img = document.createElement("img");
+      Object.assign(img, { src: url, alt: url.split("/").pop() });
+      return img;
+    }));
+  } catch (error) {
+    $("face-error").textContent = error.message;
+  } finally {
+    $("show-sheets").disabled = false;
   }
 });
 
