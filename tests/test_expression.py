@@ -1,6 +1,7 @@
 """FAP 2 expressions, blinks, brow raises and expression scripts (from traces)."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -39,8 +40,8 @@ def deformed(expr_text):
 
 
 def test_intensity_zero_is_exactly_neutral():
-    for name in E.NAMES[1:]:
-        assert not E.faps_of(E.Expression(E.NAMES.index(name), 0)).any()
+    for name in E.names()[1:]:
+        assert not E.faps_of(E.Expression(E.names().index(name), 0)).any()
         assert np.array_equal(deformed(f"{name}:0"), FACE.neutral)
 
 
@@ -74,6 +75,44 @@ def test_anger_lowers_and_squeezes_the_brows():
     assert v[FACE.index["4.1"]][1] > FACE.point("4.1")[1] + 3
     assert v[FACE.index["4.1"]][0] < FACE.point("4.1")[0]  # toward the midline
     assert v[FACE.index["4.2"]][0] > FACE.point("4.2")[0]
+
+
+def test_the_seeds_three_added_expressions_are_data_and_do_what_they_say():
+    assert E.names() == ("neutral", "joy", "sadness", "anger", "fear", "disgust", "surprise",
+                         "excited", "tense", "sarcastic")
+    gap = FACE.index["2.3"], FACE.index["2.2"]
+
+    def opening(v):
+        return v[gap[0]][1] - v[gap[1]][1]
+    excited, joy, tense = deformed("excited:15"), deformed("joy:15"), deformed("tense:15")
+    assert opening(excited) > opening(joy) + 2  # a broader, more open smile
+    for n in ("4.1", "4.2"):
+        assert FACE.point(n)[1] - excited[FACE.index[n]][1] > 3  # and raised brows
+    lips = FACE.index["8.2"], FACE.index["8.1"]  # the outer lips: pressed, they thin
+
+    def height(v):
+        return v[lips[0]][1] - v[lips[1]][1]
+    assert opening(tense) == 0 and height(tense) < height(FACE.neutral) - 1
+    assert tense[FACE.index["4.1"]][0] < FACE.point("4.1")[0]  # brows drawn together
+    sly = deformed("sarcastic:15")
+    rise = {n: FACE.point(n)[1] - sly[FACE.index[n]][1] for n in ("8.3", "8.4", "4.5", "4.6")}
+    assert abs(rise["8.3"] - rise["8.4"]) > 0.1 * FACE.fapu.MNS0  # one corner up, one not
+    assert abs(rise["4.5"] - rise["4.6"]) > 3  # one brow up, one down
+
+
+def test_every_expression_keeps_the_mesh_unfolded_on_two_faces():
+    from snhc_gl.face.model import signed_areas
+    faces = [FACE]
+    try:
+        from snhc_gl.face import fit
+        faces.append(fit.fit_photo(Path(__file__).parent / "fixtures" / "astronaut.jpg").face)
+    except ImportError:  # no dlib: the bundled face alone
+        pass
+    for face in faces:
+        rest = np.sign(signed_areas(face.neutral, face.triangles))
+        for select in range(1, len(E.names())):
+            v = face.deform(E.faps_of(E.Expression(select, 15)))
+            assert (np.sign(signed_areas(v, face.triangles)) == rest).all(), E.names()[select]
 
 
 def test_parse_and_bad_expressions():

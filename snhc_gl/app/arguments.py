@@ -129,7 +129,8 @@ def _speech_arguments(p: argparse.ArgumentParser) -> None:
     _voice_argument(p)
     p.add_argument("--expression", default="neutral",
                    help="starting expression NAME[:0-15]: neutral, joy, sadness, anger, "
-                        "fear, disgust, surprise (inline tags like [joy 12] change it)")
+                        "fear, disgust, surprise, excited, tense, sarcastic (inline tags "
+                        "like [joy 12] change it)")
     p.add_argument("--no-blinks", action="store_true", help="no random blinks")
     p.add_argument("--no-brows", action="store_true", help="no brow raises on stressed words")
     _motion_arguments(p)

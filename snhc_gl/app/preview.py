@@ -6,8 +6,9 @@ drawn frame shows the tween for the audio's current time, so lips and sound stay
 even when frames are dropped. pyglet opens the window (the `preview` extra); moderngl
 renders into it.
 
-Keys: printable keys type into the line; Backspace deletes; Enter speaks the line; Ctrl+0-6
-pick an expression (0 neutral ... 6 surprise) and Up/Down change its intensity; Ctrl+R
+Keys: printable keys type into the line; Backspace deletes; Enter speaks the line; Ctrl+0-9
+pick an expression (0 neutral ... 6 surprise, 7 excited ... 9 sarcastic) and Up/Down change
+its intensity; Ctrl+R
 replays; Ctrl+S saves the last utterance as an MP4 in the working folder; Esc quits. A
 line `/lang CODE` (`/lang de`, `/lang en-us`) switches the language of what is typed next.
 """
@@ -219,7 +220,7 @@ class Preview:
             self.line = ""
         elif symbol == k.BACKSPACE:
             self.line = self.line[:-1]
-        elif ctrl and k._0 <= symbol <= k._6:
+        elif ctrl and k._0 <= symbol <= k._9 and symbol - k._0 < len(expression.names()):
             select = symbol - k._0
             level = self.expression.intensity or expression.DEFAULT_INTENSITY
             self.expression = expression.Expression(select, level if select else 0)

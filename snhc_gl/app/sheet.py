@@ -60,7 +60,7 @@ def viseme_cells(renderer, face):
 
 def expression_cells(renderer, face):
     cells = []
-    for select in range(1, len(expr.NAMES)):
+    for select in range(1, len(expr.names())):
         for i in INTENSITIES:
             e = expr.Expression(select, i)
             cells.append((f"{e.name} {i}", _render(renderer, face, expr.faps_of(e))))

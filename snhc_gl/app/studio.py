@@ -95,14 +95,14 @@ def make_app(state: Path, client, token: str | None):
         return response
 
     async def options(request: Request) -> Response:
-        from ..core.expression import NAMES
+        from ..core.expression import names
         from ..core.gestures import GAZE_STYLES, HEAD_STYLES
         from ..speech import languages, voices
         langs = sorted(languages.languages().values(),
                        key=lambda la: (la.code != languages.DEFAULT, la.name))
         return JSONResponse({
             "languages": [[la.code, la.name] for la in langs],
-            "expressions": list(NAMES), "head": list(HEAD_STYLES), "gaze": list(GAZE_STYLES),
+            "expressions": list(names()), "head": list(HEAD_STYLES), "gaze": list(GAZE_STYLES),
             "voices": [v.name or "espeak" for v in voices.listing()]})
 
     async def add_face(request: Request) -> Response:

@@ -1,7 +1,9 @@
-"""FAP 2: the six expressions, their intensity and how they change over time.
+"""FAP 2: the expressions, their intensity and how they change over time.
 
-Each expression is a set of low-level FAPs at intensity 15 (assets/expressions.json); an
-intensity i in 0-15 (the paper's 4 bits) scales it by i/15, so 0 is the neutral face exactly.
+The expressions are data (assets/expressions.json): MPEG-4's six and the seed's added three
+(excited, tense, sarcastic), each a set of low-level FAPs at intensity 15, numbered as FAP 2's
+expression_select (at most MAX_EXPRESSIONS, 0 neutral). An intensity i in 0-15 (the paper's 4
+bits) scales it by i/15, so 0 is the neutral face exactly.
 A change of expression never jumps: the old one eases out and the new one eases in, each
 over half of RAMP, in whole intensity steps, so the traced (select, intensity) pair is exactly
 what drew the frame.
@@ -19,7 +21,7 @@ from .errors import SnhcError
 from .fap import fap_vector
 from .paths import asset_path
 
-NAMES = ("neutral", "joy", "sadness", "anger", "fear", "disgust", "surprise")
+MAX_EXPRESSIONS = 16  # FAP 2's expression_select is 4 bits
 MAX_INTENSITY = 15
 RAMP = 0.4  # seconds for a whole change: the old one eases out, the new one in
 DEFAULT_INTENSITY = 10  # a tag without a number, e.g. [joy]
@@ -27,12 +29,12 @@ DEFAULT_INTENSITY = 10  # a tag without a number, e.g. [joy]
 
 @dataclass(frozen=True)
 class Expression:
-    select: int  # 0 neutral, 1 joy ... 6 surprise (FAP 2 expression_select)
+    select: int  # 0 neutral, 1 joy ... 6 surprise, 7 excited ... (FAP 2 expression_select)
     intensity: int  # 0-15
 
     @property
     def name(self) -> str:
-        return NAMES[self.select]
+        return names()[self.select]
 
 
 NEUTRAL = Expression(0, 0)
@@ -41,10 +43,10 @@ NEUTRAL = Expression(0, 0)
 def parse(text: str) -> Expression:
     """'joy:12', 'joy 12', 'joy' or 'neutral' -> Expression; SnhcError if unknown or out of range."""
     parts = text.replace(":", " ").split()
-    if not parts or parts[0].lower() not in NAMES or len(parts) > 2:
-        raise SnhcError(f"unknown expression {text!r}; use one of {', '.join(NAMES)}, "
+    if not parts or parts[0].lower() not in names() or len(parts) > 2:
+        raise SnhcError(f"unknown expression {text!r}; use one of {', '.join(names())}, "
                         "optionally with an intensity 0-15 (joy:12)")
-    select = NAMES.index(parts[0].lower())
+    select = names().index(parts[0].lower())
     if len(parts) == 1:
         return Expression(select, DEFAULT_INTENSITY if select else 0)
     try:
@@ -58,14 +60,26 @@ def parse(text: str) -> Expression:
 
 
 @functools.cache
-def expression_faps() -> dict[int, np.ndarray]:
-    """Expression number (1-6) -> its low-level FAP vector at intensity 15."""
+def _library() -> tuple[tuple[str, ...], dict[int, np.ndarray]]:
     data = json.loads(asset_path("expressions.json").read_text(encoding="utf-8"))
+    entries = sorted((int(k), d) for k, d in data["expressions"].items())
+    assert [k for k, _ in entries] == list(range(1, len(entries) + 1)) and \
+        len(entries) < MAX_EXPRESSIONS, "expressions.json must number 1, 2, ... up to 15"
     table = {0: fap_vector({})}
-    for k, d in data["expressions"].items():
-        assert NAMES[int(k)] == d["name"], "expressions.json is out of order"
-        table[int(k)] = fap_vector({int(n): v for n, v in d["faps"].items()})
-    return table
+    table.update({k: fap_vector({int(n): v for n, v in d["faps"].items()})
+                  for k, d in entries})
+    return ("neutral",) + tuple(d["name"] for _, d in entries), table
+
+
+def expression_faps() -> dict[int, np.ndarray]:
+    """Expression number -> its low-level FAP vector at intensity 15 (0: none)."""
+    return _library()[1]
+
+
+def names() -> tuple[str, ...]:
+    """The expressions' names by number: neutral, joy, sadness, anger, fear, disgust,
+    surprise (MPEG-4's), excited, tense, sarcastic."""
+    return _library()[0]
 
 
 def faps_of(expr: Expression) -> np.ndarray:

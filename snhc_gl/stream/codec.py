@@ -17,7 +17,7 @@ from __future__ import annotations
 from ..core import gestures as planning
 from ..core.gestures import carries_loudness
 from ..core.errors import SnhcError
-from ..core.expression import Change, Expression
+from ..core.expression import Change, Expression, names
 from ..core.limits import (MAX_EVENTS, MAX_EVENT_MS, MAX_UTTERANCE_SECONDS, MAX_WORD_BYTES,
                            MAX_WORD_PHONEMES)
 from ..core.performance import (Blink, BrowRaise, Gestures, Nod, Performance, Saccade, Sway,
@@ -376,6 +376,8 @@ def _decode_between(dec: Decoder, m: Models) -> list[Token]:
 
 
 def _expression(select: int, intensity: int) -> Expression:
+    if select >= len(names()):
+        raise CodingError(f"expression {select}, which this snhc-gl does not have")
     return Expression(select, intensity)
 
 

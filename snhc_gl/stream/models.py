@@ -8,7 +8,7 @@ import functools
 import json
 
 from ..core import gestures as planning
-from ..core.expression import MAX_INTENSITY, NAMES
+from ..core.expression import MAX_EXPRESSIONS, MAX_INTENSITY
 from ..core.paths import asset_path
 from ..core.phonetics import PHONEMES, SILENCE, is_vowel
 from .arith import Model, lengths_model
@@ -52,7 +52,7 @@ class Models:
         self.letters: dict[str, Model] = {}
         self.ipa: dict[int | None, Model] = {}  # an IPA phoneme's bytes, after the last
         self.between = Model(len(BETWEEN))
-        self.select = Model(len(NAMES))
+        self.select = Model(MAX_EXPRESSIONS)
         self.intensity = Model(MAX_INTENSITY + 1)
         self.lengths = {p: lengths_model() for p in ("seed", "offset", "ramp", "blink", "brow",
                                                     "end", "sway", "nod", "angle", "loud",

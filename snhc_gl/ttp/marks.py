@@ -34,6 +34,6 @@ def named(name: str) -> Mark:
     """The Mark of an SSML mark's name: a tag's when its first word names an expression,
     `head` or `gaze` (SnhcError if the rest is wrong), else a mark with only the name."""
     first = name.replace(":", " ").split()[:1]
-    if first and first[0].lower() in expression.NAMES + ("head", "gaze"):
+    if first and first[0].lower() in expression.names() + ("head", "gaze"):
         return mark_of(name)
     return Mark(name=name.strip())
