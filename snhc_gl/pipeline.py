@@ -13,6 +13,7 @@ from pathlib import Path
 
 from .animation import sampling
 from .core.errors import SnhcError
+from .core.expression_library import using
 from .core.files import check_writable, claim_numbered, write_bytes
 from .core.performance import Performance
 from .engine.frame_loop import Played, Stage, play
@@ -136,7 +137,8 @@ def render_utterance(header: Header, u: Performance, opts: SayOptions, stage=Non
     """Render one received utterance into the sinks `opts` names, as `say` would have."""
     check_targets(opts.targets)
     stage = stage or stream_stage(header, opts)
-    return _play([prepare((header, u))], header.fps, stage, opts.targets, progress)
+    with using(header.library()):
+        return _play([prepare((header, u))], header.fps, stage, opts.targets, progress)
 
 
 def decode(data: bytes, opts: SayOptions, progress=None) -> Played:
@@ -146,13 +148,15 @@ def decode(data: bytes, opts: SayOptions, progress=None) -> Played:
     if not got:
         raise SnhcError(f"no utterance could be decoded from the stream ({len(data)} bytes, "
                         f"{reader.packets.rejected} damaged packet(s)); is it an .snhc file?")
-    if len({(h.fps, h.face_id) for h, _ in got}) > 1:
-        raise SnhcError("the stream changes frame rate or face midway; decode its parts "
-                        "separately")
+    if len({(h.fps, h.face_id, h.expressions) for h, _ in got}) > 1:
+        raise SnhcError("the stream changes frame rate, face or expressions midway; decode "
+                        "its parts separately")
     header = got[0][0]
     check_targets(opts.targets)
     stage = stream_stage(header, opts)
-    return _play((prepare(item) for item in got), header.fps, stage, opts.targets, progress)
+    with using(header.library()):
+        return _play((prepare(item) for item in got), header.fps, stage, opts.targets,
+                     progress)
 
 
 def send(address: tuple[str, int], texts: Iterable[str] | Recording, opts: SayOptions,

@@ -280,3 +280,51 @@ def test_brow_raises_on_stressed_words_and_can_be_turned_off(long_trace, tmp_pat
 def test_no_blinks_option(tmp_path):
     t = say_trace(tmp_path, "A short line with no blinking at all, please.", blinks=False)
     assert all(f["blink"] == 0 for f in t["frames"])
+
+
+# ---- a library of one's own -----------------------------------------------------------------
+
+MINE = {"expressions": {
+    "smug": {"shows": "one corner up, lids lowered", "faps": {"12": 240, "59": 260, "19": 200,
+                                                             "20": 200}},
+    "joy": {"shows": "a bigger joy", "faps": {"12": 400, "13": 400, "3": 100}}}}
+
+
+def test_a_library_file_adds_and_replaces_expressions_and_travels_in_the_stream(tmp_path):
+    from snhc_gl.app.cli import main
+    lib = tmp_path / "mine.json"
+    lib.write_text(json.dumps(MINE))
+    text, d = "[smug 12] Well, [joy 15] hello there.", tmp_path
+    assert main(["say", text, "--expressions", str(lib), "--trace", str(d / "a.json")]) == 0
+    frames = json.loads((d / "a.json").read_text())["frames"]
+    assert {f["expression_select"] for f in frames} >= {10, 1}  # smug is the 10th
+    assert main(["encode", text, "--expressions", str(lib), "-o", str(d / "a.snhc")]) == 0
+    assert main(["decode", str(d / "a.snhc"), "--trace", str(d / "b.json")]) == 0
+    assert (d / "a.json").read_bytes() == (d / "b.json").read_bytes()
+    from snhc_gl.core.expression_library import using, with_file
+    with using(with_file(lib)):
+        smug = E.faps_of(E.parse("smug:15"))
+        bigger = E.faps_of(E.parse("joy:15"))
+    assert smug[12] == 240 and bigger[12] == 400 and bigger[6] == 0  # joy's own replaced
+    assert E.faps_of(E.parse("joy:15"))[12] == 250  # outside the block: the built-in one
+    with pytest.raises(SnhcError, match="unknown expression 'smug'"):
+        E.parse("smug")
+
+
+@pytest.mark.parametrize("content, what", [
+    ("not json", "cannot read the expressions"),
+    ('{"expressions": {"Big Grin": {"faps": {"12": 100}}}}', "is not a name"),
+    ('{"expressions": {"grin": {"faps": {"2": 100}}}}', "give low-level FAPs 3-68"),
+    ('{"expressions": {"grin": {"faps": {"12": 5000}}}}', "within +-1000"),
+    ('{"expressions": {"grin": {}}}', 'needs "faps"'),
+    ("{\"expressions\": {" + ", ".join(f'"e{k}": {{"faps": {{"12": 10}}}}' for k in range(7))
+     + "}}", "would be expression 17; FAP 2 has room for 15"),
+])
+def test_a_bad_library_is_one_line(tmp_path, capsys, content, what):
+    from snhc_gl.app.cli import main
+    (tmp_path / "bad.json").write_text(content)
+    assert main(["say", "Hi.", "--expressions", str(tmp_path / "bad.json"), "-o",
+                 str(tmp_path / "o.mp4")]) == 2
+    err = capsys.readouterr().err
+    assert what in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "o.mp4").exists()

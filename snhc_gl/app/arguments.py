@@ -131,9 +131,16 @@ def _speech_arguments(p: argparse.ArgumentParser) -> None:
                    help="starting expression NAME[:0-15]: neutral, joy, sadness, anger, "
                         "fear, disgust, surprise, excited, tense, sarcastic (inline tags "
                         "like [joy 12] change it)")
+    _expressions_argument(p)
     p.add_argument("--no-blinks", action="store_true", help="no random blinks")
     p.add_argument("--no-brows", action="store_true", help="no brow raises on stressed words")
     _motion_arguments(p)
+
+
+def _expressions_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--expressions", type=Path, metavar="FILE.json",
+                   help="your own expressions, added to the built-in ones or replacing them "
+                        "by name (up to 16 in all)")
 
 
 def _voice_argument(p: argparse.ArgumentParser) -> None:
@@ -280,6 +287,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "overrides it)")
 
     sh = sub.add_parser("sheet", help="render contact sheets: visemes, expressions, a blink")
+    _expressions_argument(sh)
     sh.add_argument("-o", "--output", type=Path, default=Path("."),
                     help="folder for visemes.png, expressions.png, blink.png (default: here)")
     sh.add_argument("--face", type=Path, help="face model or photo (default: the bundled one)")
@@ -291,6 +299,7 @@ def build_parser() -> argparse.ArgumentParser:
     pv.add_argument("--seed", type=_seed, default=0, help="random seed for blinks")
     _language_argument(pv)
     _voice_argument(pv)
+    _expressions_argument(pv)
     _motion_arguments(pv)
     pv.add_argument("--frames", type=int, help="run for N frames, then close (scripts, tests)")
     pv.add_argument("--screenshot", type=Path, help="with --frames: save the last frame as PNG")
@@ -356,7 +365,7 @@ def options_of(args: argparse.Namespace, with_outputs: bool = True) -> SayOption
     parts["look"] = Look(arg("face"), arg("face_index", 0), arg("size"), arg("renderer", "gl"),
                          arg("background"), _place(arg("place")), arg("transparent", False))
     if with_outputs:
-        reads = ("file", "face", "background", "stream", "audio", "fapfile")
+        reads = ("file", "face", "background", "stream", "audio", "fapfile", "expressions")
         parts["targets"] = Targets(**{field: arg(field) for field in OUTPUTS},
                                    fap_fps=arg("fap_fps"),
                                    keep=tuple(Path(arg(n)) for n in reads

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from .. import pipeline, ttp
 from ..core import expression
+from ..core.expression_library import using, with_file
 from ..core.errors import SnhcError
 from ..core.limits import MAX_STREAM_BYTES
 from ..core.phonetics import ipa_of, shown, split_diphthong, viseme_of
@@ -364,7 +365,9 @@ def main(argv: list[str] | None = None) -> int:
                     "preview": cmd_preview, "phonemes": cmd_phonemes,
                     "languages": cmd_languages, "voices": cmd_voices, "batch": cmd_batch,
                     "serve": cmd_serve}
-        return commands[args.command](args)
+        given = getattr(args, "expressions", None)
+        with using(None if given is None else with_file(given)):
+            return commands[args.command](args)
     except SnhcError as exc:
         print(f"snhc-gl: {exc}", file=sys.stderr)
         return 2

@@ -1,9 +1,9 @@
 """FAP 2: the expressions, their intensity and how they change over time.
 
-The expressions are data (assets/expressions.json): MPEG-4's six and the seed's added three
-(excited, tense, sarcastic), each a set of low-level FAPs at intensity 15, numbered as FAP 2's
-expression_select (at most MAX_EXPRESSIONS, 0 neutral). An intensity i in 0-15 (the paper's 4
-bits) scales it by i/15, so 0 is the neutral face exactly.
+The expressions are data (expression_library.py: assets/expressions.json, MPEG-4's six and the
+seed's added three, excited, tense, sarcastic, and a user's own), each a set of low-level FAPs
+at intensity 15, numbered as FAP 2's expression_select (at most 16, 0 neutral). An intensity
+i in 0-15 (the paper's 4 bits) scales it by i/15, so 0 is the neutral face exactly.
 A change of expression never jumps: the old one eases out and the new one eases in, each
 over half of RAMP, in whole intensity steps, so the traced (select, intensity) pair is exactly
 what drew the frame.
@@ -11,17 +11,13 @@ what drew the frame.
 
 from __future__ import annotations
 
-import functools
-import json
 from dataclasses import dataclass
 
 import numpy as np
 
 from .errors import SnhcError
-from .fap import fap_vector
-from .paths import asset_path
+from .expression_library import current
 
-MAX_EXPRESSIONS = 16  # FAP 2's expression_select is 4 bits
 MAX_INTENSITY = 15
 RAMP = 0.4  # seconds for a whole change: the old one eases out, the new one in
 DEFAULT_INTENSITY = 10  # a tag without a number, e.g. [joy]
@@ -59,27 +55,16 @@ def parse(text: str) -> Expression:
     return Expression(select, intensity if select else 0)
 
 
-@functools.cache
-def _library() -> tuple[tuple[str, ...], dict[int, np.ndarray]]:
-    data = json.loads(asset_path("expressions.json").read_text(encoding="utf-8"))
-    entries = sorted((int(k), d) for k, d in data["expressions"].items())
-    assert [k for k, _ in entries] == list(range(1, len(entries) + 1)) and \
-        len(entries) < MAX_EXPRESSIONS, "expressions.json must number 1, 2, ... up to 15"
-    table = {0: fap_vector({})}
-    table.update({k: fap_vector({int(n): v for n, v in d["faps"].items()})
-                  for k, d in entries})
-    return ("neutral",) + tuple(d["name"] for _, d in entries), table
-
-
 def expression_faps() -> dict[int, np.ndarray]:
-    """Expression number -> its low-level FAP vector at intensity 15 (0: none)."""
-    return _library()[1]
+    """Expression number -> its low-level FAP vector at intensity 15 (0: none), in the
+    library in force (expression_library.py)."""
+    return current().vectors
 
 
 def names() -> tuple[str, ...]:
-    """The expressions' names by number: neutral, joy, sadness, anger, fear, disgust,
-    surprise (MPEG-4's), excited, tense, sarcastic."""
-    return _library()[0]
+    """The expressions' names by number in the library in force: built in, neutral, joy,
+    sadness, anger, fear, disgust, surprise (MPEG-4's), excited, tense, sarcastic."""
+    return current().names
 
 
 def faps_of(expr: Expression) -> np.ndarray:

@@ -20,6 +20,7 @@ from ..outputs.sinks import OUTPUTS, Targets
 from ..outputs.video import container_of
 from ..render.registry import RENDERERS, composer, matted
 from .frame_loop import Stage
+from ..core.expression_library import builtin, current
 from ..core.performance import Performance
 from ..speech import languages, voices
 from ..stream.header import Header, RECORDED
@@ -65,13 +66,14 @@ def stream_header(face: Face, opts: SayOptions, recorded: Performance | None = N
     """The header of a stream of text spoken by the request's voice, or of a `recorded`
     performance (its audio goes in the stream, at its own rate)."""
     check_fps(opts.fps)
+    library = "" if current() == builtin() else current().as_json()  # the user's, if any
     if recorded is not None:
         return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch,
-                      RECORDED, recorded.sample_rate)
+                      RECORDED, recorded.sample_rate, "", library)
     name = opts.voice.name or ""
     return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch,
                   languages.find(opts.voice.language).code, voices.sample_rate(name),
-                  voices.canonical(name))
+                  voices.canonical(name), library)
 
 
 def output_size(face: Face, size: tuple[int, int] | None) -> tuple[int, int]:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import struct
 from dataclasses import dataclass
 
+from ..core.errors import SnhcError
 from .arith import CodingError
 
 MAGIC = b"SNHC"
@@ -28,6 +29,12 @@ class Header:
     voice: str  # the language (espeak-ng's code); RECORDED: the audio travels in the stream
     sample_rate: int
     speaker: str = ""  # who speaks it (speech/voices.py's canonical name; "": espeak-ng's)
+    expressions: str = ""  # a library other than the built-in one (expression_library JSON)
+
+    def library(self):
+        """The expression library its utterances are drawn with (None: the built-in)."""
+        from ..core.expression_library import from_json
+        return from_json(self.expressions) if self.expressions else None
 
     @property
     def recorded(self) -> bool:
@@ -40,9 +47,11 @@ class Header:
 
     def pack(self) -> bytes:
         voice, speaker = self.voice.encode("ascii"), self.speaker.encode("ascii")
+        library = self.expressions.encode("utf-8")
         return (MAGIC + struct.pack(">BIIHB", FORMAT_VERSION, round(self.fps * 1000),
                                     self.sample_rate, self.rate_wpm, self.pitch)
-                + self.face_id + bytes([len(voice)]) + voice + bytes([len(speaker)]) + speaker)
+                + self.face_id + bytes([len(voice)]) + voice + bytes([len(speaker)]) + speaker
+                + struct.pack(">H", len(library)) + library)
 
     @classmethod
     def unpack(cls, data: bytes) -> Header:
@@ -56,12 +65,25 @@ class Header:
         voice = data[25:25 + n]
         m = data[25 + n] if len(data) > 25 + n else -1
         speaker = data[26 + n:26 + n + m]
-        if len(voice) != n or m < 0 or len(data) != 26 + n + m or not voice.isascii() \
-                or not speaker.isascii():
+        at = 26 + n + m
+        k = struct.unpack(">H", data[at:at + 2])[0] if len(data) >= at + 2 else -1
+        library = data[at + 2:at + 2 + k]
+        if len(voice) != n or m < 0 or k < 0 or len(data) != at + 2 + k \
+                or not voice.isascii() or not speaker.isascii():
             raise CodingError("malformed stream header")
+        try:
+            expressions = library.decode("utf-8")
+            if expressions:
+                from ..core.expression_library import from_json
+                from_json(expressions)  # checked now, as any user's file is
+        except (UnicodeDecodeError, ValueError, KeyError, TypeError, AttributeError) as exc:
+            raise CodingError(f"its expressions are not a library ({type(exc).__name__})") \
+                from None
+        except SnhcError as exc:
+            raise CodingError(str(exc)) from None
         if not 1000 <= fps_milli <= 120_000:
             raise CodingError(f"its frame rate {fps_milli / 1000:g} fps is out of range (1-120)")
         if not 8000 <= sample_rate <= 96000:
             raise CodingError(f"its sample rate {sample_rate} Hz is out of range (8000-96000)")
         return cls(fps_milli / 1000, face_id, rate, pitch, voice.decode("ascii"), sample_rate,
-                   speaker.decode("ascii"))
+                   speaker.decode("ascii"), expressions)

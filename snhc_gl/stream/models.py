@@ -8,7 +8,8 @@ import functools
 import json
 
 from ..core import gestures as planning
-from ..core.expression import MAX_EXPRESSIONS, MAX_INTENSITY
+from ..core.expression import MAX_INTENSITY
+from ..core.expression_library import MAX_EXPRESSIONS
 from ..core.paths import asset_path
 from ..core.phonetics import PHONEMES, SILENCE, is_vowel
 from .arith import Model, lengths_model

@@ -11,6 +11,7 @@ import logging
 from dataclasses import dataclass, field, replace
 
 from ..core.errors import SnhcError
+from ..core.expression_library import using
 from ..core.limits import MAX_AUDIO_BYTES, MAX_STREAM_BYTES, MAX_STREAM_SECONDS
 from ..core.performance import Performance
 from . import audio
@@ -154,7 +155,8 @@ class StreamReader:
 
     def _utterance(self, payload: bytes) -> Performance:
         """The utterance, with its recorded audio when the stream carries it."""
-        u = decode_utterance(payload, self.header.sample_rate, self.header.ipa)
+        with using(self.header.library()):  # its expressions are the header's
+            u = decode_utterance(payload, self.header.sample_rate, self.header.ipa)
         if not self.header.recorded:
             return u
         coded, self._audio = self._audio, None
