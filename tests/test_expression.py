@@ -126,15 +126,36 @@ def test_parse_and_bad_expressions():
 
 # ---- expression over time ---------------------------------------------------------------
 
-def test_changes_ease_in_and_out_never_jump():
+def test_changes_cross_fade_in_both_expressions_and_never_jump():
     changes = [E.Change(0.5, E.Expression(1, 15)), E.Change(1.5, E.Expression(2, 15)),
                E.Change(2.5, E.NEUTRAL)]
-    track = [E.at(f / 30, E.NEUTRAL, changes) for f in range(100)]
-    levels = [e.intensity for e in track]
-    assert max(abs(a - b) for a, b in zip(levels, levels[1:])) <= 5
-    assert track[15].select == 1 and track[14].select == 0  # joy from its tagged frame
-    assert track[45] == E.Expression(2, 1) and track[44].select == 1  # joy eased out first
-    assert track[99] == E.NEUTRAL
+    track = [E.blend_at(f / 30, E.NEUTRAL, changes) for f in range(100)]
+    joy = [a.intensity if a.select == 1 else b.intensity if b.select == 1 else 0
+           for a, b in track]
+    sad = [a.intensity if a.select == 2 else b.intensity if b.select == 2 else 0
+           for a, b in track]
+    for levels in (joy, sad):
+        assert max(abs(a - b) for a, b in zip(levels, levels[1:])) <= 5
+    assert track[15][0].select == 1 and track[14][0].select == 0  # joy from its tagged frame
+    window = range(round((1.5 - E.RAMP / 2) * 30), round((1.5 + E.RAMP / 2) * 30))
+    assert all(track[f][1] != E.NEUTRAL for f in window[1:-1])  # both drawn: a cross-fade
+    ins = [sad[f] for f in window]
+    outs = [joy[f] for f in window]
+    assert ins == sorted(ins) and outs == sorted(outs, reverse=True)  # monotone
+    assert sad[45] >= 1 and sad[44] < sad[45]  # sadness in by the tagged frame
+    assert track[99] == (E.NEUTRAL, E.NEUTRAL)
+    assert all(E.at(f / 30, E.NEUTRAL, changes) == track[f][0] for f in range(100))
+
+
+def test_a_cross_fade_draws_both_expressions_and_the_trace_says_so(tmp_path):
+    trace = say_trace(tmp_path, "[joy 15] Good morning, [surprise 15] what a day!")
+    both = [f for f in trace["frames"] if f["expression_select2"]]
+    assert both and {(f["expression_select"], f["expression_select2"])
+                     for f in both} <= {(1, 6), (6, 1)}
+    f = max(both, key=lambda f: min(f["expression_intensity"], f["expression_intensity2"]))
+    mixed = E.faps_of(E.Expression(f["expression_select"], f["expression_intensity"])) + \
+        E.faps_of(E.Expression(f["expression_select2"], f["expression_intensity2"]))
+    assert mixed[12] > 0 and mixed[31] > 0  # joy's corners and surprise's brows at once
 
 
 # ---- expression with speech ---------------------------------------------------------------

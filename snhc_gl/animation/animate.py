@@ -81,6 +81,7 @@ class Frame:
     blink: float  # 0 open .. 1 shut
     brow: float  # 0 .. 1 of a brow raise
     faps: np.ndarray  # the sum of all layers, clamped: what the face is deformed by
+    expression2: expr.Expression = expr.NEUTRAL  # FAP 2's second, during a cross-fade
 
 
 def keyframes(timeline: tuple[Timed, ...], fps: float | None = None) -> list[Key]:
@@ -168,11 +169,12 @@ class Animation:
         g = self.gestures
         vis = viseme_at(self.keys, t, self._times) if self._blend is None else \
             VisemeFrame(*self._blend.frame_at(t))
-        ex = expr.at(t, g.start, self._changes)
+        ex, ex2 = expr.blend_at(t, g.start, self._changes)
         brow = max((idle.brow_level(b, t) for b in g.brows), default=0.0)
         blink = idle.closure_at(g.blinks, t, self.fps)
         moves = self.motion.faps_at(t)
-        return Frame(index, t, vis, ex, blink, brow, layered(vis, ex, brow, blink, moves))
+        return Frame(index, t, vis, ex, blink, brow,
+                     layered(vis, ex, brow, blink, moves, ex2), ex2)
 
     def faps_at(self, t: float) -> np.ndarray:
         return self.frame_at(t).faps
@@ -190,11 +192,12 @@ def _brow_faps() -> np.ndarray:
 
 
 def layered(vis: VisemeFrame, ex: expr.Expression, brow: float, blink: float,
-            moves: dict[int, float] | None = None) -> np.ndarray:
-    """A frame's FAPs from its layers: viseme + expression (its lip opening yielding to a
-    lip contact) + brow raise, clamped; then the blink from wherever that put the lids; and
-    the head's and the eyes' motion (`moves`: FAP number -> value)."""
-    face_faps = expr.faps_of(ex)
+            moves: dict[int, float] | None = None,
+            ex2: expr.Expression = expr.NEUTRAL) -> np.ndarray:
+    """A frame's FAPs from its layers: viseme + expression(s) (FAP 2's two, their lip
+    opening yielding to a lip contact) + brow raise, clamped; then the blink from wherever
+    that put the lids; and the head's and the eyes' motion (`moves`: FAP number -> value)."""
+    face_faps = expr.faps_of(ex) + expr.faps_of(ex2)
     face_faps[list(LIP_OPENING_FAPS)] *= 1.0 - vis.contact
     faps = constrain(vis.faps + face_faps + brow * _brow_faps())
     faps = faps + idle.blink_faps(blink, faps)

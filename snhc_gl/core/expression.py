@@ -4,9 +4,9 @@ The expressions are data (expression_library.py: assets/expressions.json, MPEG-4
 seed's added three, excited, tense, sarcastic, and a user's own), each a set of low-level FAPs
 at intensity 15, numbered as FAP 2's expression_select (at most 16, 0 neutral). An intensity
 i in 0-15 (the paper's 4 bits) scales it by i/15, so 0 is the neutral face exactly.
-A change of expression never jumps: the old one eases out and the new one eases in, each
-over half of RAMP, in whole intensity steps, so the traced (select, intensity) pair is exactly
-what drew the frame.
+A change of expression never jumps: from one expression to another the two cross-fade over
+RAMP (FAP 2's two-expression blend, both drawn), in whole intensity steps, so the traced
+(select, intensity) pairs are exactly what drew the frame.
 """
 
 from __future__ import annotations
@@ -81,28 +81,44 @@ class Change:
 
 
 def at(t: float, start: Expression, changes: list[Change]) -> Expression:
-    """The expression shown at time t (`changes` in time order). A change at T eases the
-    new expression in over [T, T + ramp/2], from the first frame of the tagged word on
-    (intensity at least 1 there);
-    when it replaces another expression, the old one has eased out over [T - ramp/2, T].
-    An intensity change of the same expression ramps straight from the old level."""
-    prev = start
-    shown = start
+    """The expression shown at time t (`changes` in time order): the stronger of the two
+    `blend_at` draws."""
+    return blend_at(t, start, changes)[0]
+
+
+def blend_at(t: float, start: Expression,
+             changes: list[Change]) -> tuple[Expression, Expression]:
+    """The two expressions drawn at time t, as FAP 2's expression_select1/intensity1 and
+    select2/intensity2 (the stronger first; the second NEUTRAL but during a cross-fade).
+
+    A change at T to another expression cross-fades over [T - ramp/2, T + ramp/2]: the old
+    one eases out as the new one eases in, the new one at intensity 1 at least from T (the
+    tagged word's first frame) on. A change to neutral eases the old one out over
+    [T, T + ramp/2]; from neutral, or of the same expression's intensity, the new level
+    ramps straight from the old one over [T, T + ramp/2]."""
+    prev, shown = start, (start, NEUTRAL)
     for change in changes:
         when, new, half = change.time, change.expression, change.ramp / 2
-        cross = prev.intensity and new.intensity and prev.select != new.select
-        if t < when:
-            if cross and half > 0 and t >= when - half:  # the old expression eases out
-                level = min(shown.intensity, round(prev.intensity * (when - t) / half))
-                shown = Expression(prev.select if level else 0, level)
+        cross = prev.intensity and new.intensity and prev.select != new.select and half > 0
+        if t < (when - half if cross else when):
             return shown
+        if cross and t < when + half:
+            a = (t - (when - half)) / (2 * half)
+            old = _level(prev.select, round(prev.intensity * (1 - a)))
+            rising = _level(new.select, max(1 if t >= when else 0, round(new.intensity * a)))
+            return (rising, old) if rising.intensity >= old.intensity else (old, rising)
         a = min((t - when) / half, 1.0) if half > 0 else 1.0
         if new.intensity == 0:  # to neutral: the old one eases out
-            level = round(prev.intensity * (1 - a))
-            shown = Expression(prev.select if level else 0, level)
-        else:
+            shown = (_level(prev.select, round(prev.intensity * (1 - a))), NEUTRAL)
+        elif not cross:
             base = prev.intensity if prev.select == new.select else 0
-            level = max(1, round(base + (new.intensity - base) * a))
-            shown = Expression(new.select, level)
+            shown = (Expression(new.select, max(1, round(base + (new.intensity - base) * a))),
+                     NEUTRAL)
+        else:
+            shown = (new, NEUTRAL)
         prev = new
     return shown
+
+
+def _level(select: int, intensity: int) -> Expression:
+    return Expression(select, intensity) if intensity else NEUTRAL

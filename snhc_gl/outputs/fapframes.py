@@ -33,7 +33,9 @@ def from_frames(frames: list[animate.Frame], fps: float, duration: float, out_fp
         e = near.expression
         fap1 = (PAPER_TO_MPEG4[v.viseme_select1], PAPER_TO_MPEG4[v.viseme_select2],
                 v.viseme_blend)
-        fap2 = (e.select, round(e.intensity * FAP2_MAX / expr.MAX_INTENSITY), 0, 0)
+        e2 = near.expression2
+        fap2 = (e.select, round(e.intensity * FAP2_MAX / expr.MAX_INTENSITY),
+                e2.select, round(e2.intensity * FAP2_MAX / expr.MAX_INTENSITY))
         used = np.nonzero(faps)[0].tolist() + np.nonzero(implied_faps(fap1, fap2))[0].tolist()
         out.append(FapFrame(k, {n_: float(faps[n_]) for n_ in sorted(set(used)) if n_ >= 3},
                             fap1, fap2))
@@ -74,10 +76,11 @@ def to_frames(stream: FapStream) -> tuple[list[animate.Frame], list[int]]:
         if fr.viseme is not None:
             s1, s2, blend = fr.viseme
             v1, v2 = MPEG4_TO_PAPER[s1], MPEG4_TO_PAPER[s2]
-        shown = expr.NEUTRAL
-        if fr.expression is not None and fr.expression[0]:
-            shown = expr.Expression(fr.expression[0],
-                                    round(fr.expression[1] * expr.MAX_INTENSITY / FAP2_MAX))
+        shown = second = expr.NEUTRAL
+        if fr.expression is not None:
+            e1, i1, e2, i2 = fr.expression
+            shown, second = (expr.Expression(e, round(i * expr.MAX_INTENSITY / FAP2_MAX))
+                             if e else expr.NEUTRAL for e, i in ((e1, i1), (e2, i2)))
         faps = implied_faps(fr.viseme, fr.expression)
         for n, value in fr.values.items():
             faps[n] = value
@@ -85,5 +88,6 @@ def to_frames(stream: FapStream) -> tuple[list[animate.Frame], list[int]]:
                 ignored.add(n)
         faps = constrain(np.rint(faps))
         vis = animate.VisemeFrame(v1, v2, blend, faps)
-        out.append(animate.Frame(k, sampling.time_of(k, stream.fps), vis, shown, 0.0, 0.0, faps))
+        out.append(animate.Frame(k, sampling.time_of(k, stream.fps), vis, shown, 0.0, 0.0, faps,
+                                 second))
     return out, sorted(ignored)

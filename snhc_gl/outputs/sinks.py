@@ -183,6 +183,8 @@ class TraceSink:
             "viseme_blend": fr.viseme.viseme_blend,
             "expression_select": fr.expression.select,
             "expression_intensity": fr.expression.intensity,
+            "expression_select2": fr.expression2.select,
+            "expression_intensity2": fr.expression2.intensity,
             "blink": round(fr.blink, 4),
             "brow_raise": round(fr.brow, 4),
             "eyelid_gap": [round(g, 3) for g in gap],
