@@ -226,16 +226,17 @@ def receive(sock, folder: Path, opts: SayOptions, trace: bool = False, wav: bool
 
 def render_fap(path: Path, opts: SayOptions, audio_path: Path | None = None,
                progress=None) -> Played:
-    """Animate the face from a .fap file (with its audio, if given)."""
-    from .outputs import fapfile, fapframes
+    """Animate the face from a .fap file, or Moho switch data (a .dat at opts.fps), with
+    its audio, if given."""
+    from .outputs import fapfile, fapframes, moho
     from .core.fap import fap_table
-    stream = fapfile.read(path)
+    sound = read_wav(Path(audio_path)) if audio_path is not None else None  # 16-bit PCM
+    stream = (moho.read(path, opts.fps, None if sound is None else len(sound[0]) / sound[1])
+              if Path(path).suffix.lower() == ".dat" else fapfile.read(path))
     if not stream.frames:
         raise SnhcError(f"{path} has no frames to render")
     check_fps(stream.fps, f"the frame rate of {path}:")
     check_targets(opts.targets)
-    if audio_path is not None:
-        read_wav(Path(audio_path))  # a clear error for what is not a 16-bit PCM WAV
     stage = stage_of(opts.look)
     frames, ignored = fapframes.to_frames(stream)
     if ignored:

@@ -263,3 +263,39 @@ def test_a_frame_rate_out_of_range_names_the_file_not_an_option(tmp_path, capsys
     err = capsys.readouterr().err
     assert "slow.fap" in err and "out of range" in err and "--fps" not in err
     assert not (tmp_path / "o.mp4").exists()
+
+
+def test_a_moho_track_renders_each_shape_switched_on_its_frame(tmp_path):
+    """Rhubarb's own habit (a .dat at 24 fps, frames from 1), read back: each frame shows
+    the shape's viseme from the switch's frame until the next, and the video lasts the audio."""
+    from snhc_gl.core.phonetics import PAPER_TO_RHUBARB
+    from snhc_gl.outputs import moho
+    assert main(["say", "Bob put my map on the car.", "--fps", "24", "--cues",
+                 str(tmp_path / "c.dat"), "--wav", str(tmp_path / "c.wav")]) == 0
+    switches = [(int(f), s) for f, s in (line.split() for line in
+                                         (tmp_path / "c.dat").read_text().splitlines()[1:])]
+    assert main(["render", str(tmp_path / "c.dat"), "--audio", str(tmp_path / "c.wav"),
+                 "--fps", "24", "--trace", str(tmp_path / "t.json")]) == 0
+    trace = json.loads((tmp_path / "t.json").read_text())
+    assert trace["frame_count"] == math.ceil(trace["audio_seconds"] * 24 - 1e-9)
+    shown = [PAPER_TO_RHUBARB[f["viseme_select1"]] for f in trace["frames"]]
+    for k, (frame, shape) in enumerate(switches):
+        end = switches[k + 1][0] if k + 1 < len(switches) else len(shown) + 1
+        assert set(shown[frame - 1:end - 1]) <= {shape}, (frame, shape)
+    (tmp_path / "pb.dat").write_text("MohoSwitch1\n1 rest\n5 MBP\n9 AI\n12 etc\n")
+    stream = moho.read(tmp_path / "pb.dat", 24)
+    assert [f.viseme[0] for f in stream.frames][:13] == [0] * 4 + [1] * 4 + [10] * 3 + [3] * 2
+    assert len(stream.frames) == 12 + 12  # the last shape held half a second
+
+
+@pytest.mark.parametrize("text, what", [
+    ("1 A\n", "is not Moho switch data"),
+    ("MohoSwitch1\n1 A\n1 B\n", "line 3"),
+    ("MohoSwitch1\n1 Q\n", "shapes A-H, X"),
+    ("MohoSwitch1\n", "has no switches"),
+])
+def test_a_bad_moho_track_is_one_line(tmp_path, capsys, text, what):
+    (tmp_path / "bad.dat").write_text(text)
+    assert main(["render", str(tmp_path / "bad.dat"), "--trace", str(tmp_path / "t.json")]) == 2
+    err = capsys.readouterr().err
+    assert what in err and len(err.strip().splitlines()) == 1

@@ -262,8 +262,11 @@ def build_parser() -> argparse.ArgumentParser:
                      help="admit only publishers that give this key (send --key); without "
                           "one, only publishers on this machine")
 
-    rd = sub.add_parser("render", help="animate the face from an MPEG-4 .fap file")
-    rd.add_argument("fapfile", type=Path, help="the .fap file (version 2.1, Xface/Greta style)")
+    rd = sub.add_parser("render", help="animate the face from an MPEG-4 .fap file or a Moho "
+                                       "switch .dat")
+    rd.add_argument("fapfile", type=Path, help="the .fap file (version 2.1, Xface/Greta "
+                    "style), or Moho switch data (.dat: Rhubarb's, Papagayo's)")
+    rd.add_argument("--fps", type=float, default=24.0, help="a .dat's frame rate (default 24)")
     rd.add_argument("-o", "--output", type=Path, help="MP4 file to write")
     rd.add_argument("--audio", type=Path, help="a WAV file to mux in")
     rd.add_argument("--face", type=Path, help="face model or photo (default: the bundled one)")

@@ -1,6 +1,7 @@
 """What a run writes: video, PNG frames and WAV by their ending (video), the sinks every frame
 loop feeds and the output catalogue (sinks), cue formats (exporters), the .fap format
-(fapfile) and FAP 1/2 semantics between frames and a FAP stream (fapframes).
+(fapfile), Moho switch data read back (moho) and FAP 1/2 semantics between frames and a FAP
+stream (fapframes).
 
 May import: core, face, animation, render (a sink places the head as a renderer does).
 """
