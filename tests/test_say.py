@@ -1,5 +1,6 @@
 """End to end: the MP4, the frames and the trace of a real `say` run."""
 
+import json
 import subprocess
 import wave
 
@@ -214,3 +215,24 @@ def test_two_renderers_on_one_thread_each_draw_their_own_frames():
     assert np.array_equal(a.render_frame(still), first)
     assert small.shape == (150, 128, 4)
     a.close()
+
+
+def test_on_twos_holds_every_pose_two_frames_and_exaggerate_scales_the_face(tmp_path):
+    from snhc_gl.app.cli import main
+    runs = {}
+    for name, extra in (("plain", []), ("twos", ["--on-twos"]),
+                        ("big", ["--exaggerate", "1.5", "--head", "none", "--gaze", "none"]),
+                        ("still", ["--head", "none", "--gaze", "none"])):
+        assert main(["say", "Bob put my map on the car.", "--trace",
+                     str(tmp_path / f"{name}.json"), *extra]) == 0
+        runs[name] = json.loads((tmp_path / f"{name}.json").read_text())["frames"]
+    twos, plain = runs["twos"], runs["plain"]
+    assert len(twos) == len(plain)
+    assert all(twos[k]["points"] == twos[k + 1]["points"] for k in range(0, len(twos) - 1, 2))
+    assert all(twos[k]["points"] == plain[k]["points"] for k in range(0, len(twos), 2))
+    assert [f["time"] for f in twos] == [f["time"] for f in plain]  # the clock goes on
+
+    def widest(frames):
+        return max(f["points"]["2.3"][1] - f["points"]["2.2"][1] for f in frames)
+    assert widest(runs["big"]) > 1.3 * widest(runs["still"])
+    assert main(["say", "Hi.", "--exaggerate", "9", "--trace", str(tmp_path / "x.json")]) == 2

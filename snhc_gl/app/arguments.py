@@ -171,12 +171,21 @@ def _face_arguments(p: argparse.ArgumentParser) -> None:
                    help="with a photo of several faces: which one, 0 the largest")
 
 
+def _style_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--on-twos", action="store_true",
+                   help="hold each pose for two frames, as drawn animation does")
+    p.add_argument("--exaggerate", type=float, default=1.0, metavar="GAIN",
+                   help="scale the face's FAPs (mouth, expression, lids, brows) by GAIN, "
+                        "0.25-3 (default 1; a cartoon likes 1.3-1.6)")
+
+
 def _output_arguments(p: argparse.ArgumentParser) -> None:
     """Where rendered frames go: the options say, decode and receive share."""
     p.add_argument("--size", type=_size, help="output WIDTHxHEIGHT (default: the photo's)")
     p.add_argument("--renderer", choices=RENDERERS, default="gl",
                    help="gl: OpenGL through EGL (default); cpu: the paper's forward affine "
                         "mapping with NSAT hole filling; cpu-inverse: inverse mapping")
+    _style_arguments(p)
 
 
 def _sink_arguments(p: argparse.ArgumentParser, fields=("trace", "frames", "wav")) -> None:
@@ -272,6 +281,7 @@ def build_parser() -> argparse.ArgumentParser:
     rd.add_argument("--face", type=Path, help="face model or photo (default: the bundled one)")
     rd.add_argument("--size", type=_size, help="output WIDTHxHEIGHT (default: the photo's)")
     rd.add_argument("--renderer", choices=RENDERERS, default="gl")
+    _style_arguments(rd)
     rd.add_argument("--trace", type=Path, help="write what was drawn as JSON")
     rd.add_argument("--frames", type=Path, help="also write every frame as PNG into this folder")
 
@@ -366,7 +376,8 @@ def options_of(args: argparse.Namespace, with_outputs: bool = True) -> SayOption
                                            not args.no_blinks, not args.no_brows,
                                            args.tween, args.head, args.gaze)
     parts["look"] = Look(arg("face"), arg("face_index", 0), arg("size"), arg("renderer", "gl"),
-                         arg("background"), _place(arg("place")), arg("transparent", False))
+                         arg("background"), _place(arg("place")), arg("transparent", False),
+                         arg("on_twos", False), arg("exaggerate", 1.0))
     if with_outputs:
         reads = ("file", "face", "background", "stream", "audio", "fapfile", "expressions")
         parts["targets"] = Targets(**{field: arg(field) for field in OUTPUTS},

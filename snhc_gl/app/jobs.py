@@ -38,8 +38,8 @@ CUE_FORMATS = ("tsv", "json", "dat")  # "cues": one of these (true: tsv) -> ID.c
 FILES = ("face", "background", "audio")
 #: Job keys given to `say` as they are: --KEY VALUE (flags: --KEY when true).
 VALUES = ("expression", "seed", "fps", "size", "rate", "pitch", "renderer", "place", "lang",
-          "face_index", "fap_fps", "head", "gaze", "tween", "voice")
-FLAGS = ("no_blinks", "no_brows", "transparent")
+          "face_index", "fap_fps", "head", "gaze", "tween", "voice", "exaggerate")
+FLAGS = ("no_blinks", "no_brows", "transparent", "on_twos")
 ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}")
 RECORD = "batch.json"
 

@@ -1,8 +1,9 @@
 """The one frame loop: every command that draws frames (say, decode, receive, render) plays
 its frames through here into its sinks (sinks.py).
 
-A `Stage` is what frames are drawn with: the face, the output size, and a maker of the
-renderer (made when playing starts, closed when it ends). `play` deforms the face by each
+A `Stage` is what frames are drawn with: the face, the output size, a maker of the renderer
+(made when playing starts, closed when it ends) and the drawing's style (a gain on the
+face's FAPs, poses on twos: `styled`). `play` deforms the face by each
 frame's FAPs, renders it, and hands every sink the frame, the picture and the feature
 points in output pixels; all outputs are published together when every sink has finished.
 """
@@ -10,10 +11,14 @@ points in output pixels; all outputs are published together when every sink has 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass, replace
+
+import numpy as np
 
 from ..animation import animate, sampling
+from ..animation.head import GAZE_FAPS, HEAD_FAPS
+from ..core.fap import N_FAPS, constrain
 from ..core.files import Outputs
 from ..face.model import Face
 from ..outputs.sinks import Take, Targets, sinks_for
@@ -29,6 +34,23 @@ class Stage:
     size: tuple[int, int]
     make: Callable[[], Renderer]
     alpha: bool = False  # the frames' alpha is a matte (the head drawn onto nothing)
+    on_twos: bool = False  # each pose held for two frames (a cartoon's habit)
+    gain: float = 1.0  # the face's own FAPs (mouth, expression, lids, brows) scaled by it
+
+
+def styled(frames: Iterable[animate.Frame], stage: Stage) -> Iterator[animate.Frame]:
+    """The frames as the stage draws them: the face's FAPs times its gain (the head and
+    the eyes as they are), clamped; on twos, every odd frame the pose of the one before."""
+    face = np.ones(N_FAPS + 1)
+    face[[*HEAD_FAPS, *(f for pair in GAZE_FAPS for f in pair)]] = 0.0
+    held = None
+    for fr in frames:
+        if stage.gain != 1.0:
+            fr = replace(fr, faps=constrain(np.rint(fr.faps * (1 + (stage.gain - 1) * face))))
+        if stage.on_twos and fr.index % 2 and held is not None:
+            fr = replace(held, index=fr.index, time=fr.time)
+        held = fr
+        yield fr
 
 
 @dataclass(frozen=True)
@@ -49,6 +71,7 @@ def play(frames: Iterable[animate.Frame], stage: Stage, take: Take, targets: Tar
     `targets` names; nothing is published unless every frame was drawn and every sink
     finished."""
     started = time.perf_counter()
+    frames = styled(frames, stage)
     renderer = stage.make()
     try:
         with Outputs((*targets.keep, stage.face.photo)) as outputs:

@@ -39,6 +39,8 @@ class Look:
     background: Path | None = None  # a scene to compose the head into
     place: tuple[float, float, float] | None = None  # X, Y of the head's centre, SCALE
     transparent: bool = False  # the head alone, matted, on nothing (alpha in the frames)
+    on_twos: bool = False  # each pose held two frames
+    gain: float = 1.0  # the face's FAPs exaggerated (or calmed) by this factor
 
 
 @dataclass(frozen=True)
@@ -115,7 +117,10 @@ def check_targets(targets: Targets, alpha: bool = False) -> None:
 
 
 def stage_of(look: Look) -> Stage:
-    """The face, the output size and the renderer's maker, all checked."""
+    """The face, the output size, the renderer's maker and the style, all checked."""
+    if not 0.25 <= look.gain <= 3.0:
+        raise SnhcError(f"--exaggerate {look.gain:g} is out of range; give 0.25-3")
+    style = {"on_twos": look.on_twos, "gain": look.gain}
     face = load_face(look.face, look.face_index)
     if look.renderer not in RENDERERS:
         raise SnhcError(f"unknown renderer {look.renderer!r}; use one of {', '.join(RENDERERS)}")
@@ -124,12 +129,12 @@ def stage_of(look: Look) -> Stage:
             raise SnhcError("--transparent draws the head onto nothing with --renderer gl; "
                             "it goes with neither --background nor another renderer")
         size = output_size(face, look.size)
-        return Stage(face, size, lambda: matted(face, size), alpha=True)
+        return Stage(face, size, lambda: matted(face, size), alpha=True, **style)
     if look.background is None:
         if look.place is not None:
             raise SnhcError("--place needs --background SCENE")
         size = output_size(face, look.size)
-        return Stage(face, size, lambda: RENDERERS[look.renderer](face, size))
+        return Stage(face, size, lambda: RENDERERS[look.renderer](face, size), **style)
     if not Path(look.background).is_file():
         raise SnhcError(f"--background {look.background} does not exist or is not a file")
     scene = np.asarray(load_photo(look.background))
@@ -139,4 +144,5 @@ def stage_of(look: Look) -> Stage:
     if look.renderer != "gl":
         raise SnhcError("composing into a --background needs --renderer gl")
     size = (scene.shape[1] - scene.shape[1] % 2, scene.shape[0] - scene.shape[0] % 2)
-    return Stage(face, size, lambda: composer(face, scene[:size[1], :size[0]], look.place))
+    return Stage(face, size, lambda: composer(face, scene[:size[1], :size[0]], look.place),
+                 **style)
