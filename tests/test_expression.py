@@ -349,3 +349,22 @@ def test_a_bad_library_is_one_line(tmp_path, capsys, content, what):
     err = capsys.readouterr().err
     assert what in err and len(err.strip().splitlines()) == 1, err
     assert not (tmp_path / "o.mp4").exists()
+
+
+def test_a_batch_job_brings_its_own_expressions(tmp_path):
+    from snhc_gl.app import batch
+    from snhc_gl.app.jobs import read_jobs
+    (tmp_path / "mine.json").write_text(json.dumps(MINE))
+    (tmp_path / "jobs.jsonl").write_text(
+        '{"id": "a", "text": "Well [smug 12] hello.", "expression": "smug:5", '
+        '"expressions": "mine.json", "trace": true}\n'
+        '{"id": "b", "text": "Hi.", "expression": "smug:5"}\n', encoding="utf-8")
+    a, b = read_jobs(tmp_path / "jobs.jsonl")
+    assert not a.error and a.request.gestures.expression == E.Expression(10, 5)
+    assert "unknown expression 'smug:5'" in b.error  # without the file, no smug
+    got = batch.render_job(a.text, a.request, a.outputs,
+                           {"expressions": (a.files["expressions"].digest,
+                                            a.files["expressions"].files)})
+    frames = json.loads(got["files"]["a.json"])["frames"]
+    assert {(f["expression_select"], f["expression_intensity"]) for f in frames} >= {(10, 5),
+                                                                                    (10, 12)}

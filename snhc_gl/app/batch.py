@@ -30,6 +30,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..core.errors import SnhcError
+from ..core.expression_library import using
 from ..core.files import Outputs, write_bytes
 from ..engine.request import SayOptions
 from . import jobs
@@ -61,8 +62,9 @@ def render_job(text: str | None, request: SayOptions, outputs: dict[str, str],
                           **{key: Path(scratch) / name for key, name in outputs.items()})
         source = text if "audio" not in here else Recording(here["audio"], text)
         try:
-            result = pipeline.say(source, replace(request, look=look, targets=targets),
-                                  progress)
+            with using(jobs.library_of(here)):
+                result = pipeline.say(source, replace(request, look=look, targets=targets),
+                                      progress)
         except SnhcError as exc:
             return {"error": str(exc), "seconds": time.perf_counter() - t}
         got = {name: (Path(scratch) / name).read_bytes() for name in outputs.values()}

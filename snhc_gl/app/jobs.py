@@ -24,6 +24,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..core.errors import SnhcError
+from ..core.expression_library import Library, using, with_file, with_text
 from ..core.limits import MAX_TEXT_CHARS
 from ..engine.request import SayOptions
 from ..outputs.sinks import OUTPUTS, OUTPUT_KINDS
@@ -35,7 +36,7 @@ from ..ttp import ssml
 WANTED = {k.field: k.job for k in OUTPUT_KINDS if k.job and k.field not in ("output", "cues")}
 CUE_FORMATS = ("tsv", "json", "dat")  # "cues": one of these (true: tsv) -> ID.cues.EXT
 #: Job keys whose value is a file the job reads (it travels with the job).
-FILES = ("face", "background", "audio")
+FILES = ("face", "background", "audio", "expressions")
 #: Job keys given to `say` as they are: --KEY VALUE (flags: --KEY when true).
 VALUES = ("expression", "seed", "fps", "size", "rate", "pitch", "renderer", "place", "lang",
           "face_index", "fap_fps", "head", "gaze", "tween", "voice", "exaggerate")
@@ -188,10 +189,23 @@ def _job(row, n: int, path: Path, read) -> Job:
     if not job.error:  # say's parser reads the values now: a bad one fails only its job
         from .arguments import options_of
         try:
-            job.request = options_of(parser().parse_args(["say", *job.options]))
+            with using(library_of(job.files)):  # its --expression may be the file's
+                job.request = options_of(parser().parse_args(["say", *job.options]))
         except SnhcError as exc:
             job.error = str(exc)
     return job
+
+
+def library_of(files: dict) -> Library | None:
+    """The expression library a job's "expressions" file makes (None: the built-in one);
+    `files` as Job.files, or as a worker has them (paths)."""
+    given = files.get("expressions")
+    if given is None:
+        return None
+    if isinstance(given, Path):
+        return with_file(given)
+    (name, data), = given.files
+    return with_text(data, f"the expressions {name}")
 
 
 @functools.cache

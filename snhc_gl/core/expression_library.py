@@ -87,14 +87,22 @@ def with_file(path: Path) -> Library:
     """The built-in library with a user's file's expressions added or replacing; SnhcError
     (one line) for a file that is not one."""
     try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-        given = data["expressions"]
+        data = Path(path).read_bytes()
+    except OSError as exc:
+        raise SnhcError(f"cannot read the expressions {path}: {exc.strerror}") from None
+    return with_text(data, f"the expressions {path}")
+
+
+def with_text(data: bytes, where: str) -> Library:
+    """As with_file, of a file's bytes (`where` names it in messages)."""
+    try:
+        given = json.loads(data.decode("utf-8"))["expressions"]
         if not isinstance(given, dict):
             raise TypeError
-    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as exc:
-        why = getattr(exc, "strerror", None) or "it is not a JSON object with \"expressions\""
-        raise SnhcError(f"cannot read the expressions {path}: {why}") from None
-    return merged(builtin(), given, f"the expressions {path}")
+    except (UnicodeDecodeError, ValueError, KeyError, TypeError):
+        raise SnhcError(f"cannot read {where}: it is not a JSON object with "
+                        "\"expressions\"") from None
+    return merged(builtin(), given, where)
 
 
 def from_json(text: str) -> Library:
