@@ -136,7 +136,7 @@ def test_a_typed_sentence_renders_plays_and_equals_say(server, browser, tmp_path
     assert len(a) == len(b) and all(np.array_equal(x, y) for x, y in zip(a, b))
     vtt = page.request.get(server.url + item.locator(".downloads a", has_text="vtt")
                            .get_attribute("href").lstrip("/")).text()
-    assert vtt.startswith("WEBVTT") and "Good morning and welcome" in vtt
+    assert vtt.startswith("WEBVTT") and "Good morning, and welcome to the studio." in vtt
     with capsys.disabled():
         print(f"\n  studio: page answered in {answered:.2f} s; first progress event "
               f"{got['first_progress']:.2f} s after the click")

@@ -22,6 +22,7 @@ from __future__ import annotations
 import asyncio
 import hmac
 import json
+import re
 import secrets
 import shutil
 import time
@@ -38,6 +39,7 @@ EXPIRE_SECONDS = 24 * 3600  # a visit's uploads and clips
 IMAGE_MAGIC = (b"\x89PNG", b"\xff\xd8\xff", b"GIF8", b"RIFF", b"BM")
 AUDIO_MAGIC = (b"RIFF", b"ID3", b"\xff\xfb", b"\xff\xf3", b"OggS", b"fLaC", b"\x00\x00\x00")
 FIELDS = ("lang", "rate", "pitch", "voice", "head", "gaze", "tween", "seed")
+MARKUP = re.compile(r"<[^>]*>|\[[^\]]*\]")  # SSML tags, inline tags: not shown in subtitles
 
 
 def loopback(host: str) -> bool:
@@ -277,7 +279,10 @@ def _extras(row: dict, job) -> callable:
         from .. import pipeline
         from ..core.files import write_bytes
         trace = json.loads((folder / job.outputs["trace"]).read_text(encoding="utf-8"))
-        write_bytes(folder / "subtitles.vtt", subtitles(trace).encode())
+        marks = [json.loads(line) for line in (folder / job.outputs["speech_marks"])
+                 .read_text(encoding="utf-8").splitlines()]
+        end = max((p["end"] for p in trace["phonemes"] if p["word"]), default=0.0)
+        write_bytes(folder / "subtitles.vtt", subtitles(marks, job.text or "", end).encode())
         made = ["subtitles.vtt"]
         if "audio" not in row:
             try:
@@ -289,25 +294,25 @@ def _extras(row: dict, job) -> callable:
     return after
 
 
-def subtitles(trace: dict, per_cue: int = 7) -> str:
-    """WebVTT cues of the trace's words, about `per_cue` words each."""
-    words, last = [], None
-    for p in trace["phonemes"]:
-        if p["word"] and (last is None or p["start"] >= last[2]):
-            if last is not None and p["word"] == last[0] and words and words[-1] is last:
-                last[2] = p["end"]
-                continue
-            last = [p["word"], p["start"], p["end"]]
-            words.append(last)
-        elif last is not None and p["word"] == last[0]:
-            last[2] = p["end"]
+def subtitles(marks: list[dict], text: str, end: float, per_cue: int = 7) -> str:
+    """WebVTT cues of the speech marks' words, about `per_cue` words each, each word as the
+    text writes it with the punctuation after it (tags and SSML markup left out); the last
+    cue ends at `end` (the speech's last phoneme)."""
+    spoken, data = [m for m in marks if m["type"] == "word"], text.encode("utf-8")
+    words = []
+    for k, m in enumerate(spoken):
+        upto = spoken[k + 1]["start"] if k + 1 < len(spoken) else len(data)
+        written = " ".join(MARKUP.sub("", data[m["start"]:upto].decode("utf-8", "replace"))
+                           .split()) or m["value"]
+        words.append((written, m["time"] / 1000))
 
     def stamp(t: float) -> str:
         return time.strftime("%H:%M:%S", time.gmtime(t)) + f".{int(t * 1000) % 1000:03d}"
     out = ["WEBVTT", ""]
     for k in range(0, len(words), per_cue):
         cue = words[k:k + per_cue]
-        out += [f"{stamp(cue[0][1])} --> {stamp(cue[-1][2])}", " ".join(w[0] for w in cue), ""]
+        until = words[k + per_cue][1] if k + per_cue < len(words) else end
+        out += [f"{stamp(cue[0][1])} --> {stamp(until)}", " ".join(w for w, _ in cue), ""]
     return "\n".join(out)
 
 
