@@ -167,11 +167,32 @@ def _encode_text(enc: Encoder, m: Models, text: str, what: str) -> None:
     if len(data) > MAX_WORD_BYTES:
         raise SnhcError(f"the {what} {text[:20]!r}... is longer than the stream's "
                         f"{MAX_WORD_BYTES} bytes")
+    _encode_bytes(enc, m.letter_after, data, PART_TEXT)
+
+
+def _encode_bytes(enc: Encoder, model_after, data: bytes, part: str) -> None:
+    """Bytes, each a symbol of the model after the byte before (None first), then
+    END_OF_WORD: a word's text, a mark's name, an IPA phoneme."""
     prev = None
     for byte in data:
-        enc.symbol(m.letter_after(prev), byte, PART_TEXT)
+        enc.symbol(model_after(prev), byte, part)
         prev = byte
-    enc.symbol(m.letter_after(prev), END_OF_WORD, PART_TEXT)
+    enc.symbol(model_after(prev), END_OF_WORD, part)
+
+
+def _decode_bytes(dec: Decoder, model_after, most: int, what: str) -> str:
+    """What _encode_bytes coded, as UTF-8 text of at most `most` bytes; CodingError
+    naming `what` it is if not."""
+    data, prev = bytearray(), None
+    while (byte := dec.symbol(model_after(prev))) != END_OF_WORD:
+        if len(data) >= most:
+            raise CodingError(f"{what} longer than {most} bytes")
+        data.append(byte)
+        prev = byte
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise CodingError(f"{what} that is not UTF-8") from None
 
 
 def _encode_between(enc: Encoder, m: Models, tokens: list[Token]) -> None:
@@ -198,24 +219,11 @@ def _encode_ipa(enc: Encoder, m: Models, symbol: str) -> None:
     data = ipa_of(symbol).encode("utf-8")
     if not is_ipa(symbol) or not 0 < len(data) <= MAX_IPA_BYTES:
         raise SnhcError(f"the phoneme {symbol!r} cannot be sent as IPA")
-    prev = None
-    for byte in data:
-        enc.symbol(m.ipa_after(prev), byte, PART_PHONEMES)
-        prev = byte
-    enc.symbol(m.ipa_after(prev), END_OF_WORD, PART_PHONEMES)
+    _encode_bytes(enc, m.ipa_after, data, PART_PHONEMES)
 
 
 def _decode_ipa(dec: Decoder, m: Models) -> str:
-    data, prev = bytearray(), None
-    while (byte := dec.symbol(m.ipa_after(prev))) != END_OF_WORD:
-        if len(data) >= MAX_IPA_BYTES:
-            raise CodingError(f"a phoneme longer than {MAX_IPA_BYTES} bytes")
-        data.append(byte)
-        prev = byte
-    try:
-        return ipa_symbol(data.decode("utf-8"))
-    except UnicodeDecodeError:
-        raise CodingError("a phoneme that is not UTF-8") from None
+    return ipa_symbol(_decode_bytes(dec, m.ipa_after, MAX_IPA_BYTES, "a phoneme"))
 
 
 def _between_words(tokens: tuple[Token, ...]) -> list[list[Token]]:
@@ -345,16 +353,7 @@ def _angle(dec: Decoder, m: Models) -> float:
 
 
 def _decode_text(dec: Decoder, m: Models, what: str) -> str:
-    data, prev = bytearray(), None
-    while (byte := dec.symbol(m.letter_after(prev))) != END_OF_WORD:
-        if len(data) >= MAX_WORD_BYTES:
-            raise CodingError(f"a {what} longer than {MAX_WORD_BYTES} bytes")
-        data.append(byte)
-        prev = byte
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError:
-        raise CodingError(f"a {what} that is not UTF-8") from None
+    return _decode_bytes(dec, m.letter_after, MAX_WORD_BYTES, f"a {what}")
 
 
 def _decode_between(dec: Decoder, m: Models) -> list[Token]:
