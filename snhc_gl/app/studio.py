@@ -224,7 +224,6 @@ def make_app(state: Path, client, token: str | None):
             await guard(scope, receive, send, inner)
         else:
             await inner(scope, receive, send)
-    app.renders = renders
     return app
 
 
@@ -252,10 +251,10 @@ async def _upload(request, key: str, folder: Path, magic: tuple[bytes, ...],
 def _fit(photo: Path, index: int) -> dict:
     """A photo fitted (as `snhc-gl fit`: its warnings, a turned head or several faces,
     kept), its model and mesh drawing beside it."""
-    from ..face import fit
     from ..face.overlay import draw_fit
+    from ..face.sources import fit_face
     warnings: list[str] = []
-    fitted = fit.fit_photo(photo, None, index, warn=warnings.append)
+    fitted = fit_face(photo, None, index, warn=warnings.append)
     model, drawing = photo.with_suffix(".face.json"), photo.with_suffix(".mesh.png")
     fitted.face.save_atomic(model)
     draw_fit(fitted.face, drawing, fitted.quality)

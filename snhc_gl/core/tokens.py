@@ -3,6 +3,7 @@ end hands to the speech and animation stages and the stream carries."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 from .expression import Expression
@@ -86,6 +87,14 @@ class Language:
 
 
 Token = Word | Pause | Mark | Prosody | Language
+
+
+def with_sounds(tokens: tuple[Token, ...], sounds: list) -> tuple[Token, ...]:
+    """The tokens with each word's sounds replaced by the next of `sounds` (one sequence
+    of Sound a word, in order): what a voice spoke for them."""
+    words = iter(sounds)
+    return tuple(dataclasses.replace(t, sounds=tuple(next(words))) if isinstance(t, Word)
+                 else t for t in tokens)
 
 
 def tidy(tokens: list[Token]) -> tuple[Token, ...]:

@@ -22,9 +22,10 @@ def cache_dir() -> Path:
     return Path(base) / "snhc-gl" / "faces"
 
 
-def fit_face(photo: Path, points: Path | None = None, face_index: int = 0) -> "fit.Fitted":
+def fit_face(photo: Path, points: Path | None = None, face_index: int = 0,
+             warn=None) -> "fit.Fitted":
     """Fit the model to a photo (landmarks, or feature points from a JSON file): the face
-    and the fit's quality."""
+    and the fit's quality; what is worth a warning goes to `warn` (default: logged)."""
     from . import fit
     photo = Path(photo)
     if not photo.is_file():
@@ -37,7 +38,8 @@ def fit_face(photo: Path, points: Path | None = None, face_index: int = 0) -> "f
         except (OSError, ValueError, AttributeError, TypeError) as exc:
             raise SnhcError(f"cannot read the feature points {points}: {exc}; give JSON of MPEG-4 "
                             'names to [x, y] pixels, e.g. {"3.5": [300, 190], ...}') from None
-    return fit.fit_photo(photo, known, face_index, warn=lambda m: log.warning("%s", m))
+    return fit.fit_photo(photo, known, face_index,
+                         warn=warn or (lambda m: log.warning("%s", m)))
 
 
 def load_face(path: Path | None, face_index: int = 0) -> Face:

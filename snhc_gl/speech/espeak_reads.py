@@ -15,7 +15,6 @@ from __future__ import annotations
 import bisect
 import logging
 import re
-from dataclasses import replace
 
 import numpy as np
 
@@ -23,7 +22,7 @@ from ..core import ipa
 from ..core.errors import SnhcError
 from ..core.performance import Timed
 from ..core.phonetics import SILENCE, ipa_of, ipa_symbol
-from ..core.tokens import Pause, Prosody, Sound, Token, Word
+from ..core.tokens import Pause, Prosody, Sound, Token, Word, with_sounds
 from . import espeak
 from .languages import Language
 from .synth import (DEFAULT_PITCH, DEFAULT_RATE_WPM, LEAD_IN, SAMPLE_RATE, Speech, check_voice,
@@ -93,16 +92,11 @@ def speak_in(tokens: tuple[Token, ...], language: Language, rate_wpm: int,
                             "a sentence in the language")
     samples = np.concatenate([np.zeros(lead, np.int16), samples])
     duration = len(samples) / SAMPLE_RATE
-    spoken, timeline = [], []
-    index = 0
-    for tok in tokens:
-        if isinstance(tok, Word):
-            tok = replace(tok, sounds=tuple(sounds[index]))
-            timeline += [(s, onset, tok.text, index) for s, onset in
-                         zip(tok.sounds, onsets[index])]
-            index += 1
-        spoken.append(tok)
-    return tuple(spoken), Speech(samples, SAMPLE_RATE, _timeline(timeline, bounds, duration))
+    spoken = with_sounds(tokens, sounds)
+    timeline = [(s, onset, w.text, k) for k, w in enumerate(t for t in spoken
+                                                            if isinstance(t, Word))
+                for s, onset in zip(w.sounds, onsets[k])]
+    return spoken, Speech(samples, SAMPLE_RATE, _timeline(timeline, bounds, duration))
 
 
 def _phonemes(events, spans: list[tuple[int, int]], lead: int):

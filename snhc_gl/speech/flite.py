@@ -14,7 +14,6 @@ import logging
 import subprocess
 import tempfile
 import wave
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -22,9 +21,9 @@ import numpy as np
 from ..core.errors import SnhcError
 from ..core.performance import Timed
 from ..core.phonetics import SILENCE, is_vowel
-from ..core.tokens import Pause, Prosody, Sound, Token, Word
+from ..core.tokens import Pause, Sound, Token, Word, with_sounds
 from ..recorded.sequences import match
-from .synth import (DEFAULT_PITCH, DEFAULT_RATE_WPM, Speech, punctuation, share_zero_length,
+from .synth import (DEFAULT_RATE_WPM, Speech, punctuation, share_zero_length,
                     whole_milliseconds)
 
 log = logging.getLogger("snhc_gl")
@@ -50,8 +49,6 @@ def text_of(tokens: tuple[Token, ...]) -> str:
 
 def speak(tokens: tuple[Token, ...], name: str, rate_wpm: int,
           pitch: int) -> tuple[tuple[Token, ...], Speech]:
-    if pitch != DEFAULT_PITCH or any(isinstance(t, Prosody) and t != Prosody() for t in tokens):
-        log.warning("flite voices take no --pitch and no SSML prosody; they are ignored")
     with tempfile.TemporaryDirectory(prefix="snhc-gl-flite-") as d:
         wav = Path(d) / "speech.wav"
         try:
@@ -117,15 +114,9 @@ def _placed(tokens: tuple[Token, ...], segments: list[tuple[str, float]], sample
             s0 = w.sounds[0]
             timeline.insert(at, Timed(s0.symbol, t, t, w.text, s0.stress, k))
             sounds[k].append((s0.symbol, s0.stress))
-    out, k = [], 0
-    for tok in tokens:
-        if isinstance(tok, Word):
-            out.append(replace(tok, sounds=tuple(Sound(s, st) for s, st in sounds[k])))
-            k += 1
-        else:
-            out.append(tok)
     timeline = share_zero_length(tuple(timeline))
-    return tuple(out), Speech(samples, rate, whole_milliseconds(timeline, duration))
+    return with_sounds(tokens, [[Sound(*s) for s in w] for w in sounds]), \
+        Speech(samples, rate, whole_milliseconds(timeline, duration))
 
 
 

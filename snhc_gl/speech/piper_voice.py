@@ -31,9 +31,9 @@ from ..core import ipa
 from ..core.errors import SnhcError
 from ..core.performance import Timed
 from ..core.phonetics import SILENCE, TABLE1_IPA, ipa_symbol, is_vowel
-from ..core.tokens import Pause, Prosody, Sound, Token, Word
+from ..core.tokens import Pause, Sound, Token, Word, with_sounds
 from . import languages
-from .synth import DEFAULT_PITCH, DEFAULT_RATE_WPM, Speech, punctuation, whole_milliseconds
+from .synth import DEFAULT_RATE_WPM, Speech, punctuation, whole_milliseconds
 
 log = logging.getLogger("snhc_gl")
 
@@ -100,8 +100,6 @@ class _Unit:
 def speak(tokens: tuple[Token, ...], lang: languages.Language, path: Path, rate_wpm: int,
           pitch: int) -> tuple[tuple[Token, ...], Speech]:
     v = load(path)
-    if pitch != DEFAULT_PITCH or any(isinstance(t, Prosody) and t != Prosody() for t in tokens):
-        log.warning("Piper voices take no --pitch and no SSML prosody; they are ignored")
     units = _units(tokens, lang, v.voice)
     known = v.voice.config.phoneme_id_map
     for u in units:
@@ -146,12 +144,8 @@ def speak(tokens: tuple[Token, ...], lang: languages.Language, path: Path, rate_
             merged[-1] = replace(merged[-1], end=seg.end)
         else:
             merged.append(seg)
-    spoken, w = [], 0
-    for tok in tokens:
-        if isinstance(tok, Word):
-            tok, w = replace(tok, sounds=tuple(sounds[w])), w + 1
-        spoken.append(tok)
-    return tuple(spoken), Speech(samples, rate, whole_milliseconds(tuple(merged), duration))
+    return with_sounds(tokens, sounds), Speech(samples, rate,
+                                               whole_milliseconds(tuple(merged), duration))
 
 
 def _sentences(units: list[_Unit]) -> list[list[_Unit]]:

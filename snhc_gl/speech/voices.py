@@ -132,6 +132,7 @@ class _Flite:
 
     def speak(self, name, reader, tokens, lang, rate_wpm, pitch):
         from . import flite
+        _no_pitch_or_prosody("flite", tokens, pitch)
         return flite.speak(tokens, name, rate_wpm, pitch)
 
     def sample_rate(self, name: str) -> int:
@@ -156,6 +157,7 @@ class _Piper:
 
     def speak(self, name, reader, tokens, lang, rate_wpm, pitch):
         from . import piper_voice
+        _no_pitch_or_prosody("Piper", tokens, pitch)
         try:
             return piper_voice.speak(tokens, lang, self.path(name), rate_wpm, pitch)
         except piper_voice.Untimed as said:  # timed as a recording of the tokens is
@@ -201,6 +203,14 @@ class _Piper:
                 continue
             out.append(VoiceInfo(f"piper:{path.stem}", v.language, v.sample_rate, self.licence))
         return out
+
+
+def _no_pitch_or_prosody(kind: str, tokens, pitch: int) -> None:
+    """One warning where a voice kind is asked for what it cannot do."""
+    from ..core.tokens import Prosody
+    from .synth import DEFAULT_PITCH
+    if pitch != DEFAULT_PITCH or any(isinstance(t, Prosody) and t != Prosody() for t in tokens):
+        log.warning("%s voices take no --pitch and no SSML prosody; they are ignored", kind)
 
 
 KINDS = {"espeak": _Espeak(), "flite": _Flite(), "piper": _Piper()}
