@@ -174,7 +174,11 @@ def test_a_photo_is_fitted_and_renders_and_bad_uploads_are_one_line(server, brow
     page.click("#fit")
     page.wait_for_function("() => document.querySelector('#face-error').textContent"
                            ".includes('larger')")
-    assert set((server.state / "uploads").iterdir()) == stored  # nothing kept of either
+    bad = page.request.post(server.url + "api/faces", multipart={
+        "photo": {"name": "a.jpg", "mimeType": "image/jpeg",
+                  "buffer": (FIXTURES / "astronaut.jpg").read_bytes()}, "index": "two"})
+    assert bad.status == 400 and "is not a whole number" in bad.json()["error"]
+    assert set((server.state / "uploads").iterdir()) == stored  # nothing kept of any
     page.set_input_files("#photo", str(FIXTURES / "astronaut.jpg"))
     page.click("#fit")
     page.wait_for_selector("#mesh:not([hidden])", timeout=60_000)

@@ -113,10 +113,13 @@ def make_app(state: Path, client, token: str | None):
             return error(f"this visit already has {MAX_FACES} faces; reload the page to "
                          "start again", 429)
         try:
+            index = str((await request.form()).get("index", 0))
+            if not index.isdigit():
+                raise SnhcError(f"the face number {index[:20]!r} is not a whole number 0 or "
+                                "more")
             photo = await _upload(request, "photo", uploads, IMAGE_MAGIC, "a photo (PNG, "
                                   "JPEG, GIF, WebP or BMP)")
-            index = int((await request.form()).get("index", 0))
-            fitted = await asyncio.to_thread(_fit, photo, index)
+            fitted = await asyncio.to_thread(_fit, photo, int(index))
         except SnhcError as exc:
             return error(str(exc))
         face_id = photo.stem
