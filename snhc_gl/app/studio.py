@@ -63,6 +63,23 @@ def make_app(state: Path, client, token: str | None):
         folder.mkdir(parents=True, exist_ok=True)
     renders = Renders(client, clips)
     faces: dict[str, dict] = {}  # face id -> {"visitor", "model", "photo", ...}
+    swept = [0.0]  # when expired files were last looked for
+
+    def expire() -> None:
+        """Uploads and clips older than EXPIRE_SECONDS removed, and forgotten (looked for
+        at most once a minute, not on every request)."""
+        now = time.time()
+        if now - swept[0] < 60:
+            return
+        swept[0], old = now, now - EXPIRE_SECONDS
+        for path in list(uploads.iterdir()) + list(clips.iterdir()):
+            if path.stat().st_mtime < old:
+                shutil.rmtree(path, ignore_errors=True) if path.is_dir() else path.unlink(True)
+        with renders.lock:
+            for key in [k for k in renders.clips if not (clips / k).is_dir()]:
+                del renders.clips[key]
+        for key in [k for k, f in faces.items() if not Path(f["model"]).is_file()]:
+            del faces[key]
 
     def visitor_of(request: Request) -> str:
         return request.cookies.get("snhc_visitor") or ""
@@ -84,7 +101,7 @@ def make_app(state: Path, client, token: str | None):
             await error(f"the file is larger than {UPLOAD_BYTES // 2 ** 20} MB (or its size "
                         "was not given); send a smaller one", 413)(scope, receive, send)
             return
-        _expire(state)
+        expire()
         await app(scope, receive, send)
 
     async def page(request: Request) -> Response:
@@ -322,14 +339,6 @@ def _shown(clip: Clip) -> dict:
     return {"id": clip.id, "text": clip.text[:200], "state": clip.state, "done": clip.done,
             "total": clip.total, "error": clip.error,
             "files": {name: f"/files/{clip.id}/{name}" for name in clip.files}}
-
-
-def _expire(state: Path) -> None:
-    """Uploads and clips older than EXPIRE_SECONDS are removed."""
-    old = time.time() - EXPIRE_SECONDS
-    for path in list((state / "uploads").iterdir()) + list((state / "clips").iterdir()):
-        if path.stat().st_mtime < old:
-            shutil.rmtree(path, ignore_errors=True) if path.is_dir() else path.unlink(True)
 
 
 def serve(host: str, port: int, state: Path, workers: int | None, scheduler: str | None,
