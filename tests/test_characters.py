@@ -257,15 +257,22 @@ def test_bad_characters_are_one_line_and_exit_2(tmp_path, capsys):
     cases.append((huge, "pixels a side"))
     for name, change, message in (
             ("far", {"points": {"2.1": [1e308, 0]}}, "the feature point 2.1 at [1e+308, 0]"),
-            ("nan", {"points": {"2.1": [float("nan"), 0]}}, "is not on the 512x600 photo"),
-            ("list", None, 'it is not {"picture"')):
+            ("nan", {"points": {"2.1": [float("nan"), 0]}}, "NaN is not a number JSON allows"),
+            ("list", None, 'it is not {"picture"'),
+            ("absolute", {"picture": str(asset_path("characters/otto/otto.png"))},
+             "is not inside the character's folder"),
+            ("climbs", {"picture": "../otto/otto.png"}, "is not inside the character's folder"),
+            ("linked", {"picture": "link.png"}, "is not inside the character's folder"),
+            ("mouths", {"mouths": {"folder": "../../"}}, "is not inside the character's")):
         bad = tmp_path / name
         shutil.copytree(asset_path("characters/otto"), bad)
+        (bad / "link.png").symlink_to(asset_path("characters/otto/otto.png"))
         spec = json.loads((bad / "character.json").read_text())
         if change is None:
             spec = [spec]
         else:
-            spec["points"].update(change["points"])
+            spec["points"].update(change.get("points", {}))
+            spec.update({k: v for k, v in change.items() if k != "points"})
         (bad / "character.json").write_text(json.dumps(spec))
         cases.append((bad, message))
     sizes = tmp_path / "sizes"

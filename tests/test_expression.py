@@ -335,8 +335,11 @@ def test_a_library_file_adds_and_replaces_expressions_and_travels_in_the_stream(
 @pytest.mark.parametrize("content, what", [
     ("not json", "cannot read the expressions"),
     ('{"expressions": {"Big Grin": {"faps": {"12": 100}}}}', "is not a name"),
-    ('{"expressions": {"grin": {"faps": {"2": 100}}}}', "give low-level FAPs 3-68"),
-    ('{"expressions": {"grin": {"faps": {"12": 5000}}}}', "within +-1000"),
+    ('{"expressions": {"grin": {"faps": {"2": 100}}}}', "low-level FAP 2 is out of range; give 3-68"),
+    ('{"expressions": {"grin": {"faps": {"12": 5000}}}}', "moves FAP 12 by 5000 is out of range; give -1000 to 1000"),
+    ('{"expressions": {"grin": {"faps": {"12": NaN}}}}', "NaN is not a number JSON allows"),
+    ('{"expressions": {"grin": {"faps": {"12": 1e999}}}}', "by inf is out of range"),
+    ('{"expressions": ' * 40 + '{}' + '}' * 40, "nests deeper than 32 levels"),
     ('{"expressions": {"grin": {}}}', 'needs "faps"'),
     ("{\"expressions\": {" + ", ".join(f'"e{k}": {{"faps": {{"12": 10}}}}' for k in range(7))
      + "}}", "would be expression 17; FAP 2 has room for 15"),
@@ -368,3 +371,10 @@ def test_a_batch_job_brings_its_own_expressions(tmp_path):
     frames = json.loads(got["files"]["a.json"])["frames"]
     assert {(f["expression_select"], f["expression_intensity"]) for f in frames} >= {(10, 5),
                                                                                     (10, 12)}
+
+
+def test_an_expressions_file_saved_with_a_bom_is_read(tmp_path):
+    from snhc_gl.core.expression_library import with_file
+    lib = tmp_path / "bom.json"
+    lib.write_bytes(b"\xef\xbb\xbf" + json.dumps(MINE).encode())
+    assert "smug" in with_file(lib).names

@@ -27,6 +27,7 @@ import numpy as np
 
 from .errors import SnhcError
 from .fap import N_FAPS, fap_vector
+from .limits import json_of, number
 from .paths import asset_path
 
 MAX_EXPRESSIONS = 16  # FAP 2's expression_select is 4 bits
@@ -95,19 +96,20 @@ def with_file(path: Path) -> Library:
 
 def with_text(data: bytes, where: str) -> Library:
     """As with_file, of a file's bytes (`where` names it in messages)."""
-    try:
-        given = json.loads(data.decode("utf-8"))["expressions"]
-        if not isinstance(given, dict):
-            raise TypeError
-    except (UnicodeDecodeError, ValueError, KeyError, TypeError):
-        raise SnhcError(f"cannot read {where}: it is not a JSON object with "
-                        "\"expressions\"") from None
-    return merged(builtin(), given, where)
+    return merged(builtin(), _expressions(json_of(data, where), where), where)
 
 
 def from_json(text: str) -> Library:
     """The library a stream's header carries (its changes to the built-in one)."""
-    return merged(builtin(), json.loads(text)["expressions"], "the stream's expressions")
+    where = "the stream's expressions"
+    return merged(builtin(), _expressions(json_of(text, where), where), where)
+
+
+def _expressions(data, where: str) -> dict:
+    given = data.get("expressions") if isinstance(data, dict) else None
+    if not isinstance(given, dict):
+        raise SnhcError(f"cannot read {where}: it is not a JSON object with \"expressions\"")
+    return given
 
 
 def merged(base: Library, given: dict, where: str) -> Library:
@@ -116,15 +118,12 @@ def merged(base: Library, given: dict, where: str) -> Library:
         if not isinstance(name, str) or not NAME.fullmatch(name) or name == "neutral":
             raise SnhcError(f"{where}: {str(name)[:30]!r} is not a name for an expression "
                             "(lower-case letters, digits, - or _; not neutral)")
-        try:
-            values = {int(k): float(v) for k, v in entry["faps"].items()}
-            text = str(entry.get("shows", ""))[:300]
-        except (AttributeError, KeyError, TypeError, ValueError):
-            raise SnhcError(f"{where}: {name} needs \"faps\": {{FAP number: value}}") from None
-        bad = [k for k, v in values.items() if not 3 <= k <= N_FAPS or abs(v) > MAX_FAP]
-        if bad:
-            raise SnhcError(f"{where}: {name} moves FAP {bad[0]} by {values[bad[0]]:g}; give "
-                            f"low-level FAPs 3-{N_FAPS} within +-{MAX_FAP}")
+        if not isinstance(entry, dict) or not isinstance(entry.get("faps"), dict):
+            raise SnhcError(f"{where}: {name} needs \"faps\": {{FAP number: value}}")
+        values = {number(k, f"{where}: {name}'s low-level FAP", 3, N_FAPS, whole=True):
+                  number(v, f"{where}: {name} moves FAP {str(k)[:4]} by", -MAX_FAP, MAX_FAP)
+                  for k, v in entry["faps"].items()}
+        text = str(entry.get("shows", ""))[:300]
         if name in names:
             k = names.index(name)
             faps[k], shows[k] = values, text or shows[k]

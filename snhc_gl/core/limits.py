@@ -4,7 +4,14 @@ Each keeps one kind of input from costing unbounded memory or time, or from reac
 library that cannot take it: libespeak-ng overruns fixed buffers on a word of about 110
 phonemes or 410 letters (measured; espeak-ng PR #2495 fixes one such overflow), a GL
 texture has a largest side, and a stream of a few bytes must not ask for hours of video.
+Numbers and JSON documents from outside are read by `number` and `json_of`, here.
 """
+
+import json
+import math
+import re
+
+from .errors import SnhcError
 
 #: Text: characters of one request (about 3.5 hours of speech).
 MAX_TEXT_CHARS = 200_000
@@ -25,6 +32,8 @@ MAX_EVENT_MS = 10_000
 MAX_UTTERANCE_SECONDS = 1200
 MAX_STREAM_SECONDS = 4 * 3600
 MAX_STREAM_BYTES = 16 * 2 ** 20
+#: Pauses, prosody changes and marks in a row between two words (encode refuses more).
+MAX_BETWEEN = 64
 MAX_AUDIO_BYTES = 8 * 2 ** 20  # one recorded utterance's Opus audio (20 min is 3.6 MB)
 
 #: Recorded speech (say --audio): seconds of one recording, checked from its header and
@@ -39,3 +48,73 @@ MAX_FAP_FRAMES = 1_000_000
 #: how deep elements may nest.
 MAX_BREAK_SECONDS = 10
 MAX_SSML_DEPTH = 32
+
+#: Numbers given as text (SSML values, a face's number, a voice's settings): characters.
+MAX_NUMBER_CHARS = 32
+#: JSON documents (expressions files, character.json, a stream's library, a voice's
+#: settings): how deep objects and lists may nest.
+MAX_JSON_DEPTH = 32
+
+_DECIMAL = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d{1,3})?")
+
+
+def number(value, what: str, low: float, high: float, whole: bool = False) -> float:
+    """`value` (a JSON number, or its text in ASCII decimal) as a finite number in
+    [low, high], an int if `whole`: the one checked reader of numbers that come from
+    outside. SnhcError naming `what` otherwise: NaN, infinities, 400 digits, "²", True."""
+    shown = str(value)[:MAX_NUMBER_CHARS] + ("..." if len(str(value)) > MAX_NUMBER_CHARS else "")
+    if isinstance(value, str):
+        text = value.strip()
+        if len(text) > MAX_NUMBER_CHARS or not _DECIMAL.fullmatch(text):
+            raise SnhcError(f"{what} {shown!r} is not a number")
+        value = float(text)
+    elif isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise SnhcError(f"{what} {shown!r} is not a number")
+    try:
+        value = float(value)
+    except OverflowError:
+        value = math.inf
+    if not math.isfinite(value) or not low <= value <= high:
+        span = f"{low:g} to {high:g}" if low < 0 else f"{low:g}-{high:g}"
+        raise SnhcError(f"{what} {shown} is out of range; give {span}")
+    if whole:
+        if value != int(value):
+            raise SnhcError(f"{what} {shown} is not a whole number")
+        return int(value)
+    return value
+
+
+def json_of(data: bytes | str, what: str):
+    """A JSON document read strictly (UTF-8, a BOM allowed; no NaN or Infinity; nested at
+    most MAX_JSON_DEPTH deep); SnhcError "cannot read WHAT: ..." otherwise."""
+    try:
+        text = data.decode("utf-8-sig") if isinstance(data, bytes) else data.removeprefix("\ufeff")
+    except UnicodeDecodeError:
+        raise SnhcError(f"cannot read {what}: it is not UTF-8 text") from None
+    if _depth(text) > MAX_JSON_DEPTH:
+        raise SnhcError(f"cannot read {what}: it nests deeper than {MAX_JSON_DEPTH} levels")
+    try:
+        return json.loads(text, parse_constant=_no_constant)
+    except (ValueError, RecursionError) as exc:
+        raise SnhcError(f"cannot read {what}: it is not JSON "
+                        f"({str(exc).split(':')[0][:60]})") from None
+
+
+def _no_constant(name: str):
+    raise ValueError(f"{name} is not a number JSON allows")
+
+
+_BRACKETS = re.compile(r'"(?:[^"\\]|\\.)*"|[\[{]|[\]}]')
+
+
+def _depth(text: str) -> int:
+    """How deep a JSON text's brackets nest (strings skipped), without parsing it."""
+    depth = most = 0
+    for m in _BRACKETS.finditer(text):
+        c = m.group()
+        if c in "[{":
+            depth += 1
+            most = max(most, depth)
+        elif c in "]}":
+            depth -= 1
+    return most

@@ -20,7 +20,6 @@ scripts/make_character.py).
 
 from __future__ import annotations
 
-import json
 import logging
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -28,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.errors import SnhcError
+from ..core.limits import json_of
 from ..core.paths import asset_path
 from ..core.phonetics import RHUBARB_SHAPES
 from .pictures import rasterised
@@ -92,16 +92,29 @@ def _read(path: Path) -> dict:
     """A character.json's contents, checked for its form; SnhcError naming what is wrong."""
     from .fit import known_points
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = json_of(path.read_bytes(), f"the character {path}")
         if not isinstance(data, dict) or not isinstance(data.get("mouths", {}), dict):
             raise ValueError('it is not {"picture": ..., "points": {...}, "mouths": {...}}')
-        return {"picture": Path(str(data["picture"])), "points": known_points(data["points"]),
+        read = {"picture": Path(str(data["picture"])), "points": known_points(data["points"]),
                 "mouths": data.get("mouths"), "voice": str(data.get("voice", "")),
                 "about": str(data.get("about", ""))}
-    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError, AttributeError) as exc:
+        _inside(path, read["picture"])
+        if read["mouths"] is not None:
+            _inside(path, _mouth_folder(read))
+        return read
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as exc:
         what = f"no {exc}" if isinstance(exc, KeyError) else str(exc) or type(exc).__name__
         raise SnhcError(f"cannot read the character {path}: {what}; see README: Drawn "
                         "characters") from None
+
+
+def _inside(path: Path, named: Path) -> None:
+    """ValueError unless `named` (a file or folder a character.json names) lies in the
+    character's own folder, links followed: a character never reads another file."""
+    folder = path.parent.resolve()
+    if named.is_absolute() or not (folder / named).resolve().is_relative_to(folder):
+        raise ValueError(f"{str(named)[:60]!r} is not inside the character's folder (name "
+                         "its files relative to it)")
 
 
 def _mouth_folder(data: dict) -> Path:
@@ -113,7 +126,8 @@ def _mouth_files(folder: Path) -> dict[str, Path]:
     found = {}
     for shape in SHAPES:
         files = [folder / f"{shape}{ext}" for ext in (".png", ".svg")]
-        files = [f for f in files if f.is_file()]
+        files = [f for f in files if f.is_file() and  # no link out of the folder
+                 f.resolve().is_relative_to(folder.resolve())]
         if files:
             found[shape] = files[0]
     return found

@@ -8,7 +8,7 @@ import re
 from pathlib import Path
 
 from ..core.errors import SnhcError
-from ..core.limits import MAX_SIDE, MIN_SIDE
+from ..core.limits import MAX_SIDE, MIN_SIDE, number
 
 _LENGTH = re.compile(r"\s*([0-9.]+)\s*(px)?\s*$")
 
@@ -59,13 +59,14 @@ def svg_size(data: bytes, path: Path) -> tuple[int, int]:
         raise SnhcError(f"{path} is not an SVG drawing (its root is <{root.tag}>)")
     sizes = [_LENGTH.match(root.get(k, "")) for k in ("width", "height")]
     if all(sizes):
-        return round(float(sizes[0][1])), round(float(sizes[1][1]))
-    box = root.get("viewBox", "").replace(",", " ").split()
-    try:
-        return round(float(box[2])), round(float(box[3]))
-    except (IndexError, ValueError):
-        raise SnhcError(f"{path} gives no size in pixels (width, height or a viewBox); "
-                        "give it one") from None
+        given = [sizes[0][1], sizes[1][1]]
+    else:
+        given = root.get("viewBox", "").replace(",", " ").split()[2:4]
+        if len(given) != 2:
+            raise SnhcError(f"{path} gives no size in pixels (width, height or a viewBox); "
+                            "give it one")
+    return tuple(round(number(v, f"{path}'s {side}", 0, 10 ** 6))
+                 for v, side in zip(given, ("width", "height")))
 
 
 def rasterised(path: Path, width: int | None = None, largest: int = MAX_SIDE) -> "Image.Image":

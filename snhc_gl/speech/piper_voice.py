@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import functools
 import importlib.util
-import json
 import logging
 import unicodedata
 from dataclasses import dataclass, replace
@@ -29,6 +28,7 @@ import numpy as np
 
 from ..core import ipa
 from ..core.errors import SnhcError
+from ..core.limits import json_of, number
 from ..core.performance import Timed
 from ..core.phonetics import SILENCE, TABLE1_IPA, ipa_symbol, is_vowel
 from ..core.tokens import Pause, Sound, Token, Word, with_sounds
@@ -64,13 +64,14 @@ def load(path: Path) -> Loaded:
         raise SnhcError(f"the voice file {path} does not exist")
     config = path.with_name(path.name + ".json")
     try:
-        settings = json.loads(config.read_text(encoding="utf-8"))
+        settings = json_of(config.read_bytes(), config.name)
         code = settings["espeak"]["voice"]
-        rate = int(settings["audio"]["sample_rate"])
+        rate = settings["audio"]["sample_rate"]
         settings["phoneme_id_map"]["_"]
-    except (OSError, ValueError, KeyError, TypeError):
+    except (OSError, SnhcError, KeyError, TypeError):
         raise SnhcError(f"{path} is not a Piper voice: a voice is a .onnx file with its "
                         f".onnx.json beside it ({config.name} is missing or not one)") from None
+    rate = number(rate, f"{config.name}: its sample rate", 8000, 96000, whole=True)
     from piper import PiperVoice
     try:
         voice = PiperVoice.load(path, config, include_alignments=True)

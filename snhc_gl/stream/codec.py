@@ -18,8 +18,8 @@ from ..core import gestures as planning
 from ..core.gestures import carries_loudness
 from ..core.errors import SnhcError
 from ..core.expression import Change, Expression, names
-from ..core.limits import (MAX_EVENTS, MAX_EVENT_MS, MAX_UTTERANCE_SECONDS, MAX_WORD_BYTES,
-                           MAX_WORD_PHONEMES)
+from ..core.limits import (MAX_BETWEEN, MAX_EVENTS, MAX_EVENT_MS, MAX_UTTERANCE_SECONDS,
+                           MAX_WORD_BYTES, MAX_WORD_PHONEMES)
 from ..core.performance import (Blink, BrowRaise, Gestures, Nod, Performance, Saccade, Sway,
                                 Timed, in_ms)
 from ..core.phonetics import SILENCE, ipa_of, ipa_symbol, is_ipa, is_vowel
@@ -197,6 +197,10 @@ def _decode_bytes(dec: Decoder, model_after, most: int, what: str) -> str:
 
 def _encode_between(enc: Encoder, m: Models, tokens: list[Token]) -> None:
     """The pauses, prosody changes and marks between two words (models.BETWEEN)."""
+    if len(tokens) > MAX_BETWEEN:
+        raise SnhcError(f"{len(tokens)} pauses, marks and prosody changes stand between two "
+                        f"words; a stream carries at most {MAX_BETWEEN} in a row (spread them "
+                        "over the text)")
     for tok in tokens:
         if isinstance(tok, Pause):
             mark = tok.mark[0] if tok.intoned else "." if tok.long else ","
@@ -283,7 +287,7 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
         if kind in (EXPRESSION, BLINK, BROW, NOD, SACCADE):
             when = clock + _bounded(dec.uint(m.lengths["offset"]))
             if kind == NOD:
-                length = _bounded(dec.uint(m.lengths["nod"]))
+                length = _bounded(dec.uint(m.lengths["nod"]), least=1)
                 pitch, yaw, roll = (_angle(dec, m) for _ in range(3))
                 nods.append(Nod(when / 1000, length / 1000, pitch, yaw, roll))
             elif kind == SACCADE:
@@ -294,7 +298,7 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
                 ramp = _bounded(dec.uint(m.lengths["ramp"]))
                 changes.append(Change(when / 1000, ex, ramp / 1000))
             elif kind == BLINK:
-                length = _bounded(dec.uint(m.lengths["blink"]))
+                length = _bounded(dec.uint(m.lengths["blink"]), least=1)
                 blinks.append(Blink(when / 1000, length / 1000))
             else:
                 length = _bounded(dec.uint(m.lengths["brow"]))
@@ -359,8 +363,9 @@ def _decode_text(dec: Decoder, m: Models, what: str) -> str:
 def _decode_between(dec: Decoder, m: Models) -> list[Token]:
     out: list[Token] = []
     while (item := BETWEEN[dec.symbol(m.between)]) != "end":
-        if len(out) >= 64:
-            raise CodingError("more than 64 pauses, prosody changes and marks in a row")
+        if len(out) >= MAX_BETWEEN:
+            raise CodingError(f"more than {MAX_BETWEEN} pauses, prosody changes and marks in "
+                              "a row")
         if item == "prosody":
             values = [dec.uint(m.lengths["prosody"]) for _ in range(5)]
             if max(values[:4]) > 1000 or values[4] > 1:
@@ -380,7 +385,9 @@ def _expression(select: int, intensity: int) -> Expression:
     return Expression(select, intensity)
 
 
-def _bounded(ms: int) -> int:
-    if ms > MAX_EVENT_MS:
-        raise CodingError(f"a duration of {ms} ms in the stream (at most {MAX_EVENT_MS})")
+def _bounded(ms: int, least: int = 0) -> int:
+    """A duration read from the stream: `least` (a gesture lasts at least 1 ms) to
+    MAX_EVENT_MS."""
+    if not least <= ms <= MAX_EVENT_MS:
+        raise CodingError(f"a duration of {ms} ms in the stream (give {least}-{MAX_EVENT_MS})")
     return ms

@@ -4,6 +4,7 @@ format's version. docs/stream.md has the layout."""
 
 from __future__ import annotations
 
+import re
 import struct
 from dataclasses import dataclass
 
@@ -16,6 +17,10 @@ MAGIC = b"SNHC"
 RECORDED = ""
 US_ENGLISH = "en-us"  # the voice whose phonemes are Table 1's
 FORMAT_VERSION = 3  # 2: head gestures, saccades, sway and gaze; 3: prosody, breaks, marks
+#: A voice as a stream names it (voices.canonical): kind:NAME, never a path, so a sender
+#: cannot make a receiver load a file of its choosing; the receiver looks NAME up among its
+#: own installed voices.
+SPEAKER = re.compile(r"([a-z]{1,16}:[A-Za-z0-9_][A-Za-z0-9_ +-]{0,63})?")
 
 
 @dataclass(frozen=True)
@@ -71,14 +76,16 @@ class Header:
         if len(voice) != n or m < 0 or k < 0 or len(data) != at + 2 + k \
                 or not voice.isascii() or not speaker.isascii():
             raise CodingError("malformed stream header")
+        if not SPEAKER.fullmatch(speaker.decode("ascii")):
+            raise CodingError(f"its voice {speaker[:40].decode('ascii')!r} is not a voice's "
+                              "name (kind:NAME; a stream never names a file)")
         try:
             expressions = library.decode("utf-8")
             if expressions:
                 from ..core.expression_library import from_json
                 from_json(expressions)  # checked now, as any user's file is
-        except (UnicodeDecodeError, ValueError, KeyError, TypeError, AttributeError) as exc:
-            raise CodingError(f"its expressions are not a library ({type(exc).__name__})") \
-                from None
+        except UnicodeDecodeError:
+            raise CodingError("its expressions are not UTF-8") from None
         except SnhcError as exc:
             raise CodingError(str(exc)) from None
         if not 1000 <= fps_milli <= 120_000:

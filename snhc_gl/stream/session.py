@@ -120,9 +120,9 @@ class StreamReader:
             elif p.type == HEADER:
                 try:
                     self.header, self._refused = Header.unpack(p.payload), ""
-                except CodingError as exc:
-                    self.header, self._refused = None, str(exc)
-                    self._drop(f"a header packet: {exc}")
+                except Exception as exc:  # noqa: BLE001 - any packet is refused, never raised
+                    self.header, self._refused = None, _why(exc)
+                    self._drop(f"a header packet: {_why(exc)}")
             elif self.header is None:
                 self._drop(f"an utterance of a stream whose header was refused ({self._refused})"
                            if self._refused else "an utterance before any header (joined "
@@ -132,8 +132,8 @@ class StreamReader:
             else:
                 try:
                     out.append((self.header, self._utterance(p.payload)))
-                except CodingError as exc:
-                    self._drop(f"undecodable utterance packet: {exc}")
+                except Exception as exc:  # noqa: BLE001 - any packet is refused, never raised
+                    self._drop(f"undecodable utterance packet: {_why(exc)}")
         return out
 
     def _take_audio(self, piece: bytes) -> None:
@@ -170,6 +170,13 @@ class StreamReader:
     def _drop(self, why: str) -> None:
         self.dropped += 1
         log.warning("stream: dropped %s", why)
+
+
+def _why(exc: Exception) -> str:
+    """A refused packet's reason: the decoder's own words, or what else broke on it."""
+    if isinstance(exc, (CodingError, SnhcError)):
+        return str(exc)
+    return f"it broke the decoder ({type(exc).__name__})"
 
 
 def read_all(data: bytes) -> tuple[list[tuple[Header, Performance]], StreamReader]:

@@ -32,6 +32,7 @@ import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field, replace
 
+from ..core import limits
 from ..core.errors import SnhcError
 from ..core.limits import MAX_BREAK_SECONDS, MAX_SSML_DEPTH, MAX_TEXT_CHARS
 from ..core.tokens import Pause, Prosody, Token
@@ -220,7 +221,9 @@ def _value(key: str, text: str, current: int) -> int:
         raise SnhcError(f'the SSML <prosody {key}="{text}">: give one of '
                         f"{', '.join(NAMED[key])}, a percentage (80%, +10%)"
                         + (", semitones (+2st)" if key != "rate" else ", a factor (0.8)"))
-    sign, number = m.group(1), float(m.group(2))
+    sign = m.group(1)
+    number = limits.number(m.group(2), f'the SSML <prosody {key}="{text.strip()[:24]}">:',
+                           0, {"st": 96, "%": 10_000}.get(unit, 100))
     if unit == "st":
         percent = 100 * 2 ** ((-number if sign == "-" else number) / 12)
     elif unit == "%":
@@ -246,7 +249,7 @@ def _break(el: ET.Element) -> Pause:
                             "700ms or 1.5s")
         seconds = float(m.group(1)) / (1000 if m.group(2) == "ms" else 1)
         if seconds > MAX_BREAK_SECONDS:
-            raise SnhcError(f'the SSML <break time="{el.attrib["time"]}"> is longer than '
+            raise SnhcError(f'the SSML <break time="{el.attrib["time"][:24]}"> is longer than '
                             f"{MAX_BREAK_SECONDS} s; use several")
         return Pause(",", False, round(seconds, 3))
     strength = el.attrib.get("strength", "medium")

@@ -1,0 +1,121 @@
+"""Hardening, third round (issue 35, classes 3 and 9): a sender's stream cannot kill a
+receiver, a relay's subscribers or `decode`; numbers from outside are finite and bounded;
+what `encode` writes, `decode` reads. Each hostile stream is made here, small."""
+
+import logging
+import subprocess
+import sys
+from dataclasses import replace
+
+import pytest
+
+from snhc_gl import pipeline
+from snhc_gl.app.cli import main
+from snhc_gl.core.performance import Nod
+from snhc_gl.engine import SayOptions, request
+from snhc_gl.face.sources import load_face
+from snhc_gl.stream import header, session
+from snhc_gl.stream.arith import CodingError
+
+CLI = [sys.executable, "-m", "snhc_gl.app.cli"]
+SMALL = ["--size", "128x150"]
+
+
+@pytest.fixture(scope="module")
+def good():
+    """A sender's header and two utterances, the first with a gesture of 0 ms."""
+    head = request.stream_header(load_face(None), SayOptions())
+    first = pipeline.perform("Nod now.", SayOptions(seed=3))
+    nod = Nod(first.gestures.nods[0].start if first.gestures.nods else 0.1, 0.0, 2.0, 0.0, 0.0)
+    zero = replace(first, gestures=replace(first.gestures, nods=(nod,)))
+    return head, zero, pipeline.perform("Still here.", SayOptions(seed=4))
+
+
+def deep_header(head):
+    return replace(head, expressions='{"expressions":' + "[" * 30_000 + "]" * 30_000 + "}")
+
+
+def hostile_stream(head, zero, fine) -> bytes:
+    """A deep library's header, then a fine header, a 0 ms nod, a fine utterance, the end."""
+    writer = session.StreamWriter(deep_header(head))
+    data = writer.header_packet()
+    writer.header = head
+    data += writer.header_packet() + writer.utterance(zero) + writer.utterance(fine)
+    return data + writer.end()
+
+
+def test_a_header_nested_30000_deep_is_refused_not_a_recursion(good):
+    with pytest.raises(CodingError, match="nests deeper than 32 levels"):
+        header.Header.unpack(deep_header(good[0]).pack())
+
+
+def test_a_stream_naming_a_voice_file_is_refused(good):
+    for speaker in ("piper:/tmp/x/evil.onnx", "piper:../../evil", "piper:evil.onnx"):
+        with pytest.raises(CodingError, match="never names a file"):
+            header.Header.unpack(replace(good[0], speaker=speaker).pack())
+    assert header.Header.unpack(replace(good[0], speaker="espeak:Mr serious").pack())
+
+
+def test_any_packet_that_breaks_the_decoder_is_refused_with_a_warning(good, caplog):
+    head, zero, fine = good
+    reader = session.StreamReader()
+    with caplog.at_level(logging.WARNING, logger="snhc_gl"):
+        got = reader.feed(hostile_stream(head, zero, fine)) + reader.finish()
+    words = [[w.text for w in u.tokens if hasattr(w, "text")] for _, u in got]
+    assert words == [["Still", "here"]]
+    assert reader.dropped == 2
+    assert "nests deeper" in caplog.text and "a duration of 0 ms" in caplog.text
+
+
+def test_decode_of_a_hostile_stream_draws_what_it_can(good, tmp_path, capsys):
+    (tmp_path / "bad.snhc").write_bytes(hostile_stream(*good))
+    assert main(["decode", str(tmp_path / "bad.snhc"), "--trace", str(tmp_path / "t.json"),
+                 *SMALL]) == 0
+    assert "Traceback" not in capsys.readouterr().err
+    assert (tmp_path / "t.json").is_file()
+
+
+def test_a_receiver_behind_a_relay_survives_a_hostile_sender(good, tmp_path):
+    from test_link import announced_port, spawn
+    relay = spawn("relay", "--listen", "127.0.0.1:0", "--once")
+    port = announced_port(relay)
+    rcv = spawn("receive", "--from", f"127.0.0.1:{port}", "-o", str(tmp_path), "--trace", *SMALL)
+    try:
+        assert "joined" in relay.stderr.readline()
+        import socket
+        with socket.create_connection(("127.0.0.1", port)) as sock:
+            sock.sendall(hostile_stream(*good))
+        assert rcv.wait(120) == 0
+        err = rcv.stderr.read()
+        assert "Traceback" not in err and "received 1 utterance(s)" in err, err
+        assert [p.name for p in tmp_path.glob("*.mp4")] == ["0001.mp4"]
+    finally:
+        for p in (rcv, relay):
+            p.kill()
+            p.wait()
+
+
+def test_what_encode_writes_decode_reads_or_encode_refuses(tmp_path):
+    marks = "".join(f'<mark name="m{k}"/>' for k in range(70))
+    r = subprocess.run([*CLI, "encode", f"<speak>One {marks} two.</speak>", "-o",
+                        str(tmp_path / "m.snhc")], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+    assert "at most 64 in a row" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "m.snhc").exists()
+    marks = "".join(f'<mark name="m{k}"/>' for k in range(64))
+    assert main(["encode", f"<speak>One {marks} two.</speak>", "-o",
+                 str(tmp_path / "ok.snhc")]) == 0
+    got, reader = session.read_all((tmp_path / "ok.snhc").read_bytes())
+    assert len(got) == 1 and reader.dropped == 0
+
+
+@pytest.mark.parametrize("ssml, message", [
+    ('<prosody pitch="+99999st">hi</prosody>', "99999 is out of range; give 0-96"),
+    (f'<prosody rate="{"1" * 400}%">hi</prosody>', "is not a number"),
+    (f'<prosody volume="{"9" * 400}">hi</prosody>', "give one of"),
+    (f'<break time="{"9" * 400}ms"/>hi', "is longer than 10 s"),
+])
+def test_ssml_numbers_out_of_any_range_are_one_line(tmp_path, capsys, ssml, message):
+    assert main(["say", f"<speak>{ssml}</speak>", "--wav", str(tmp_path / "o.wav")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0], err
