@@ -1,6 +1,7 @@
 """The studio end to end: a real server process (`snhc-gl serve`, its renders on a local
 Dask cluster) driven by a real headless browser (Debian's chromium through Playwright)."""
 
+import http.client
 import json
 import os
 import shutil
@@ -8,6 +9,7 @@ import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -33,8 +35,9 @@ def free_port(host: str) -> int:
 
 
 class Server:
-    def __init__(self, state: Path, host: str = "127.0.0.1", token: str | None = None):
-        self.host, self.port, self.state = host, free_port(host), state
+    def __init__(self, state: Path, host: str = "127.0.0.1", token: str | None = None,
+                 port: int | None = None):
+        self.host, self.port, self.state = host, port or free_port(host), state
         cmd = [sys.executable, "-m", "snhc_gl.app.cli", "serve", "--host", host, "--port",
                str(self.port), "--state", str(state), "--workers", "1"]
         self.proc = subprocess.Popen(cmd + (["--token", token] if token else []),
@@ -177,7 +180,7 @@ def test_a_photo_is_fitted_and_renders_and_bad_uploads_are_one_line(server, brow
     bad = page.request.post(server.url + "api/faces", multipart={
         "photo": {"name": "a.jpg", "mimeType": "image/jpeg",
                   "buffer": (FIXTURES / "astronaut.jpg").read_bytes()}, "index": "two"})
-    assert bad.status == 400 and "is not a whole number" in bad.json()["error"]
+    assert bad.status == 400 and "the face number 'two' is not a number" in bad.json()["error"]
     assert set((server.state / "uploads").iterdir()) == stored  # nothing kept of any
     page.set_input_files("#photo", str(FIXTURES / "astronaut.jpg"))
     page.click("#fit")
@@ -185,6 +188,21 @@ def test_a_photo_is_fitted_and_renders_and_bad_uploads_are_one_line(server, brow
     assert page.inner_text("#quality").startswith("fit: minimum angle")
     assert page.locator("#mesh").evaluate("i => i.naturalWidth") > 100
     assert "found 2 faces" in page.inner_text("#warnings")  # and which one is used
+    cookie = "; ".join(f"{c['name']}={c['value']}" for c in page.context.cookies())
+    face, answers = page.input_value("#face"), []
+
+    def sheets():  # two first requests at once: both get the sheets, made once
+        conn = http.client.HTTPConnection(server.host, server.port, timeout=120)
+        conn.request("GET", f"/api/faces/{face}/sheets", headers={"Cookie": cookie})
+        r = conn.getresponse()
+        answers.append((r.status, json.loads(r.read())))
+    both = [threading.Thread(target=sheets) for _ in range(2)]
+    for t in both:
+        t.start()
+    for t in both:
+        t.join()
+    assert [a[0] for a in answers] == [200, 200] and answers[0][1] == answers[1][1]
+    assert len(answers[0][1]) == 3
     page.click("#show-sheets")
     page.wait_for_function("() => document.querySelectorAll('#sheets img').length === 3 && "
                            "[...document.querySelectorAll('#sheets img')].every("
@@ -248,6 +266,11 @@ def test_an_expressions_file_joins_the_list_and_draws_its_expressions(server, br
               if href.endswith(".json")]
     frames = next(t for t in traces if "frames" in t)["frames"]
     assert {f["expression_select"] for f in frames} == {10}  # smug, the library's 10th
+    talk = next(href for href in links if href.endswith("talk.snhc"))  # the stream has it too
+    from snhc_gl.stream import session
+    (head, said), = session.read_all(page.request.get(server.url + talk.lstrip("/")).body())[0]
+    assert "smug" in head.library().names
+    assert said.gestures.start.select == 10  # smug, as the page asked
     (tmp_path / "bad.json").write_text('{"expressions": {"Big Grin": {"faps": {"12": 1}}}}')
     page.set_input_files("#expressions", str(tmp_path / "bad.json"))
     page.select_option("#expression", "neutral")
@@ -302,7 +325,7 @@ def test_a_server_killed_mid_render_reports_the_clip_failed(tmp_path, browser):
                            " && document.querySelector('#clips .clip progress').value > 0",
                            timeout=120_000)
     s.stop(signal.SIGKILL)
-    again = Server(tmp_path / "state")
+    again = Server(tmp_path / "state", port=s.port)  # the visit's cookie is the port's
     try:
         page.goto(again.url)
         page.wait_for_selector("#clips .clip[data-state=failed]")
