@@ -139,9 +139,10 @@ def run(jobs: list[Job], folder: Path, workers: int | None = None,
     with _engine(workers, address, dashboard) if todo else contextlib.nullcontext() as client:
         summary.startup = time.perf_counter() - started
         folder.mkdir(parents=True, exist_ok=True)
+        total = len(todo) + len(refused)  # the jobs this run finishes, skipped ones not
         for job in refused:
             _finish(record, folder, job, {"error": job.error, "seconds": 0.0}, summary,
-                    announce, len(jobs))
+                    announce, total)
         if client is None:
             _write_record(folder, record)
             return summary
@@ -158,7 +159,7 @@ def run(jobs: list[Job], folder: Path, workers: int | None = None,
                 except Exception as exc:  # noqa: BLE001 - a worker lost twice: the job's
                     result = {"error": f"its worker failed: {type(exc).__name__}: {exc}"[:300],
                               "seconds": 0.0}
-                _finish(record, folder, job, result, summary, announce, len(todo), started)
+                _finish(record, folder, job, result, summary, announce, total, started)
         except KeyboardInterrupt as stop:
             raise Stopped(stop, summary.done, folder) from None
         finally:

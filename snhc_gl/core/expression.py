@@ -11,6 +11,8 @@ RAMP (FAP 2's two-expression blend, both drawn), in whole intensity steps, so th
 
 from __future__ import annotations
 
+import bisect
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -96,8 +98,13 @@ def blend_at(t: float, start: Expression,
     tagged word's first frame) on. A change to neutral eases the old one out over
     [T, T + ramp/2]; from neutral, or of the same expression's intensity, the new level
     ramps straight from the old one over [T, T + ramp/2]."""
-    prev, shown = start, (start, NEUTRAL)
-    for change in changes:
+    # Every change at or before t is passed, and the first after it ends the walk; only the
+    # last change passed draws, so the walk starts there (bisected: a stream may hold
+    # thousands of changes, and this runs every frame).
+    first = max(bisect.bisect_right(changes, t, key=lambda c: c.time) - 1, 0)
+    prev = changes[first - 1].expression if first else start
+    shown = (prev, NEUTRAL)
+    for change in changes[first:]:
         when, new, half = change.time, change.expression, change.ramp / 2
         cross = prev.intensity and new.intensity and prev.select != new.select and half > 0
         if t < (when - half if cross else when):

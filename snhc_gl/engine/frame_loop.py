@@ -81,9 +81,10 @@ def play(frames: Iterable[animate.Frame], stage: Stage, take: Take, targets: Tar
                     sinks.append(sink)  # one at a time: a sink that fails to open aborts the rest
                 for sink in sinks:
                     sink.start(renderer.placement)
+                draws = any(sink.draws for sink in sinks)  # --wav, --trace alone: no pictures
                 for fr in frames:
                     geometry = FrameGeometry.of(stage.face, fr.faps, fr.shape)
-                    image = renderer.render_frame(geometry)
+                    image = renderer.render_frame(geometry) if draws else None
                     points = renderer.placement.apply(geometry.vertices)
                     for sink in sinks:
                         sink.frame(fr, image, points)

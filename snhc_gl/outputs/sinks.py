@@ -2,8 +2,8 @@
 cue exports, each a `Sink` that the frame loop (engine/frame_loop.py) drives:
 
     start(placement)             once, before the first frame
-    frame(frame, image, points)  every frame: what was drawn, the picture, the feature
-                                 points in output pixels
+    frame(frame, image, points)  every frame: what was drawn, the picture (None unless a
+                                 sink `draws`), the feature points in output pixels
     finish()                     after the last frame: write what is left
     abort()                      the run failed: stop what is running (an encoder)
 
@@ -34,6 +34,8 @@ from .video import FRAME_NAME, PNG_FRAMES, PNG_FRAMES_ALPHA, VideoWriter, contai
 
 
 class Sink(Protocol):
+    draws: bool  # whether it needs the picture: a run whose sinks do not renders none
+
     def start(self, placement: Placement) -> None: ...
 
     def frame(self, fr: animate.Frame, image: np.ndarray, points: np.ndarray) -> None: ...
@@ -118,6 +120,8 @@ class Targets:
 
 
 class VideoSink:
+    draws = True
+
     def __init__(self, outputs: Outputs, target: Path, size, take: Take, alpha: bool):
         self._writer = VideoWriter(outputs.file(target, target.suffix or ".mp4"),
                                    container_of(target, alpha), size, take.fps, take.audio)
@@ -148,6 +152,8 @@ class FramesSink(VideoSink):
 class TraceSink:
     """The machine-readable truth of what was drawn (README: The trace), written a frame at
     a time: the settings and phonemes first, then each frame as it is drawn."""
+
+    draws = False
 
     def __init__(self, outputs: Outputs, target: Path, face, take: Take):
         self._path = outputs.file(target)
@@ -210,6 +216,8 @@ def _json(data) -> str:
 
 
 class WavSink:
+    draws = False
+
     def __init__(self, outputs: Outputs, target: Path, take: Take):
         self._path, self._take = outputs.file(target, ".wav"), take
 
@@ -228,6 +236,8 @@ class WavSink:
 
 class FramesKept:
     """A sink that needs every frame at the end (the .fap file, the cue exports)."""
+
+    draws = False
 
     def start(self, placement: Placement) -> None:
         self.frames: list[animate.Frame] = []

@@ -1,7 +1,9 @@
-"""Hardening, third round (issue 35, classes 3 and 9): a sender's stream cannot kill a
+"""Hardening, third round (issue 35, classes 3, 8, 9, 10): a sender's stream cannot kill a
 receiver, a relay's subscribers or `decode`; numbers from outside are finite and bounded;
-what `encode` writes, `decode` reads. Each hostile stream is made here, small."""
+what `encode` writes, `decode` reads; the smaller ones. Each hostile input is made here,
+small."""
 
+import json
 import logging
 import subprocess
 import sys
@@ -119,3 +121,63 @@ def test_ssml_numbers_out_of_any_range_are_one_line(tmp_path, capsys, ssml, mess
     assert main(["say", f"<speak>{ssml}</speak>", "--wav", str(tmp_path / "o.wav")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0], err
+
+
+def test_say_wav_alone_draws_no_frame(tmp_path, monkeypatch):
+    from snhc_gl.render import cpu, gl
+
+    def drawn(*_):
+        raise AssertionError("a frame was drawn for --wav alone")
+    monkeypatch.setattr(gl.GlRenderer, "render_frame", drawn)
+    monkeypatch.setattr(cpu.CpuRenderer, "render_frame", drawn)
+    assert main(["say", "Only the sound.", "--wav", str(tmp_path / "a.wav"),
+                 "--trace", str(tmp_path / "a.json")]) == 0
+    assert (tmp_path / "a.wav").stat().st_size > 10_000
+    assert json.loads((tmp_path / "a.json").read_text())["frames"]
+
+
+def test_a_piper_voice_whose_sample_rate_is_no_rate_is_one_line(tmp_path):
+    pytest.importorskip("piper")
+    from snhc_gl.core.errors import SnhcError
+    from snhc_gl.speech import piper_voice
+    for k, rate in enumerate((0, -22050, 1e9, 1, "22050x", None)):
+        voice = tmp_path / f"v{k}.onnx"
+        voice.write_bytes(b"not a model")
+        settings = {"espeak": {"voice": "en-us"}, "audio": {"sample_rate": rate},
+                    "phoneme_id_map": {"_": [0]}}
+        voice.with_name(voice.name + ".json").write_text(json.dumps(settings))
+        with pytest.raises(SnhcError, match="sample rate .* is (out of range|not a number)"):
+            piper_voice.load(voice)
+
+
+def test_an_svg_whose_size_is_no_number_is_one_line(tmp_path):
+    from snhc_gl.core.errors import SnhcError
+    from snhc_gl.face.pictures import svg_size
+    for box in ("0 0 1e400 600", "0 0 nan 600", "0 0 -5 600"):
+        data = f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="{box}"/>'.encode()
+        with pytest.raises(SnhcError, match="width .*(out of range|not a number)"):
+            svg_size(data, tmp_path / "a.svg")
+
+
+def test_a_studio_message_names_no_server_path():
+    from snhc_gl.app.studio import plain
+    said = plain("no face found in /home/me/.local/state/snhc-gl/studio/uploads/235015d3.jpg; "
+                 "give its points, or /tmp/snhc-gl-batch-x1/face.json")
+    assert "/home" not in said and "/tmp" not in said and "no face found in the file" in said
+
+
+def test_batch_progress_counts_refused_jobs_in_its_total(tmp_path):
+    import re
+    from snhc_gl.app import batch
+    from snhc_gl.app.jobs import read_jobs
+    rows = [{"id": "bad1", "text": "x", "rate": 5}, {"id": "bad2", "text": "x", "fps": 0},
+            {"id": "ok1", "text": "One.", "size": "128x150"},
+            {"id": "ok2", "text": "Two.", "size": "128x150"}]
+    (tmp_path / "jobs.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    said = []
+    batch.run(read_jobs(tmp_path / "jobs.jsonl"), tmp_path / "out", workers=1,
+              announce=said.append)
+    counts = [tuple(map(int, m.groups())) for line in said
+              for m in [re.search(r"\[(\d+)/(\d+) jobs", line)] if m]
+    assert counts and all(done <= total == 4 for done, total in counts), said
+    assert counts[-1] == (4, 4) and not any("ETA -" in line for line in said)
