@@ -34,5 +34,6 @@ bench: install
 	$(VENV)/bin/python bench/lips_bench.py
 	$(VENV)/bin/python bench/prosody_bench.py
 	$(VENV)/bin/python bench/voice_bench.py
+	$(VENV)/bin/python bench/studio_bench.py
 
 .PHONY: install demo test bench

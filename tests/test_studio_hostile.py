@@ -17,7 +17,7 @@ import pytest
 pytest.importorskip("starlette")
 from test_studio import ARGS, CHROMIUM, FIXTURES, Server, free_port, ready  # noqa: E402
 
-from snhc_gl.app import studio_gate, studio_jobs  # noqa: E402
+from snhc_gl.app import studio, studio_gate, studio_jobs  # noqa: E402
 from snhc_gl.app.studio_store import EXPIRE_SECONDS, Store  # noqa: E402
 from snhc_gl.outputs.subtitles import webvtt  # noqa: E402
 
@@ -177,6 +177,24 @@ def test_slow_and_surplus_connections_are_closed(server, monkeypatch):
         s.close()
     time.sleep(0.3)
     assert Http(server).request("GET", "/page/studio.css")[0] == 200  # and it still serves
+
+
+def test_progress_streams_are_bounded_for_the_whole_server(server):
+    me = Http(server).visit()
+    status, body = me.post("/api/clips", {"text": "A long clip to follow for a while. " * 40})
+    assert status == 200
+    socks, answers = [], []
+    for _ in range(studio.MAX_STREAMS + 3):
+        s = socket.create_connection((server.host, server.port))
+        s.sendall(f"GET /api/clips/{body['clip']}/events HTTP/1.1\r\nHost: {server.host}:"
+                  f"{server.port}\r\nCookie: {me.cookie}\r\n\r\n".encode())
+        s.settimeout(10)
+        answers.append(s.recv(20))
+        socks.append(s)
+    for s in socks:
+        s.close()
+    assert sum(a.startswith(b"HTTP/1.1 200") for a in answers) == studio.MAX_STREAMS
+    assert all(a.startswith(b"HTTP/1.1 503") for a in answers[studio.MAX_STREAMS:])
 
 
 def test_visits_cannot_fill_the_queue_past_the_servers_bound(server, monkeypatch):

@@ -232,21 +232,25 @@ def make_app(state: Path, client, gate: Gate):
             return error("too many pages are following clips; close some tabs", 503)
 
         async def stream():
-            busy["streams"] += 1
-            try:
-                last = None
-                while True:
-                    now = json.dumps(_shown(clip))
-                    if now != last:
-                        yield f"data: {now}\n\n"
-                        last = now
-                    if clip.state in ("done", "failed"):
-                        return
-                    await asyncio.sleep(0.1)
-            finally:
-                busy["streams"] -= 1
-        return StreamingResponse(stream(), media_type="text/event-stream",
-                                 headers={"Cache-Control": "no-store"})
+            last = None
+            while True:
+                now = json.dumps(_shown(clip))
+                if now != last:
+                    yield f"data: {now}\n\n"
+                    last = now
+                if clip.state in ("done", "failed"):
+                    return
+                await asyncio.sleep(0.1)
+
+        class Followed(StreamingResponse):  # counted from now until its last byte
+            async def __call__(self, scope, receive, send):
+                try:
+                    await super().__call__(scope, receive, send)
+                finally:
+                    busy["streams"] -= 1
+        busy["streams"] += 1
+        return Followed(stream(), media_type="text/event-stream",
+                        headers={"Cache-Control": "no-store"})
 
     async def file(request: Request) -> Response:
         clip = renders.clips.get(request.path_params["clip"])

@@ -5,13 +5,13 @@ and the fitting code's version (in $XDG_CACHE_HOME/snhc-gl/faces)."""
 
 from __future__ import annotations
 
-import json
 import logging
 import os
 from pathlib import Path
 
 
 from ..core.errors import SnhcError
+from ..core.limits import json_of
 from .character import is_character, load_character
 from .model import Face, default_face
 
@@ -34,7 +34,8 @@ def fit_face(photo: Path, points: Path | None = None, face_index: int = 0,
     known = None
     if points is not None:
         try:
-            known = fit.known_points(json.loads(Path(points).read_text(encoding="utf-8")))
+            known = fit.known_points(json_of(Path(points).read_bytes(),
+                                             f"the feature points {points}"))
         except (OSError, ValueError, AttributeError, TypeError) as exc:
             raise SnhcError(f"cannot read the feature points {points}: {exc}; give JSON of MPEG-4 "
                             'names to [x, y] pixels, e.g. {"3.5": [300, 190], ...}') from None
