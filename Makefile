@@ -21,6 +21,13 @@ test: install
 	# not `python -m`: the installed wheel is what is tested; two workers, a test file each
 	$(VENV)/bin/pytest -q -n 2 --dist loadfile --durations=15
 
+# The fast subset for the edit-test loop (no browser, cluster, process per case, window or
+# long run): at most a minute on 2 cores. `make test` runs everything.
+check: install
+	# the source tree itself, not a reinstalled wheel: nothing to wait for between edits
+	PYTHONPATH=. $(VENV)/bin/pytest -q -n 2 -m "not (browser or cluster or process or window or long)" \
+		--durations=5
+
 bench: install
 	$(VENV)/bin/python bench/render_bench.py
 	$(VENV)/bin/python bench/say_bench.py
@@ -36,4 +43,4 @@ bench: install
 	$(VENV)/bin/python bench/voice_bench.py
 	$(VENV)/bin/python bench/studio_bench.py
 
-.PHONY: install demo test bench
+.PHONY: install demo check test bench

@@ -1,7 +1,10 @@
 """Shared fixtures and helpers: one real `say` run whose MP4, frames and trace several tests
-read; the loudness match of two recordings; the mouth's opening over frames."""
+read; the test sentence; the CLI in a process of its own and its one-line errors; the PSNR
+of two pictures; the loudness match of two recordings; the mouth's opening over frames."""
 
 import json
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +15,31 @@ from snhc_gl.engine import SayOptions
 from snhc_gl.engine.request import Targets
 
 SENTENCE = "Bob put my map on the car, so who knew the old blue boat?"
+CLI = [sys.executable, "-m", "snhc_gl.app.cli"]
+
+
+def cli(*args, timeout=300, **kw) -> subprocess.CompletedProcess:
+    """snhc-gl in a process of its own (where the process is what is tested: its exit
+    status, its stderr, a signal), text in and out."""
+    return subprocess.run([*CLI, *map(str, args)], capture_output=True, text=True,
+                          timeout=timeout, **kw)
+
+
+def one_line(r, code=2, warnings=False) -> str:
+    """The one line a failed command printed (no traceback), after asserting it;
+    `warnings`: lines that are warnings may come before it."""
+    lines = r.stderr.strip().splitlines()
+    said = [ln for ln in lines if not (warnings and "warning" in ln)]
+    assert r.returncode == code and "Traceback" not in r.stderr and len(said) == 1, r.stderr
+    return lines[-1]
+
+
+def psnr(a, b) -> float:
+    """Peak signal-to-noise ratio of two 8-bit pictures (their colour channels), dB;
+    infinite for equal ones."""
+    a, b = (x[..., :3] if x.ndim == 3 else x for x in (np.asarray(a), np.asarray(b)))
+    mse = np.mean((a.astype(float) - b.astype(float)) ** 2)
+    return float("inf") if mse == 0 else float(10 * np.log10(255 ** 2 / mse))
 
 
 @pytest.fixture(scope="session")

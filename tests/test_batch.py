@@ -20,6 +20,8 @@ from snhc_gl.app import batch  # noqa: E402
 from snhc_gl.app.cli import main  # noqa: E402
 from snhc_gl.app.jobs import read_jobs  # noqa: E402
 
+pytestmark = pytest.mark.cluster
+
 ASSETS = Path(__file__).resolve().parents[1] / "assets"
 SMALL = "128x150"
 

@@ -25,6 +25,7 @@ from snhc_gl.face.sources import load_face
 from snhc_gl.render import FrameGeometry
 from snhc_gl.render.cpu import CpuRenderer
 from snhc_gl.render.gl import GlRenderer
+from conftest import SENTENCE, psnr
 
 ROOT = Path(__file__).resolve().parents[1]
 OTTO = load_face("character:otto")
@@ -36,11 +37,6 @@ def _script():
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
-
-
-def psnr(a, b):
-    mse = np.mean((a.astype(float) - b.astype(float)) ** 2)
-    return 99.0 if mse == 0 else 10 * np.log10(255 ** 2 / mse)
 
 
 def test_the_bundled_character_is_what_its_script_draws(tmp_path):
@@ -94,6 +90,7 @@ def test_a_drawn_mouth_replaces_the_pictures_mouth_and_follows_the_lips():
 
 
 @pytest.mark.parametrize("size", [(512, 600), (256, 300)])
+@pytest.mark.long
 def test_gl_and_cpu_draw_the_character_alike(size):
     gl = GlRenderer(OTTO, size)
     fwd, inv = CpuRenderer(OTTO, size, "forward"), CpuRenderer(OTTO, size, "inverse")
@@ -134,7 +131,7 @@ def test_rhubarb_habits_hold_short_pauses_keep_shapes_and_close_slowly():
 
 
 def test_no_drawn_shape_is_held_less_than_rhubarbs_minimum_in_real_speech():
-    for text in ("Bob put my map on the car, so who knew the old blue boat?",
+    for text in (SENTENCE,
                  "It is a truth universally acknowledged that a single man in possession of a "
                  "good fortune must be in want of a wife."):
         timeline = prepare(text, 7).timeline

@@ -122,6 +122,7 @@ def test_bad_expressions_and_tags(tmp_path, capsys, args, message):
     assert not (tmp_path / "o.mp4").exists()
 
 
+@pytest.mark.long
 def test_sheet_writes_three_labelled_contact_sheets(tmp_path, capsys):
     from PIL import Image
     code, out, _ = run(capsys, "sheet", "-o", str(tmp_path))

@@ -13,6 +13,7 @@ from snhc_gl.face.model import default_face
 from snhc_gl.render import FrameGeometry
 from snhc_gl.render.cpu import CpuRenderer, nsat
 from snhc_gl.render.gl import GlRenderer
+from conftest import psnr
 
 FACE = default_face()
 PHOTO = np.asarray(Image.open(FACE.photo).convert("RGB"))
@@ -42,16 +43,12 @@ def face_box():
     return slice(y0, y1), slice(x0, x1)
 
 
-def psnr(a, b):
-    mse = np.mean((a.astype(float) - b.astype(float)) ** 2)
-    return 99.0 if mse == 0 else 10 * np.log10(255 ** 2 / mse)
-
-
 def grey(a):
     return a[..., :3].astype(float) @ [0.299, 0.587, 0.114]
 
 
 @pytest.mark.parametrize("name,faps", FRAMES, ids=[n for n, _ in FRAMES])
+@pytest.mark.long
 def test_gpu_and_cpu_frames_agree(renderers, name, faps):
     gl, fwd, inv = renderers
     g = geometry(faps)

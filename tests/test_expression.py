@@ -237,6 +237,7 @@ def blink_runs(trace):
     return runs, neutral_gap
 
 
+@pytest.mark.long
 def test_each_blink_closes_the_eyes(long_trace):
     runs, neutral_gap = blink_runs(long_trace)
     assert runs
@@ -335,8 +336,10 @@ def test_a_library_file_adds_and_replaces_expressions_and_travels_in_the_stream(
 @pytest.mark.parametrize("content, what", [
     ("not json", "cannot read the expressions"),
     ('{"expressions": {"Big Grin": {"faps": {"12": 100}}}}', "is not a name"),
-    ('{"expressions": {"grin": {"faps": {"2": 100}}}}', "low-level FAP 2 is out of range; give 3-68"),
-    ('{"expressions": {"grin": {"faps": {"12": 5000}}}}', "moves FAP 12 by 5000 is out of range; give -1000 to 1000"),
+    ('{"expressions": {"grin": {"faps": {"2": 100}}}}',
+     "low-level FAP 2 is out of range; give 3-68"),
+    ('{"expressions": {"grin": {"faps": {"12": 5000}}}}',
+     "moves FAP 12 by 5000 is out of range; give -1000 to 1000"),
     ('{"expressions": {"grin": {"faps": {"12": NaN}}}}', "NaN is not a number JSON allows"),
     ('{"expressions": {"grin": {"faps": {"12": 1e999}}}}', "by inf is out of range"),
     ('{"expressions": ' * 40 + '{}' + '}' * 40, "nests deeper than 32 levels"),

@@ -32,6 +32,7 @@ def mpeg(face):
     return [n for n in face.names if n[0].isdigit()]
 
 
+@pytest.mark.long
 def test_fitted_points_lie_on_the_landmarks_they_come_from(base):
     face, iod = base
     lm = find_faces(Image.open(PHOTO))[0]
@@ -82,6 +83,7 @@ def test_rotated_photo_gives_the_rotated_model(base, tmp_path):
             <= 0.03 * iod, n
 
 
+@pytest.mark.long
 def test_greyscale_rgba_exif_small_and_large_photos(base, tmp_path):
     face, iod = base
     im = Image.open(PHOTO)
@@ -106,6 +108,7 @@ def test_greyscale_rgba_exif_small_and_large_photos(base, tmp_path):
         assert np.linalg.norm(big.point(n) - face.point(n) * k) <= 0.03 * iod * k
 
 
+@pytest.mark.long
 def test_several_faces_the_largest_by_default_with_a_warning(tmp_path, caplog, capsys):
     im = Image.open(PHOTO)
     two = Image.new("RGB", (512 + 256, 600), (90, 120, 160))
@@ -245,6 +248,7 @@ def test_a_small_face_in_a_large_scene_is_found(base, tmp_path):
 ASTRONAUT = Path(__file__).parent / "fixtures" / "astronaut.jpg"
 
 
+@pytest.mark.long
 def test_a_second_face_fits_invariantly_under_mirror_scale_and_turn(tmp_path):
     """The NASA astronaut portrait (public domain): mirrored, 0.5x, 2x and 10-degree turned
     copies give the correspondingly transformed model within 3% of the eye distance."""

@@ -103,6 +103,7 @@ def test_the_stress_family_is_hundreds_of_cases(cases, sets):
     assert len(cases) >= 130 * len(sets) and len(sets) >= 1
 
 
+@pytest.mark.long
 def test_every_stressed_landmark_set_fits_a_valid_mesh(cases):
     worst_angle, worst_move = 180.0, 0.0
     for label, x, size in cases:
@@ -212,6 +213,7 @@ def test_the_default_face_never_folds_under_any_performance():
     assert_never_folds(default_face())
 
 
+@pytest.mark.long
 def test_stressed_fits_never_fold_under_any_performance(cases):
     photo = default_face().photo
     for label, x, size in cases[::25]:

@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from snhc_gl.app.cli import main
+from conftest import SENTENCE
 
 GOLDEN = Path(__file__).parent / "golden.json"
 FIXTURES = Path(__file__).parent / "fixtures"
@@ -21,7 +22,7 @@ RECORD = os.environ.get("SNHC_GOLDEN_RECORD") == "1"
 
 #: name -> the command's arguments ({d} is the output folder).
 CASES = {
-    "say": ["say", "Bob put my map on the car, so who knew the old blue boat?", "--seed", "7",
+    "say": ["say", SENTENCE, "--seed", "7",
             "--trace", "{d}/t.json", "--wav", "{d}/s.wav", "--frames", "{d}/f",
             "--fap", "{d}/a.fap", "--cues", "{d}/c.tsv", "--speech-marks", "{d}/m.jsonl",
             "--visemes", "{d}/v.csv"],
@@ -81,6 +82,7 @@ def made(tmp_path_factory):
 
 
 @pytest.mark.parametrize("name", list(CASES) + list(DECODE))
+@pytest.mark.long
 def test_outputs_are_byte_identical_to_the_recorded_ones(made, name):
     want = json.loads(GOLDEN.read_text())[name]
     got = made[name]

@@ -11,21 +11,11 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import CLI, cli, one_line
 
-CLI = [sys.executable, "-m", "snhc_gl.app.cli"]
+pytestmark = pytest.mark.process
+
 LINE = "Bob put my map on the car."
-
-
-def cli(*args, **kw):
-    return subprocess.run([*CLI, *map(str, args)], capture_output=True, text=True,
-                          timeout=300, **kw)
-
-
-def one_line(r, code=2):
-    lines = r.stderr.strip().splitlines()
-    assert r.returncode == code, r.stderr
-    assert "Traceback" not in r.stderr and len([ln for ln in lines if "warning" not in ln]) == 1
-    return lines[-1]
 
 
 # ---- outputs: devices, links, modes, collisions ------------------------------------------
@@ -72,7 +62,7 @@ def test_outputs_never_land_on_each_other_or_on_an_input(tmp_path, clash):
     args = {"same": ["Hi.", "-o", tmp_path / "x.mp4", "--wav", tmp_path / "x.mp4"],
             "input": ["Hi.", "--face", photo, "--wav", photo],
             "text": ["-f", text, "--trace", text]}[clash]
-    line = one_line(cli("say", *args))
+    line = one_line(cli("say", *args), warnings=True)
     assert ("same file" if clash == "same" else "inputs") in line
     assert photo.read_bytes() == before and text.read_text() == "Hello there."
     assert not (tmp_path / "x.mp4").exists()
@@ -108,9 +98,10 @@ def test_a_full_disk_is_one_line_and_replaces_nothing(tmp_path, full_folder, sin
     name = {"-o": "a.mp4", "--trace": "a.json", "--wav": "a.wav", "--frames": "fr",
             "--fap": "a.fap", "--visemes": "a.csv"}[sink]
     long = "The quick brown fox jumps over the lazy dog, and five wizards box quickly. " * 6
-    r = cli("say", long, "-o" if sink != "-o" else "--wav",
-            good / ("out.mp4" if sink != "-o" else "out.wav"), sink, small / name, **kw)
-    line = one_line(r)
+    r = cli("say", long, "-o" if sink != "-o" else "--wav",  # small frames: the sound alone
+            good / ("out.mp4" if sink != "-o" else "out.wav"), sink, small / name,  # fills it
+            "--size", "128x150", **kw)
+    line = one_line(r, warnings=True)
     assert "space" in line.lower() or "too large" in line.lower()
     assert (good / "out.mp4").read_bytes() == b"the user's old video"
     assert [p.name for p in good.iterdir()] == ["out.mp4"]
@@ -200,7 +191,7 @@ def test_a_stream_word_of_too_many_phonemes_is_refused_not_a_crash(tmp_path):
     stream = tmp_path / "w.snhc"
     stream.write_bytes(_stream([_performance([["b", "AA", "d", "IY", "k"] * 30])]))
     assert len(["b", "AA", "d", "IY", "k"] * 30) > MAX_WORD_PHONEMES
-    line = one_line(cli("decode", stream, "--wav", tmp_path / "o.wav"))
+    line = one_line(cli("decode", stream, "--wav", tmp_path / "o.wav"), warnings=True)
     assert "no utterance could be decoded" in line and not (tmp_path / "o.wav").exists()
 
 
@@ -208,11 +199,11 @@ def test_a_tiny_stream_cannot_ask_for_hours(tmp_path):
     long_silences = tmp_path / "s.snhc"
     long_silences.write_bytes(_stream([_performance([["HH", "AY"]], [600_000] * 100)]))
     assert len(long_silences.read_bytes()) < 400
-    one_line(cli("decode", long_silences, "--wav", tmp_path / "o.wav"))
+    one_line(cli("decode", long_silences, "--wav", tmp_path / "o.wav"), warnings=True)
     many = tmp_path / "m.snhc"  # each utterance within bounds, the whole stream not
     many.write_bytes(_stream([_performance([["HH", "AY"]], [10_000] * 119)] * 13))
     started = time.time()
-    line = one_line(cli("decode", many, "--wav", tmp_path / "o.wav"))
+    line = one_line(cli("decode", many, "--wav", tmp_path / "o.wav"), warnings=True)
     assert "hour" in line and time.time() - started < 60
     assert not (tmp_path / "o.wav").exists()
 
@@ -238,7 +229,7 @@ def test_an_image_out_of_bounds_is_one_line_before_decoding(tmp_path, hostile_im
         r = cli("fit", path, "-o", tmp_path / "f.json")
     else:
         r = cli("say", "Hi.", "-o", tmp_path / "o.mp4", use, path)
-    one_line(r)
+    one_line(r, warnings=True)
     assert not list(tmp_path.iterdir())
 
 
@@ -257,7 +248,8 @@ def test_a_hostile_face_model_is_one_line(tmp_path, damage):
     else:
         text = "[" * 100_000 + "]" * 100_000
     (tmp_path / "f.json").write_text(text)
-    line = one_line(cli("say", "Hi.", "--wav", tmp_path / "o.wav", "--face", tmp_path / "f.json"))
+    line = one_line(cli("say", "Hi.", "--wav", tmp_path / "o.wav", "--face", tmp_path / "f.json"),
+                    warnings=True)
     assert "face model" in line
 
 
@@ -266,7 +258,7 @@ def test_a_head_placed_nowhere_is_one_line(tmp_path, place):
     from PIL import Image
     Image.new("RGB", (640, 360)).save(tmp_path / "scene.png")
     one_line(cli("say", "Hi.", "-o", tmp_path / "o.mp4", "--background", tmp_path / "scene.png",
-                 "--place", place))
+                 "--place", place), warnings=True)
     assert not (tmp_path / "o.mp4").exists()
 
 
@@ -278,7 +270,8 @@ def test_text_that_is_not_utf8_or_too_long_is_one_line(tmp_path):
     assert r.returncode == 2 and b"not UTF-8" in r.stderr and b"Traceback" not in r.stderr
     big = tmp_path / "big.txt"
     big.write_text("word " * (MAX_TEXT_CHARS // 5 + 1))
-    assert "characters" in one_line(cli("say", "-f", big, "--wav", tmp_path / "o.wav"))
+    assert "characters" in one_line(cli("say", "-f", big, "--wav", tmp_path / "o.wav"),
+                                    warnings=True)
 
 
 def test_a_fap_file_with_more_frames_than_it_says_stops_at_the_first_extra(tmp_path):
@@ -326,7 +319,7 @@ def test_stdout_on_a_full_device_is_one_line():
     with open("/dev/full", "wb") as full:
         r = subprocess.run([*CLI, "encode", "Hi.", "-o", "-"], stdout=full,
                            stderr=subprocess.PIPE, text=True, timeout=60)
-    assert "space" in one_line(r)
+    assert "space" in one_line(r, warnings=True)
 
 
 def test_a_huge_stream_file_is_refused_without_reading_it_all(tmp_path):

@@ -24,21 +24,12 @@ from snhc_gl.core.errors import SnhcError
 from snhc_gl.recorded import dtw, recognise
 from snhc_gl.stream import audio, header
 from snhc_gl.stream.arith import CodingError
+from conftest import CLI, cli, one_line
 
-CLI = [sys.executable, "-m", "snhc_gl.app.cli"]
+pytestmark = pytest.mark.process
+
 SMALL = "128x150"
 HUMAN = Path(__file__).parent / "fixtures" / "sense_and_sensibility_0880.wav"
-
-
-def cli(*args, **kw):
-    return subprocess.run([*CLI, *map(str, args)], capture_output=True, text=True,
-                          timeout=120, **kw)
-
-
-def one_line(r, code=2):
-    lines = r.stderr.strip().splitlines()
-    assert r.returncode == code and "Traceback" not in r.stderr and len(lines) == 1, r.stderr
-    return lines[0]
 
 
 def write_jobs(path, rows):

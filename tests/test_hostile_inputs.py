@@ -5,11 +5,10 @@ small."""
 
 import json
 import logging
-import subprocess
-import sys
 from dataclasses import replace
 
 import pytest
+from conftest import cli, one_line
 
 from snhc_gl import pipeline
 from snhc_gl.app.cli import main
@@ -19,7 +18,6 @@ from snhc_gl.face.sources import load_face
 from snhc_gl.stream import header, session
 from snhc_gl.stream.arith import CodingError
 
-CLI = [sys.executable, "-m", "snhc_gl.app.cli"]
 SMALL = ["--size", "128x150"]
 
 
@@ -77,6 +75,7 @@ def test_decode_of_a_hostile_stream_draws_what_it_can(good, tmp_path, capsys):
     assert (tmp_path / "t.json").is_file()
 
 
+@pytest.mark.process
 def test_a_receiver_behind_a_relay_survives_a_hostile_sender(good, tmp_path):
     from test_link import announced_port, spawn
     relay = spawn("relay", "--listen", "127.0.0.1:0", "--once")
@@ -97,12 +96,11 @@ def test_a_receiver_behind_a_relay_survives_a_hostile_sender(good, tmp_path):
             p.wait()
 
 
+@pytest.mark.process
 def test_what_encode_writes_decode_reads_or_encode_refuses(tmp_path):
     marks = "".join(f'<mark name="m{k}"/>' for k in range(70))
-    r = subprocess.run([*CLI, "encode", f"<speak>One {marks} two.</speak>", "-o",
-                        str(tmp_path / "m.snhc")], capture_output=True, text=True, timeout=120)
-    assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
-    assert "at most 64 in a row" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    r = cli("encode", f"<speak>One {marks} two.</speak>", "-o", tmp_path / "m.snhc")
+    assert "at most 64 in a row" in one_line(r)
     assert not (tmp_path / "m.snhc").exists()
     marks = "".join(f'<mark name="m{k}"/>' for k in range(64))
     assert main(["encode", f"<speak>One {marks} two.</speak>", "-o",
@@ -166,6 +164,7 @@ def test_a_studio_message_names_no_server_path():
     assert "/home" not in said and "/tmp" not in said and "no face found in the file" in said
 
 
+@pytest.mark.cluster
 def test_batch_progress_counts_refused_jobs_in_its_total(tmp_path):
     import re
     from snhc_gl.app import batch

@@ -18,9 +18,10 @@ from snhc_gl.engine import SayOptions
 from snhc_gl.engine.request import GestureOptions, Targets
 from snhc_gl.face.model import default_face
 from snhc_gl.outputs import fapfile
+from conftest import SENTENCE
 
 FIXTURES = Path(__file__).parent / "fixtures"
-TEXT = "Bob put my map on the car, so who knew the old blue boat?"
+TEXT = SENTENCE
 FACE = default_face()
 
 

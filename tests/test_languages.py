@@ -109,6 +109,7 @@ def test_diacritics_map_through_their_base_and_affricates_and_diphthongs_split()
     assert viseme_of("/y/") == viseme_of("UW") != viseme_of("y")  # IPA y is not Table 1 y
 
 
+@pytest.mark.long
 def test_every_phoneme_of_every_language_has_a_viseme():
     """Each language speaks a sample in its scripts; every phoneme espeak-ng emits maps."""
     unmapped, seen = {}, set()

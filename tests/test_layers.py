@@ -127,3 +127,36 @@ def test_modules_stay_small():
              for name, path in MODULES.items()}
     assert sizes["pipeline"] <= 250
     assert {n: s for n, s in sizes.items() if s > 400} == {}
+
+
+# ---- docs/architecture.md names what is there ---------------------------------------------
+
+DOC = (ROOT.parent / "docs" / "architecture.md").read_text(encoding="utf-8")
+
+
+def test_every_path_the_architecture_names_exists():
+    named = set(re.findall(r"`((?:[a-z_]+/)+[a-z_]*(?:\.py)?)`", DOC))
+    missing = [p for p in named if not any((base / p).exists() or (base / (p + ".py")).exists()
+                                           for base in (ROOT, ROOT.parent))]
+    assert named and not missing, missing
+
+
+def test_the_package_map_lists_every_module_and_no_other():
+    rows = dict(re.findall(r"^\| `([a-z_]+)/` \| (.*?) \|", DOC, re.M))
+    assert set(rows) == {p for p in PACKAGES if p != "pipeline"}
+    for package, cell in rows.items():
+        listed = set(re.findall(r"`([a-z_]+)`", _outside_parentheses(cell)))
+        there = {p.stem for p in (ROOT / package).glob("*.py")} - {"__init__"}
+        assert there <= listed | {"__init__"}, (package, there - listed)
+        assert {m for m in listed if m != "__init__"} <= there, (package, listed - there)
+
+
+def _outside_parentheses(text: str) -> str:
+    """The text with every (nested) parenthesis and what it holds left out."""
+    out, depth = [], 0
+    for c in text:
+        depth += c == "("
+        if not depth:
+            out.append(c)
+        depth -= c == ")" and depth > 0
+    return "".join(out)

@@ -20,6 +20,8 @@ from snhc_gl.face.sources import load_face
 from snhc_gl.stream import link, relay as relay_module, session
 from snhc_gl.stream.packets import PacketReader
 
+pytestmark = pytest.mark.process
+
 LINES = ["Hello everyone.", "[joy] It is good to see you.", "Let us begin."]
 
 

@@ -119,6 +119,7 @@ def test_fig5_sentence_is_still_exact():
         "w EH l k AX m", "t UH", "HH IY r"]
 
 
+@pytest.mark.long
 def test_100k_characters_in_bounded_memory():
     """Its speed is bench/ttp_eval.py's words/s."""
     para = ("On 3 May 2024 at 7:30 pm, Dr. Ada Quill paid $12.50 (45% off) for 3 books "

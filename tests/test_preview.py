@@ -15,6 +15,9 @@ pyglet = pytest.importorskip("pyglet")
 from snhc_gl.face.model import default_face  # noqa: E402
 from snhc_gl.render import FrameGeometry  # noqa: E402
 from snhc_gl.render.gl import GlRenderer  # noqa: E402
+from conftest import psnr
+
+pytestmark = pytest.mark.window
 
 FACE = default_face()
 
@@ -47,11 +50,6 @@ def app(display):
     a = Preview(FACE, seed=1, out=io.StringIO())
     yield a
     a.close()
-
-
-def psnr(a, b):
-    mse = np.mean((a.astype(float) - b.astype(float)) ** 2)
-    return 99.0 if mse == 0 else 10 * np.log10(255 ** 2 / mse)
 
 
 def headless(faps):

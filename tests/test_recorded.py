@@ -44,6 +44,7 @@ def flite_wav(tmp_path_factory):
 
 
 @needs_flite
+@pytest.mark.long
 def test_alignment_recovers_a_second_synthesizers_own_onsets():
     bench = _bench()
     t = bench.run(voices=("kal", "slt"), sentences=bench.SENTENCES[:3])
@@ -89,6 +90,7 @@ def test_without_a_transcript_the_phones_are_recognised(tmp_path):
 
 
 @needs_flite
+@pytest.mark.long
 def test_a_transcript_that_is_not_what_was_said_falls_back_with_a_warning(flite_wav,
                                                                              tmp_path):
     r = subprocess.run([*CLI, "say", "--audio", str(flite_wav),
@@ -182,6 +184,7 @@ def _peak_of(*args):
     return r, int(r.stderr.strip().splitlines()[-1])
 
 
+@pytest.mark.long
 def test_a_long_recording_is_heard_in_bounded_memory(tmp_path):
     """The phone loop hears a long recording chunk by chunk (cut at pauses): from 1 to 3
     minutes its peak memory grows by little more than the audio itself (measured 4 MB a
@@ -205,6 +208,7 @@ def test_a_long_recording_is_heard_in_bounded_memory(tmp_path):
 
 
 @needs_flite
+@pytest.mark.long
 def test_a_long_recording_with_its_transcript_is_aligned_span_by_span(tmp_path):
     """Two minutes of flite telling a story, sentence by sentence (each sentence's own
     segment times the reference): aligned between pauses with no span failing, within the
@@ -224,6 +228,7 @@ def test_a_long_recording_with_its_transcript_is_aligned_span_by_span(tmp_path):
     assert matched >= 0.95 * n and w20 / n >= 0.80 and w40 / n >= 0.92  # 83.4%, 93.0%
 
 
+@pytest.mark.long
 def test_a_recording_travels_as_a_stream_and_is_drawn_as_say_draws_it(tmp_path):
     """encode/decode and send/receive of recorded speech: the events as for text, the
     recording's own audio beside them (Opus); the receiver's trace is say's, exactly, and

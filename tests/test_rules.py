@@ -50,6 +50,7 @@ def test_rule_table_is_readable_data_in_the_nrl_style():
     assert max(ph, key=ph.get) == "h:f"
 
 
+@pytest.mark.long
 def test_rules_were_learned_from_the_training_split_only():
     # Words the rules were induced from come out nearly as CMUdict has them; held-out
     # words do not. Were the held-out split learned too, the two would score alike.
@@ -115,6 +116,7 @@ def test_phoneme_maps():
     assert espeak_to_arpabet("s t 'A@ t") == ("S", "T", "AA", "R", "T")
 
 
+@pytest.mark.long
 def test_evaluation_script_runs_on_a_sample(capsys):
     import ttp_eval
     results = ttp_eval.main(["--sample", "200"])

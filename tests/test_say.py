@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from conftest import SENTENCE, frames_of
+from conftest import SENTENCE, frames_of, psnr
 from snhc_gl import pipeline
 from snhc_gl.engine import SayOptions
 from snhc_gl.engine.request import Look, Targets
@@ -21,17 +21,13 @@ VOWELS = {"IH", "EH", "AE", "OW", "AH", "UH", "AX", "IY", "EY", "AY", "OY", "UW"
           "AA", "AO"}
 
 
-def psnr(a, b):
-    mse = np.mean((a.astype(float) - b.astype(float)) ** 2)
-    return float("inf") if mse == 0 else 10 * np.log10(255 ** 2 / mse)
-
-
 def probe(path):
     r = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-i", str(path)],
                        capture_output=True, text=True)
     return r.stderr
 
 
+@pytest.mark.long
 def test_mp4_is_30fps_h264_yuv420p_with_aac_audio(said):
     path = said["dir"] / "talk.mp4"
     meta = next(imageio_ffmpeg.read_frames(str(path)))
@@ -147,6 +143,7 @@ def test_the_mouth_opening_shows_the_dark_interior_not_stretched_lips(said):
     assert column.size and column.mean() < 0.75 * lips.mean()  # cavity or teeth, not skin
 
 
+@pytest.mark.long
 def test_same_text_and_seed_give_identical_frames(said, tmp_path):
     opts = SayOptions(seed=said["opts"].seed, targets=Targets(frames=tmp_path / "again"))
     pipeline.say(SENTENCE, opts)

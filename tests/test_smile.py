@@ -25,17 +25,13 @@ from snhc_gl.face.pictures import load_photo  # noqa: E402
 from snhc_gl.face.shape import MAX_STRETCH, stretch  # noqa: E402
 from snhc_gl.render import FrameGeometry, mouth  # noqa: E402
 from snhc_gl.render.gl import GlRenderer  # noqa: E402
+from conftest import psnr
 
 ASTRONAUT = Path(__file__).parent / "fixtures" / "astronaut.jpg"
 MARKER = np.array([225, 240, 250])  # light and unsaturated, as enamel is; no lip is this
 TEXT = "Bob bought my mom a big bumpy pumpkin."
 BILABIALS = {"p", "b", "m"}
 OPEN = {"AA", "AH"}
-
-
-def psnr(a, b):
-    mse = np.mean((a[..., :3].astype(float) - b[..., :3].astype(float)) ** 2)
-    return float("inf") if mse == 0 else 10 * np.log10(255 ** 2 / mse)
 
 
 @pytest.fixture(scope="module")
@@ -168,11 +164,13 @@ def test_the_model_file_carries_both_places_and_old_files_load(smiling, tmp_path
         Face.load(tmp_path / "new.face.json", photo=fitted.face.photo)
 
 
+@pytest.mark.long
 def test_the_astronaut_closes_her_lips_over_her_teeth(smiling):
     folder, fitted = smiling
     check_marked(*spoken(marked(fitted.face, folder, "marked"), folder))
 
 
+@pytest.mark.long
 def test_the_cpu_reference_closes_them_too_and_matches_the_gpu(smiling):
     folder, fitted = smiling
     model = marked(fitted.face, folder, "marked")
@@ -183,6 +181,7 @@ def test_the_cpu_reference_closes_them_too_and_matches_the_gpu(smiling):
 
 
 @pytest.mark.parametrize("jaw", [120, 300])
+@pytest.mark.long
 def test_a_photo_with_parted_lips_and_pasted_teeth_closes_them(tmp_path, jaw):
     fitted = parted(tmp_path, jaw)
     gap = lips.of_face(fitted.face).gap

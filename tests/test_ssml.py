@@ -238,6 +238,7 @@ def test_ssml_flag_wraps_plain_text_and_batch_and_recordings_accept_it(tmp_path,
         transcribe("<speak>Hi <emphasis>you</speak>")
 
 
+@pytest.mark.long
 def test_a_language_switch_is_a_part_in_that_language_and_decode_equals_say(tmp_path):
     text = ('<speak>Good morning. <voice xml:lang="de">Guten Morgen, <emphasis>Freunde'
             '</emphasis>.</voice> And <s xml:lang="fr-FR">bonjour.</s> Bye?</speak>')

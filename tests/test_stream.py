@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import envelope_match
+from conftest import SENTENCE, envelope_match
 from snhc_gl import pipeline
 from snhc_gl.engine import request
 from snhc_gl.app.cli import main
@@ -139,7 +139,7 @@ def test_a_truncated_stream_keeps_every_whole_packet(data):
 
 TEXTS = [
     ("Hello world.", {}),
-    ("Bob put my map on the car, so who knew the old blue boat?", {"seed": 7}),
+    (SENTENCE, {"seed": 7}),
     ("[joy 12] Good news! [surprise] It costs $3.50, not 100%... [neutral]",
      {"gestures": GestureOptions(parse("sadness:9"))}),
     ("Dr. Smith met NASA's team at 7:30 on the 3rd of May; they'd flown from Zürich.",
@@ -343,6 +343,7 @@ def test_stream_commands_reject_bad_input_in_one_line(tmp_path, capsys, args, me
     assert not (tmp_path / "o.mp4").exists() and not (tmp_path / "o.snhc").exists()
 
 
+@pytest.mark.long
 def test_the_bitrate_bench_runs_and_meets_its_goal(capsys):
     import sys
     from pathlib import Path

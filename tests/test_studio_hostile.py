@@ -21,8 +21,7 @@ from snhc_gl.app import studio, studio_gate, studio_jobs  # noqa: E402
 from snhc_gl.app.studio_store import EXPIRE_SECONDS, Store  # noqa: E402
 from snhc_gl.outputs.subtitles import webvtt  # noqa: E402
 
-needs_chromium = pytest.mark.skipif(not os.path.exists(CHROMIUM),
-                                    reason="Debian's chromium is not installed")
+pytestmark = pytest.mark.cluster  # a studio server: its scheduler and workers
 
 
 class Http:
@@ -314,7 +313,8 @@ tryAll();
 </script>"""
 
 
-@needs_chromium
+@pytest.mark.browser
+@pytest.mark.skipif(not os.path.exists(CHROMIUM), reason="Debian's chromium is not installed")
 def test_a_page_on_another_origin_can_neither_read_nor_write(server, tmp_path):
     import http.server
     import playwright.sync_api as pw

@@ -12,7 +12,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import mouth_opening
+from conftest import SENTENCE, mouth_opening
 from snhc_gl.animation import animate
 from snhc_gl.app.cli import main
 from snhc_gl.core.phonetics import SILENCE
@@ -21,7 +21,7 @@ from snhc_gl.engine.performances import Voice
 from snhc_gl.face.model import default_face
 from snhc_gl.speech import espeak, languages, synth, voices
 
-TEXT = "Bob put my map on the car, so who knew the old blue boat?"
+TEXT = SENTENCE
 needs_flite = pytest.mark.skipif(shutil.which("flite") is None,
                                  reason="flite is not installed (.ci/run installs it)")
 try:  # a third party's repackaging of a Piper voice: a test fixture only
@@ -45,6 +45,7 @@ def closures(perf):
     return sum(shut), len(shut)
 
 
+@pytest.mark.long
 def test_the_list_names_every_kind_this_machine_has(capsys, tmp_path, monkeypatch):
     monkeypatch.setenv(voices.VOICES_ENV, str(tmp_path))
     if JOE:
@@ -102,7 +103,7 @@ def test_piper_is_given_espeak_ngs_own_ipa_for_table_1():
 def test_flite_speaks_its_own_phonemes_at_its_own_segment_times(tmp_path):
     perf = prepare(TEXT, voice=Voice(name="flite:slt"))
     r = subprocess.run(["flite", "-voice", "slt", "-psdur", "-t",
-                        "Bob put my map on the car, so who knew the old blue boat?",
+                        SENTENCE,
                         "-o", str(tmp_path / "f.wav")], capture_output=True, text=True)
     ends = [float(item.rpartition(":")[2]) for item in r.stdout.split()]
     boundaries = {round(s.end, 3) for s in perf.timeline}
@@ -117,6 +118,7 @@ def test_flite_speaks_its_own_phonemes_at_its_own_segment_times(tmp_path):
 @needs_flite
 @needs_piper
 @pytest.mark.parametrize("voice", ["espeak:f3", "flite:slt", "piper"])
+@pytest.mark.long
 def test_every_kind_decodes_to_what_say_made_and_is_deterministic(tmp_path, voice,
                                                                   monkeypatch):
     if voice == "piper":  # the receiver finds the voice by its name in its voices folder
@@ -138,6 +140,7 @@ def test_every_kind_decodes_to_what_say_made_and_is_deterministic(tmp_path, voic
 
 
 @needs_piper
+@pytest.mark.long
 def test_piper_times_each_phoneme_by_its_own_alignment():
     from piper import SynthesisConfig
     from snhc_gl.speech import piper_voice
@@ -191,6 +194,7 @@ def test_a_bad_voice_is_one_line_and_nothing_written(tmp_path, capsys, args, wha
 
 
 @needs_piper
+@pytest.mark.long
 def test_a_piper_voice_in_another_language_than_asked_is_refused(tmp_path, capsys):
     assert main(["say", "Guten Tag.", "--lang", "de", "--voice", f"piper:{JOE}", "-o",
                  str(tmp_path / "o.mp4")]) == 2
@@ -219,6 +223,7 @@ def test_a_face_keeps_its_voice_and_the_command_line_overrides_it(tmp_path):
 
 
 @needs_piper
+@pytest.mark.long
 def test_a_receiver_without_the_voice_warns_and_keeps_the_senders_timing(tmp_path, capsys,
                                                                          monkeypatch):
     folder = tmp_path / "voices"

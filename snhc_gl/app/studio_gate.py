@@ -31,7 +31,9 @@ import os
 import secrets
 from pathlib import Path
 
-UPLOAD_BYTES = 40 * 2 ** 20  # a photo or a recording sent to the studio
+from ..core.limits import MAX_UPLOAD_BYTES
+
+UPLOAD_BYTES = MAX_UPLOAD_BYTES  # a photo or a recording sent to the studio
 BODY_BYTES = UPLOAD_BYTES + 2 ** 16  # the largest upload, and its form's other fields
 BODY_SECONDS = 120.0  # for a whole request body to arrive
 BODIES = 4  # request bodies being received at once

@@ -20,9 +20,29 @@ MAX_WORD_LETTERS = 40
 #: Phonemes of one word reaching espeak-ng or read from a stream (espeak fails near 110).
 MAX_WORD_PHONEMES = 64
 
+#: Requests: the random seed; frames a second of a video (a .fap file may say up to
+#: MAX_FAP_FPS); words a minute espeak-ng speaks at; how far --exaggerate scales the FAPs.
+MAX_SEED = 2 ** 32 - 1
+MIN_FPS, MAX_FPS = 1, 120
+MAX_FAP_FPS = 1000
+MIN_RATE_WPM, MAX_RATE_WPM = 80, 450
+MIN_GAIN, MAX_GAIN = 0.25, 3.0
+
+#: Audio: a stream's (or a voice's) sample rate; a recording is read at its own rate within
+#: RECORDING_RATES (outside them, resampled to the nearest).
+SAMPLE_RATES = (8000, 96000)
+RECORDING_RATES = (8000, 48000)
+
+#: Uploads to the studio: bytes of one photo or recording; characters of a clip's text
+#: (about 25 minutes of speech).
+MAX_UPLOAD_BYTES = 40 * 2 ** 20
+MAX_STUDIO_TEXT = 20_000
+
 #: Images (face photos, scenes) and videos: pixels a side. A larger photo is refused before
 #: it is decoded; scale it down first.
 MIN_SIDE, MAX_SIDE = 64, 4096
+#: A drawn character's mouth canvas: pixels on its longest side.
+MAX_CANVAS = 1024
 
 #: Streams: bytes of one word's text, events of one utterance, one phoneme's, silence's or
 #: gesture's length, one utterance's length, a whole stream's length and size.

@@ -25,7 +25,7 @@ from ..core import expression as expr
 from ..core.errors import SnhcError
 from ..recorded.dtw import resample
 from ..core.gestures import loudness_of, plan as plan_motion
-from ..core.limits import MAX_RECORDING_SECONDS, MAX_UTTERANCE_SECONDS
+from ..core.limits import MAX_RECORDING_SECONDS, MAX_SEED, MAX_UTTERANCE_SECONDS
 from ..core.performance import Gestures, Performance, Timed, token_times
 from ..speech import languages, synth, voices
 from ..speech.front_ends import front_end
@@ -33,7 +33,6 @@ from ..stream.header import Header
 
 log = logging.getLogger("snhc_gl")
 
-MAX_SEED = 2 ** 32 - 1
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..core.errors import SnhcError
 from ..core.files import check_writable
-from ..core.limits import MAX_SIDE, MIN_SIDE
+from ..core.limits import MAX_FPS, MAX_GAIN, MAX_SIDE, MIN_FPS, MIN_GAIN, MIN_SIDE
 from ..face.model import Face
 from ..face.pictures import load_photo
 from ..face.sources import load_face
@@ -94,8 +94,8 @@ def output_size(face: Face, size: tuple[int, int] | None) -> tuple[int, int]:
 
 
 def check_fps(fps: float, flag: str = "--fps") -> None:
-    if not 1 <= fps <= 120:
-        raise SnhcError(f"{flag} {fps:g} is out of range; give 1-120")
+    if not MIN_FPS <= fps <= MAX_FPS:
+        raise SnhcError(f"{flag} {fps:g} is out of range; give {MIN_FPS}-{MAX_FPS}")
 
 
 def check_targets(targets: Targets, alpha: bool = False) -> None:
@@ -119,8 +119,8 @@ def check_targets(targets: Targets, alpha: bool = False) -> None:
 
 def stage_of(look: Look) -> Stage:
     """The face, the output size, the renderer's maker and the style, all checked."""
-    if not 0.25 <= look.gain <= 3.0:
-        raise SnhcError(f"--exaggerate {look.gain:g} is out of range; give 0.25-3")
+    if not MIN_GAIN <= look.gain <= MAX_GAIN:
+        raise SnhcError(f"--exaggerate {look.gain:g} is out of range; give {MIN_GAIN:g}-{MAX_GAIN:g}")
     style = {"on_twos": look.on_twos, "gain": look.gain}
     face = load_face(look.face, look.face_index)
     if look.renderer not in RENDERERS:

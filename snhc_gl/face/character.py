@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.errors import SnhcError
-from ..core.limits import json_of
+from ..core.limits import MAX_CANVAS, json_of
 from ..core.paths import asset_path
 from ..core.phonetics import RHUBARB_SHAPES
 from .pictures import rasterised
@@ -38,7 +38,6 @@ PREFIX = "character:"
 SHAPES = RHUBARB_SHAPES  # one drawing each, in this order in the atlas
 FALLBACK = {"G": "B", "H": "C", "X": "A"}
 GUTTER = 8  # transparent texels between the atlas's tiles: no shape bleeds into the next
-MAX_CANVAS = 1024  # a mouth canvas's longest side, in pixels
 
 
 @dataclass(frozen=True, eq=False)

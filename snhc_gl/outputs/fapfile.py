@@ -18,7 +18,7 @@ from pathlib import Path
 
 from ..core.errors import SnhcError
 from ..core.fap import BLEND_MAX, FAP2_MAX, N_FAPS
-from ..core.limits import MAX_FAP_FRAMES
+from ..core.limits import MAX_FAP_FPS, MAX_FAP_FRAMES
 
 VERSION = "2.1"
 
@@ -94,7 +94,7 @@ def parse(text: str | Iterable[str], name: str = "the .fap file") -> FapStream:
         raise bad(line, "the header must be 'version name fps frames', e.g. '2.1 talk 25 100'")
     fps = _number(head[2], line, bad, "the frame rate")
     count = _number(head[3], line, bad, "the frame count")
-    if not 0 < fps <= 1000:
+    if not 0 < fps <= MAX_FAP_FPS:
         raise bad(line, f"frame rate {head[2]} is out of range (0-1000)")
     if count != int(count) or not 0 <= count <= MAX_FAP_FRAMES:
         raise bad(line, f"frame count {head[3]} is not a whole number 0-{MAX_FAP_FRAMES}")

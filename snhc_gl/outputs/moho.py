@@ -58,7 +58,7 @@ def read(path: Path, fps: float, seconds: float | None = None) -> FapStream:
     if not switches:
         raise SnhcError(f"{path} has no switches to render")
     count = sampling.frame_count(seconds, fps) if seconds else \
-        switches[-1][0] + round(TAIL_SECONDS * fps)
+        switches[-1][0] + sampling.frame_count(TAIL_SECONDS, fps)
     out, shapes, at = [], [], 0
     for k in range(count):
         while at + 1 < len(switches) and switches[at + 1][0] <= k + 1:

@@ -33,7 +33,7 @@ import imageio_ffmpeg
 import numpy as np
 
 from ..core.errors import SnhcError
-from ..core.limits import MAX_RECORDING_SECONDS
+from ..core.limits import MAX_RECORDING_SECONDS, RECORDING_RATES
 from ..core.performance import Timed, on_ms_grid
 from ..core.phonetics import PHONEMES, SILENCE
 from ..core.tokens import Sound, Word
@@ -76,7 +76,7 @@ def _require():
 #: are refused whatever the file is named.
 DEMUXERS = frozenset({"wav", "w64", "rf64", "mp3", "ogg", "flac", "mov", "matroska", "aac",
                       "aiff", "caf", "au", "amr", "wv", "ape", "tta", "asf", "avi", "mpeg"})
-MIN_RATE, MAX_RATE = 8000, 48000  # a recording is read at its own rate within these
+MIN_RATE, MAX_RATE = RECORDING_RATES  # a recording is read at its own rate within these
 
 
 def read_audio(path: Path, longest: float = MAX_RECORDING_SECONDS,

@@ -28,7 +28,7 @@ import numpy as np
 
 from ..core import ipa
 from ..core.errors import SnhcError
-from ..core.limits import json_of, number
+from ..core.limits import SAMPLE_RATES, json_of, number
 from ..core.performance import Timed
 from ..core.phonetics import SILENCE, TABLE1_IPA, ipa_symbol, is_vowel
 from ..core.tokens import Pause, Sound, Token, Word, with_sounds
@@ -71,7 +71,7 @@ def load(path: Path) -> Loaded:
     except (OSError, SnhcError, KeyError, TypeError):
         raise SnhcError(f"{path} is not a Piper voice: a voice is a .onnx file with its "
                         f".onnx.json beside it ({config.name} is missing or not one)") from None
-    rate = number(rate, f"{config.name}: its sample rate", 8000, 96000, whole=True)
+    rate = number(rate, f"{config.name}: its sample rate", *SAMPLE_RATES, whole=True)
     from piper import PiperVoice
     try:
         voice = PiperVoice.load(path, config, include_alignments=True)

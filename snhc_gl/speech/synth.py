@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..core.errors import SnhcError
+from ..core.limits import MAX_RATE_WPM, MIN_RATE_WPM
 from ..core.performance import Timed, on_ms_grid
 from ..core.phonetics import SILENCE
 from ..core.tokens import Pause, Prosody, Token, Word
@@ -24,7 +25,7 @@ DEFAULT_RATE_WPM = 175
 DEFAULT_PITCH = 50
 VOICE = "en-us"
 LEAD_IN = 0.1  # seconds of silence before the first phoneme
-RATE_RANGE = (80, 450)  # words per minute espeak-ng speaks at
+RATE_RANGE = (MIN_RATE_WPM, MAX_RATE_WPM)  # words per minute espeak-ng speaks at
 
 #: Table 1 symbol -> espeak-ng en-us mnemonic (ph_english_us; reference/lipsync_peers.md §7.3).
 ESPEAK_MNEMONIC = {
@@ -137,7 +138,8 @@ def with_variant(voice: str, variant: str) -> str:
 
 def check_voice(rate_wpm: int, pitch: int) -> None:
     if not RATE_RANGE[0] <= rate_wpm <= RATE_RANGE[1]:
-        raise SnhcError(f"the speaking rate {rate_wpm} is out of range; give 80-450 words per minute")
+        raise SnhcError(f"the speaking rate {rate_wpm} is out of range; give "
+                        f"{MIN_RATE_WPM}-{MAX_RATE_WPM} words per minute")
     if not 0 <= pitch <= 100:
         raise SnhcError(f"the voice pitch {pitch} is out of range; give 0-100")
 

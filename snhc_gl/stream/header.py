@@ -9,6 +9,7 @@ import struct
 from dataclasses import dataclass
 
 from ..core.errors import SnhcError
+from ..core.limits import MAX_FPS, MIN_FPS, SAMPLE_RATES
 from .arith import CodingError
 
 MAGIC = b"SNHC"
@@ -88,9 +89,10 @@ class Header:
             raise CodingError("its expressions are not UTF-8") from None
         except SnhcError as exc:
             raise CodingError(str(exc)) from None
-        if not 1000 <= fps_milli <= 120_000:
+        if not MIN_FPS * 1000 <= fps_milli <= MAX_FPS * 1000:
             raise CodingError(f"its frame rate {fps_milli / 1000:g} fps is out of range (1-120)")
-        if not 8000 <= sample_rate <= 96000:
-            raise CodingError(f"its sample rate {sample_rate} Hz is out of range (8000-96000)")
+        low, high = SAMPLE_RATES
+        if not low <= sample_rate <= high:
+            raise CodingError(f"its sample rate {sample_rate} Hz is out of range ({low}-{high})")
         return cls(fps_milli / 1000, face_id, rate, pitch, voice.decode("ascii"), sample_rate,
                    speaker.decode("ascii"), expressions)
