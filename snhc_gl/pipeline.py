@@ -20,6 +20,7 @@ from .engine.frame_loop import Played, Stage, play
 from .engine.performances import MAX_SEED, Recording, parts, prepare
 from .engine.request import (SayOptions, check_fps, check_targets, stage_of, stream_header,
                              voiced)
+from .engine.streamed import StreamTap
 from .engine.take import frames as frames_of, take_of
 from .face.model import Face
 from .face.sources import load_face
@@ -45,15 +46,19 @@ def performances(source: str | Recording, opts: SayOptions) -> Iterator[Performa
 
 
 def _play(perfs: Iterable[Performance], fps: float, stage: Stage, targets: Targets,
-          progress=None, text: str | None = None) -> Played:
+          progress=None, text: str | None = None, tap: StreamTap | None = None) -> Played:
     """Play performances one after another as one take: their audio written to a scratch
-    WAV as each is prepared, their frames sampled as they are drawn."""
+    WAV as each is prepared, their frames sampled as they are drawn; `tap`: the stream of
+    the same performances, written with the other outputs."""
     cues = bool(targets.exports())  # what the cue exports need: the text, the sound's name
+    if tap is not None:
+        perfs = tap.through(perfs)
     with tempfile.TemporaryDirectory() as scratch:
         take, placed = take_of(perfs, fps, Path(scratch) / "speech.wav",
                                text if cues else None,
                                str(targets.wav or targets.output or "") if cues else "")
-        return play(frames_of(placed, fps), stage, take, targets, progress)
+        return play(frames_of(placed, fps), stage, take, targets, progress,
+                    () if tap is None else (tap.sink,))
 
 
 def say(source: str | Recording, opts: SayOptions, progress=None) -> Played:
@@ -65,7 +70,8 @@ def say(source: str | Recording, opts: SayOptions, progress=None) -> Played:
     stage = stage_of(opts.look)
     opts = voiced(opts, stage.face)
     text = (source.transcript or "") if isinstance(source, Recording) else source
-    return _play(performances(source, opts), opts.fps, stage, opts.targets, progress, text)
+    tap = opts.targets.stream and StreamTap(opts.targets.stream, stage.face, opts)
+    return _play(performances(source, opts), opts.fps, stage, opts.targets, progress, text, tap)
 
 
 @dataclass(frozen=True)
@@ -90,16 +96,12 @@ def encode(source: str | Recording, opts: SayOptions,
     opts = voiced(opts, face)
     perfs = ([prepare(source.as_utterance(), opts.seed, opts.voice, opts.gestures)]
              if isinstance(source, Recording) else performances(source, opts))
-    writer = StreamWriter(stream_header(face, opts, perfs[0] if isinstance(perfs, list)
-                                        else None))
-    data, seconds = bytearray(), 0.0
-    for perf in perfs:
-        data += writer.utterance(perf)
-        seconds += perf.duration
-    data += writer.end()
+    tap = StreamTap(target, face, opts)
+    seconds = sum(perf.duration for perf in tap.through(perfs))
+    data = tap.stream()
     if target is not None:
-        write_bytes(Path(target), bytes(data))
-    return bytes(data), EncodeResult(len(data), seconds, writer.cost)
+        write_bytes(Path(target), data)
+    return data, EncodeResult(len(data), seconds, tap.writer.cost)
 
 
 def check_stream_face(header: Header, face: Face, opts: SayOptions) -> None:

@@ -2,6 +2,7 @@
 
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -300,3 +301,28 @@ def test_a_bad_moho_track_is_one_line(tmp_path, capsys, text, what):
     assert main(["render", str(tmp_path / "bad.dat"), "--trace", str(tmp_path / "t.json")]) == 2
     err = capsys.readouterr().err
     assert what in err and len(err.strip().splitlines()) == 1
+
+
+def test_say_writes_the_stream_encode_writes_from_the_same_voice(tmp_path, monkeypatch):
+    from snhc_gl.speech import espeak
+    said, real = [], espeak.synthesize
+    monkeypatch.setattr(espeak, "synthesize", lambda *a, **k: said.append(a) or real(*a, **k))
+    assert main(["say", "[joy] One voice, two files.", "--wav", str(tmp_path / "a.wav"),
+                 "--stream", str(tmp_path / "a.snhc")]) == 0
+    assert len(said) == 1  # spoken once: the stream is made from the performance drawn
+    assert main(["encode", "[joy] One voice, two files.", "-o", str(tmp_path / "b.snhc")]) == 0
+    assert (tmp_path / "a.snhc").read_bytes() == (tmp_path / "b.snhc").read_bytes()
+
+
+def test_subtitles_are_the_written_words_once_each_escaped(tmp_path):
+    text = "At 7:30 pm --> home, and 1,250 dogs & cats."
+    assert main(["say", text, "--wav", str(tmp_path / "a.wav"), "--subtitles",
+                 str(tmp_path / "a.vtt")]) == 0
+    vtt = (tmp_path / "a.vtt").read_text().splitlines()
+    assert vtt[0] == "WEBVTT" and len(vtt) == 7  # two cues: 7 words, then 1
+    assert vtt[3] == "At 7:30 pm --&gt; home, and 1,250 dogs &amp;" and vtt[6] == "cats."
+    assert re.fullmatch(r"00:00:00\.\d{3} --> 00:00:0\d\.\d{3}", vtt[2])
+    assert main(["say", text, "--wav", str(tmp_path / "b.wav"), "--subtitles",
+                 str(tmp_path / "b.srt")]) == 0
+    srt = (tmp_path / "b.srt").read_text().splitlines()
+    assert srt[0] == "1" and "," in srt[1] and srt[2] == "At 7:30 pm -> home, and 1,250 dogs &"

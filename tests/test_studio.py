@@ -128,8 +128,7 @@ def test_a_typed_sentence_renders_plays_and_equals_say(server, browser, tmp_path
     page.wait_for_function("() => document.querySelector('#clips video').currentTime > 0.3",
                            timeout=20_000)
     names = item.locator(".downloads a").all_inner_texts()
-    assert {"subtitles.vtt", "talk.snhc"} <= set(names) and any(n.endswith(".mp4")
-                                                                  for n in names)
+    assert {n.rpartition(".")[2] for n in names} >= {"mp4", "vtt", "snhc", "jsonl", "json"}
     with page.expect_download() as download:
         item.locator(".downloads a", has_text=".mp4").click()
     studio_mp4 = tmp_path / "studio.mp4"
@@ -267,7 +266,7 @@ def test_an_expressions_file_joins_the_list_and_draws_its_expressions(server, br
               if href.endswith(".json")]
     frames = next(t for t in traces if "frames" in t)["frames"]
     assert {f["expression_select"] for f in frames} == {10}  # smug, the library's 10th
-    talk = next(href for href in links if href.endswith("talk.snhc"))  # the stream has it too
+    talk = next(href for href in links if href.endswith(".snhc"))  # the stream has it too
     from snhc_gl.stream import session
     (head, said), = session.read_all(page.request.get(server.url + talk.lstrip("/")).body())[0]
     assert "smug" in head.library().names

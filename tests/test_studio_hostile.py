@@ -19,7 +19,6 @@ from test_studio import ARGS, CHROMIUM, FIXTURES, Server, free_port, ready  # no
 
 from snhc_gl.app import studio, studio_gate, studio_jobs  # noqa: E402
 from snhc_gl.app.studio_store import EXPIRE_SECONDS, Store  # noqa: E402
-from snhc_gl.outputs.subtitles import webvtt  # noqa: E402
 
 pytestmark = pytest.mark.cluster  # a studio server: its scheduler and workers
 
@@ -242,7 +241,7 @@ def test_a_full_disk_fails_the_clip_and_frees_its_place(tmp_path, monkeypatch):
     monkeypatch.setattr(renders, "_render", full)
     clip = studio_jobs.Clip("abcdef012345", "me", "hello")
     renders.clips[clip.id] = clip
-    renders._run(clip, None, None)
+    renders._run(clip, None)
     assert clip.state == "failed" and "disk is full" in clip.error
     assert renders.active("me") == 0
 
@@ -278,15 +277,20 @@ def test_a_voice_is_only_one_of_the_studios_never_a_path(server):
 
 # ---- 9: what the clip's files say ------------------------------------------------------------
 
-def test_subtitles_show_a_written_number_once_and_escape_cue_markup():
-    text = "At 7:30 pm --> home."
-    spoken = [("At", 0), ("seven", 3), ("thirty", 3), ("p", 8), ("m", 8), ("home", 15)]
-    marks = [{"type": "word", "value": w, "start": b, "time": 100 * k}
-             for k, (w, b) in enumerate(spoken)]
-    vtt = webvtt(marks, text, 1.0)
-    cue = vtt.splitlines()[3]
-    assert cue == "At 7:30 pm --&gt; home.", vtt
-    assert vtt.count("-->") == 1
+def test_a_studio_clip_is_synthesised_once_for_all_its_files(monkeypatch):
+    from snhc_gl.app import batch, jobs
+    from snhc_gl.speech import espeak
+    row = studio._row({"text": "One render for every file.", "expression": "joy"}, {}, "me")
+    job = jobs.job_of(row, Path("the request"))
+    said = []
+    real = espeak.synthesize
+    monkeypatch.setattr(espeak, "synthesize", lambda *a, **k: said.append(a) or real(*a, **k))
+    got = batch.render_job(job.text, job.request, job.outputs, {})
+    assert len(said) == 1  # the video, trace, marks, cues, subtitles and stream: one voice
+    assert {name.rpartition(".")[2] for name in got["files"]} == {
+        "mp4", "json", "jsonl", "vtt", "snhc"}
+    vtt = next(data for name, data in got["files"].items() if name.endswith(".vtt")).decode()
+    assert "One render for every file." in vtt
 
 
 # ---- a real page on another origin, and a rebinding host name ---------------------------------

@@ -235,7 +235,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     dec = sub.add_parser("decode", help="render an SNHC parameter stream (.snhc) as the "
                                         "sender would have")
-    dec.add_argument("stream", help="the .snhc file ('-' reads stdin)")
+    dec.add_argument("talk", metavar="STREAM", help="the .snhc file ('-' reads stdin)")
     dec.add_argument("--preview", action="store_true", help="play it in the preview window")
     _face_arguments(dec)
     _output_arguments(dec)
@@ -385,7 +385,7 @@ def options_of(args: argparse.Namespace, with_outputs: bool = True) -> SayOption
                          arg("background"), _place(arg("place")), arg("transparent", False),
                          arg("on_twos", False), arg("exaggerate", 1.0))
     if with_outputs:
-        reads = ("file", "face", "background", "stream", "audio", "fapfile", "expressions")
+        reads = ("file", "face", "background", "talk", "audio", "fapfile", "expressions")
         parts["targets"] = Targets(**{field: arg(field) for field in OUTPUTS},
                                    fap_fps=arg("fap_fps"),
                                    keep=tuple(Path(arg(n)) for n in reads

@@ -62,11 +62,11 @@ def cmd_decode(args: argparse.Namespace) -> int:
         raise SnhcError("decode needs an output: -o OUT.mp4, --frames DIR, --wav, --trace "
                         "or --preview")
     try:
-        with (open(args.stream, "rb") if args.stream != "-"
+        with (open(args.talk, "rb") if args.talk != "-"
               else contextlib.nullcontext(sys.stdin.buffer)) as f:  # stdin stays open
             data = f.read(MAX_STREAM_BYTES + 1)  # read_all refuses more; never all of a 2 GB file
     except OSError as exc:
-        raise SnhcError(f"cannot read the stream {args.stream}: {exc.strerror}") from None
+        raise SnhcError(f"cannot read the stream {args.talk}: {exc.strerror}") from None
     opts = options_of(args)
     if args.preview:
         from .preview import play_stream

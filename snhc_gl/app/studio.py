@@ -9,7 +9,8 @@ JavaScript, nothing fetched from elsewhere); it talks to this server's JSON API:
 * POST /api/clips (the request as a jobs line's fields, a recording and an expressions file
   optional): a render job on the batch engine (studio_jobs.py); GET /api/clips: this
   visit's; GET /api/clips/ID/events: its progress as server-sent events; GET
-  /files/ID/NAME: its files (MP4, trace, cues, subtitles, the .snhc stream).
+  /files/ID/NAME: its files (MP4, trace, cues, speech marks, subtitles, the .snhc stream:
+  all written by the one render, from one performance).
 
 Safe by default, against the user's other web pages too (studio_gate.py: Host, Origin, a
 signed session per visit, bounded bodies and connections): it listens on loopback; on any
@@ -32,7 +33,6 @@ from pathlib import Path
 
 from ..core import limits
 from ..core.errors import SnhcError
-from ..outputs.subtitles import webvtt
 from ..face.character import PREFIX, bundled
 from . import studio_jobs
 from .studio_gate import BODY_BYTES, MAX_CONNECTIONS, Gate, Refused, loopback, slow_protocol
@@ -218,7 +218,7 @@ def make_app(state: Path, client, gate: Gate):
         if job.error:
             return error(job.error.removeprefix("the request line 1: "))
         clip = Clip(job.id, visitor, row.get("text", ""), planned=planned)
-        renders.start(clip, job, _extras(row, job))
+        renders.start(clip, job)
         return JSONResponse({"clip": clip.id})
 
     async def list_clips(request: Request) -> Response:
@@ -283,7 +283,8 @@ def _row(form, faces: dict, visitor: str) -> dict:
     face, character or voice that is not this visit's or this studio's."""
     row = {k: str(form[k]) for k in FIELDS if form.get(k) not in (None, "")}
     row["expression"] = f"{form.get('expression', 'neutral')}:{form.get('intensity', 10)}"
-    row.update(id=secrets.token_hex(6), trace=True, cues="json", speech_marks=True)
+    row.update(id=secrets.token_hex(6), trace=True, cues="json", speech_marks=True,
+               subtitles=True, stream=True)  # all from the one render
     text = str(form.get("text", "")).strip()
     if len(text) > MAX_TEXT:
         raise SnhcError(f"the text has {len(text):,} characters; the studio speaks at most "
@@ -327,32 +328,6 @@ def _sheets(model: Path, folder: Path, store: Store) -> None:
     finally:
         shutil.rmtree(made, ignore_errors=True)  # renamed: nothing is left there
     store.record(folder)
-
-
-def _extras(row: dict, job) -> callable:
-    """What the server adds to a finished clip: WebVTT subtitles from the speech marks'
-    words, and the clip as a parameter stream (`snhc-gl encode` of the same request, with
-    its expressions)."""
-    def after(clip: Clip, folder: Path) -> list[str]:
-        from .. import pipeline
-        from ..core.expression_library import using
-        from ..core.files import write_bytes
-        marks = [json.loads(line) for line in (folder / job.outputs["speech_marks"])
-                 .read_text(encoding="utf-8").splitlines()]
-        trace = json.loads((folder / job.outputs["trace"]).read_text(encoding="utf-8"))
-        end = max((p["end"] for p in trace["phonemes"] if p["word"]), default=0.0)
-        write_bytes(folder / "subtitles.vtt", webvtt(marks, job.text or "", end).encode())
-        made = ["subtitles.vtt"]
-        if "audio" not in row:
-            try:
-                with using(studio_jobs.jobs.library_of(
-                        {k: Path(v) for k, v in row.items() if k == "expressions"})):
-                    pipeline.encode(job.text, job.request, folder / "talk.snhc")
-                made.append("talk.snhc")
-            except SnhcError:
-                pass
-        return made
-    return after
 
 
 def _shown(clip: Clip) -> dict:

@@ -175,18 +175,17 @@ class Renders:
             raise SnhcError(result["error"])
         return result
 
-    def start(self, clip: Clip, job: jobs.Job, after=None) -> None:
-        """Render the job in a thread of its own (it waits on the cluster); `after(clip,
-        folder)` adds what the server makes from the files (subtitles, the stream)."""
+    def start(self, clip: Clip, job: jobs.Job) -> None:
+        """Render the job in a thread of its own (it waits on the cluster)."""
         with self.lock:
             self.clips[clip.id] = clip
         self.store.record(self.folder / clip.id, 0)
         self._save(clip)
-        threading.Thread(target=self._run, args=(clip, job, after), daemon=True).start()
+        threading.Thread(target=self._run, args=(clip, job), daemon=True).start()
 
-    def _run(self, clip: Clip, job: jobs.Job, after) -> None:
+    def _run(self, clip: Clip, job: jobs.Job) -> None:
         try:
-            self._render(clip, job, after)
+            self._render(clip, job)
         except (Refused, SnhcError) as exc:  # the store is full
             clip.files, clip.state, clip.error = [], "failed", str(exc)
         except OSError as exc:  # its files could not be saved
@@ -201,7 +200,7 @@ class Renders:
             self._save(clip)
             self.store.record(self.folder / clip.id)
 
-    def _render(self, clip: Clip, job: jobs.Job, after) -> None:
+    def _render(self, clip: Clip, job: jobs.Job) -> None:
         from distributed import Queue
         key = f"snhc-studio-{clip.id}"
         queue = Queue(key, client=self.client)
@@ -225,10 +224,7 @@ class Renders:
         self.store.room(sum(map(len, result["files"].values())))
         for name, data in result["files"].items():
             write_bytes(here / name, data)
-        files = list(result["files"])
-        if after is not None:
-            files += after(clip, here)
-        clip.files, clip.done, clip.state = files, clip.total, "done"
+        clip.files, clip.done, clip.state = list(result["files"]), clip.total, "done"
 
     def _save(self, clip: Clip) -> None:
         try:

@@ -10,6 +10,7 @@ points in output pixels; all outputs are published together when every sink has 
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, replace
@@ -66,10 +67,10 @@ class Played:
 
 
 def play(frames: Iterable[animate.Frame], stage: Stage, take: Take, targets: Targets,
-         progress: Progress | None = None) -> Played:
+         progress: Progress | None = None, also=()) -> Played:
     """Draw `frames` (take.frame_count of them, sampled as they are drawn) into the sinks
-    `targets` names; nothing is published unless every frame was drawn and every sink
-    finished."""
+    `targets` names, and those `also` makes (each a function of the run's Outputs: the
+    stream); nothing is published unless every frame was drawn and every sink finished."""
     started = time.perf_counter()
     frames = styled(frames, stage)
     renderer = stage.make()
@@ -77,7 +78,8 @@ def play(frames: Iterable[animate.Frame], stage: Stage, take: Take, targets: Tar
         with Outputs((*targets.keep, stage.face.photo)) as outputs:
             sinks: list = []
             try:
-                for sink in sinks_for(targets, outputs, stage, take):
+                for sink in itertools.chain(sinks_for(targets, outputs, stage, take),
+                                            (make(outputs) for make in also)):
                     sinks.append(sink)  # one at a time: a sink that fails to open aborts the rest
                 for sink in sinks:
                     sink.start(renderer.placement)

@@ -8,6 +8,8 @@
   times in ms from the audio's start, words with byte offsets into the input text.
 * The 15 Oculus/OpenXR visemes per frame (`.csv`): the weight of each in every frame, from
   the frame's FAP 1 (viseme_select1, viseme_select2, viseme_blend).
+* Subtitles (`.vtt` WebVTT, `.srt` SubRip): the words as the text writes them, about seven
+  a cue, timed by the same word events as the speech marks.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import csv
 import io
 import json
 import math
+import re
 from dataclasses import dataclass, field
 
 from ..animation import mouth_shapes, sampling
@@ -73,12 +76,10 @@ def moho_dat(cues: Cues) -> str:
     return "\n".join(lines) + "\n"
 
 
-def polly_speech_marks(cues: Cues) -> str:
-    """Word events (with byte offsets of the written word in the text), `ssml` events (a
-    mark's name where it is in the text) and viseme events."""
-    text_bytes = cues.text.encode("utf-8")
-    cursor = 0
-    events = []
+def _words(cues: Cues) -> list[tuple[float, int, int, str]]:
+    """(start, byte offset, end offset, written form) of each spoken word, found in the text
+    in order (a word not found there is placed, empty, where the last one ended)."""
+    text_bytes, cursor, out = cues.text.encode("utf-8"), 0, []
     for word, written, start in cues.words:
         needle = (written or word).encode("utf-8")
         at = text_bytes.lower().find(needle.lower(), cursor)
@@ -87,8 +88,16 @@ def polly_speech_marks(cues: Cues) -> str:
         else:
             end = at + len(needle)
             cursor = end
-        events.append((start, 0, {"time": round(start * 1000), "type": "word", "start": at,
-                                  "end": end, "value": written or word}))
+        out.append((start, at, end, written or word))
+    return out
+
+
+def polly_speech_marks(cues: Cues) -> str:
+    """Word events (with byte offsets of the written word in the text), `ssml` events (a
+    mark's name where it is in the text) and viseme events."""
+    text_bytes = cues.text.encode("utf-8")
+    events = [(start, 0, {"time": round(start * 1000), "type": "word", "start": at,
+                          "end": end, "value": value}) for start, at, end, value in _words(cues)]
     cursor = 0
     for name, time in cues.marks:  # Polly's "ssml" events: <mark>s (and inline tags)
         needle = name.encode("utf-8")
@@ -123,12 +132,59 @@ def oculus_csv(cues: Cues) -> str:
     return buf.getvalue()
 
 
+MARKUP = re.compile(r"<[^>]*>|\[[^\]]*\]")  # SSML tags, inline tags: not shown in subtitles
+WORDS_A_CUE = 7
+
+
+def _subtitles(cues: Cues) -> list[tuple[float, float, str]]:
+    """(start, end, text) of each cue: about WORDS_A_CUE words, each as the text writes it
+    with the punctuation after it (tags and SSML markup left out; the words one written
+    word is spoken as, "7:30" as two, shown once), until the next cue or the last phoneme."""
+    data, spoken = cues.text.encode("utf-8"), []
+    for word in _words(cues):  # a word not found after the last is the last one's ("7:30")
+        if not spoken or word[1] != word[2]:
+            spoken.append(word)
+    words = []
+    for k, (start, at, _, value) in enumerate(spoken):
+        upto = spoken[k + 1][1] if k + 1 < len(spoken) else len(data)
+        written = " ".join(MARKUP.sub("", data[at:upto].decode("utf-8", "replace")).split())
+        words.append((written or value, start))
+    end = max((e for sym, _, e in cues.phonemes if sym != SILENCE), default=0.0)
+    return [(words[k][1], words[k + WORDS_A_CUE][1] if k + WORDS_A_CUE < len(words) else end,
+             " ".join(w for w, _ in words[k:k + WORDS_A_CUE]))
+            for k in range(0, len(words), WORDS_A_CUE)]
+
+
+def _stamp(t: float, comma: bool = False) -> str:
+    ms = round(t * 1000)
+    return f"{ms // 3_600_000:02d}:{ms // 60_000 % 60:02d}:{ms // 1000 % 60:02d}" + \
+        f"{',' if comma else '.'}{ms % 1000:03d}"
+
+
+def webvtt(cues: Cues) -> str:
+    """WebVTT: &, < and > escaped in the text (so no "-->" ends a cue)."""
+    out = ["WEBVTT", ""]
+    for start, end, text in _subtitles(cues):
+        text = text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+        out += [f"{_stamp(start)} --> {_stamp(end)}", text, ""]
+    return "\n".join(out)
+
+
+def srt(cues: Cues) -> str:
+    """SubRip: numbered cues, times with a comma."""
+    out = []
+    for k, (start, end, text) in enumerate(_subtitles(cues), 1):
+        out += [str(k), f"{_stamp(start, True)} --> {_stamp(end, True)}",
+                text.replace("-->", "->"), ""]
+    return "\n".join(out)
+
+
 #: The one registry of exports: file ending -> writer.
 EXPORTERS = {".tsv": rhubarb_tsv, ".json": rhubarb_json, ".dat": moho_dat,
-             ".jsonl": polly_speech_marks, ".csv": oculus_csv}
+             ".jsonl": polly_speech_marks, ".csv": oculus_csv, ".vtt": webvtt, ".srt": srt}
 #: Each export option (sinks.Targets) and the endings it writes.
 OPTIONS = {"cues": (".tsv", ".json", ".dat"), "speech_marks": (".jsonl",),
-           "visemes": (".csv",)}
+           "visemes": (".csv",), "subtitles": (".vtt", ".srt")}
 
 
 def render(cues: Cues, ending: str) -> str:

@@ -93,6 +93,10 @@ OUTPUT_KINDS = (
                "events): OUT.jsonl", "{id}.marks.jsonl"),
     OutputKind("visemes", "--visemes", "per-frame weights of the 15 Oculus/OpenXR visemes: "
                "OUT.csv", "{id}.visemes.csv"),
+    OutputKind("subtitles", "--subtitles", "subtitles, the words as the text writes them: "
+               "OUT.vtt (WebVTT) or OUT.srt", "{id}.vtt"),
+    OutputKind("stream", "--stream", "also write the clip as a parameter stream, OUT.snhc "
+               "(what encode writes, from the same performance)", "{id}.snhc"),
 )
 OUTPUTS = {kind.field: kind for kind in OUTPUT_KINDS}
 
@@ -110,6 +114,8 @@ class Targets:
     cues: Path | None = None  # Rhubarb cues: .tsv, .json or .dat
     speech_marks: Path | None = None  # Amazon Polly speech marks: .jsonl
     visemes: Path | None = None  # Oculus/OpenXR viseme weights per frame: .csv
+    subtitles: Path | None = None  # the words as the text writes them: .vtt or .srt
+    stream: Path | None = None  # the parameter stream of the same performances: .snhc
     keep: tuple[Path, ...] = ()  # the files the run reads: no output may replace one
 
     def exports(self) -> list[tuple[Path, tuple[str, ...]]]:

@@ -48,10 +48,11 @@ function show(clip) {
     const video = item.querySelector("video");
     const mp4 = Object.keys(clip.files).find((n) => n.endsWith(".mp4"));
     video.src = clip.files[mp4];
-    if (clip.files["subtitles.vtt"]) {
+    const vtt = Object.keys(clip.files).find((n) => n.endsWith(".vtt"));
+    if (vtt) {
       const track = document.createElement("track");
       Object.assign(track, { kind: "subtitles", srclang: "en", label: "words",
-                             src: clip.files["subtitles.vtt"], default: true });
+                             src: clip.files[vtt], default: true });
       video.append(track);
     }
     video.hidden = false;
