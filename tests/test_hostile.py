@@ -142,7 +142,7 @@ def test_a_peer_that_is_not_a_scheduler_is_one_line_within_the_deadline(
     server, address = _server(behaviour)
     t = time.monotonic()
     with pytest.raises(SnhcError, match=message):
-        with batch._engine(None, address, False):
+        with batch.cluster(None, address, False):
             pass
     assert time.monotonic() - t < 10
     server.close()

@@ -52,8 +52,8 @@ def test_a_header_nested_30000_deep_is_refused_not_a_recursion(good):
 def test_a_stream_naming_a_voice_file_is_refused(good):
     for speaker in ("piper:/tmp/x/evil.onnx", "piper:../../evil", "piper:evil.onnx"):
         with pytest.raises(CodingError, match="never names a file"):
-            header.Header.unpack(replace(good[0], speaker=speaker).pack())
-    assert header.Header.unpack(replace(good[0], speaker="espeak:Mr serious").pack())
+            header.Header.unpack(replace(good[0], voice=speaker).pack())
+    assert header.Header.unpack(replace(good[0], voice="espeak:Mr serious").pack())
 
 
 def test_any_packet_that_breaks_the_decoder_is_refused_with_a_warning(good, caplog):

@@ -181,7 +181,7 @@ def test_the_stream_carries_a_language_losslessly(code, ten):
     opts = SayOptions(voice=Voice(language=code))
     data, _ = pipeline.encode(TEN[code][0], opts, None)
     (header, got), = read_all(data)[0]
-    assert header.voice == ten[code].language and header.ipa
+    assert header.language == ten[code].language and header.ipa
     back = prepare((header, got))
     assert back.timeline == ten[code].timeline and back.language == ten[code].language
     assert (back.audio == ten[code].audio).all()  # the same samples, spoken again

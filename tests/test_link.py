@@ -379,7 +379,7 @@ def test_an_utterance_for_another_face_is_skipped_not_fatal(stream, tmp_path, ca
     from snhc_gl.stream.header import Header
     header = Header.unpack(PacketReader().feed(stream[0])[0].payload)
     writer = session.StreamWriter(Header(header.fps, b"\x00" * 8, header.rate_wpm,
-                                         header.pitch, header.voice, header.sample_rate))
+                                         header.pitch, header.language, header.sample_rate))
     foreign = writer.header_packet() + writer.utterance(
         pipeline.perform(LINES[0], SayOptions()))
     ours, theirs = socket.socketpair()

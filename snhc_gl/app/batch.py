@@ -54,7 +54,7 @@ def render_job(text: str | None, request: SayOptions, outputs: dict[str, str],
     from ..engine.performances import Recording
     from .. import pipeline
     t = time.perf_counter()
-    with tempfile.TemporaryDirectory(prefix="snhc-gl-job-", dir=_scratch()) as scratch:
+    with tempfile.TemporaryDirectory(prefix="snhc-gl-job-", dir=scratch_folder()) as scratch:
         here = {key: _materialised(sha, bundle) for key, (sha, bundle) in files.items()}
         look = replace(request.look, face=here.get("face", request.look.face),
                        background=here.get("background", request.look.background))
@@ -72,7 +72,7 @@ def render_job(text: str | None, request: SayOptions, outputs: dict[str, str],
             "audio_seconds": result.audio_seconds}
 
 
-def _scratch() -> str:
+def scratch_folder() -> str:
     """Where this process keeps a job's files: its Dask worker's own folder (which the
     worker, or for a local cluster the client, removes), else the temporary folder."""
     try:
@@ -92,7 +92,7 @@ def _materialised(sha: str, bundle: list[tuple[str, bytes]]) -> Path:
         if jobs.digest(bundle) != sha:
             raise SnhcError("a file of the job arrived damaged (its digest differs); run the "
                             "batch again")
-        folder = Path(tempfile.mkdtemp(prefix="snhc-gl-batch-", dir=_scratch()))
+        folder = Path(tempfile.mkdtemp(prefix="snhc-gl-batch-", dir=scratch_folder()))
         for name, data in bundle:
             (folder / name).parent.mkdir(parents=True, exist_ok=True)  # a character's mouths/
             (folder / name).write_bytes(data)
@@ -136,7 +136,7 @@ def run(jobs: list[Job], folder: Path, workers: int | None = None,
     started = time.perf_counter()
     # the folder is made once there is a cluster to render into: a scheduler that does not
     # answer leaves nothing behind
-    with _engine(workers, address, dashboard) if todo else contextlib.nullcontext() as client:
+    with cluster(workers, address, dashboard) if todo else contextlib.nullcontext() as client:
         summary.startup = time.perf_counter() - started
         folder.mkdir(parents=True, exist_ok=True)
         total = len(todo) + len(refused)  # the jobs this run finishes, skipped ones not
@@ -150,7 +150,7 @@ def run(jobs: list[Job], folder: Path, workers: int | None = None,
             if dashboard:
                 announce(f"dashboard: {client.dashboard_link}")
             futures = {client.submit(render_job, job.text, job.request, job.outputs,
-                                     _scattered(client, job), key=f"snhc-{job.id}-{job.digest}",
+                                     scattered(client, job), key=f"snhc-{job.id}-{job.digest}",
                                      retries=1, pure=False): job for job in todo}
             for future in as_completed(futures):
                 job = futures[future]
@@ -178,7 +178,7 @@ class Stopped(KeyboardInterrupt):
                         "same command again renders the rest")
 
 
-def _scattered(client, job: Job) -> dict:
+def scattered(client, job: Job) -> dict:
     """The job's files on the cluster: each Bundle sent once (then its bytes let go), its
     future handed to every job that reads it."""
     out = {}
@@ -218,7 +218,7 @@ def scheduler_address(text: str) -> str:
 
 
 @contextlib.contextmanager
-def _engine(workers: int | None, address: str | None, dashboard: bool):
+def cluster(workers: int | None, address: str | None, dashboard: bool):
     """A client of a new LocalCluster (its workers' files in one private folder, removed
     when it closes), or of the scheduler at `address` (one line if it does not answer as a
     Dask scheduler within CONNECT_SECONDS)."""

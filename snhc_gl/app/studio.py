@@ -348,7 +348,7 @@ def serve(host: str, port: int, state: Path, workers: int | None, scheduler: str
     address = None if scheduler is None else studio_jobs.batch.scheduler_address(scheduler)
     state = Path(state)
     state.mkdir(parents=True, exist_ok=True)
-    with studio_jobs.batch._engine(workers, address, False) as client:
+    with studio_jobs.batch.cluster(workers, address, False) as client:
         app = make_app(state, client, Gate(state, host, port, token))
         where = f"http://{host}:{port}/" + (f"?token={token}" if token is not None else "")
         announce(f"snhc-gl studio: {where}" + ("" if token is None else

@@ -96,7 +96,7 @@ def fit_on_worker(data: bytes, index: int, name: str) -> dict:
     back as bytes; or the error line."""
     from ..face.overlay import draw_fit
     from ..face.sources import fit_face
-    with tempfile.TemporaryDirectory(prefix="snhc-gl-fit-", dir=batch._scratch()) as here:
+    with tempfile.TemporaryDirectory(prefix="snhc-gl-fit-", dir=batch.scratch_folder()) as here:
         photo = Path(here) / name
         photo.write_bytes(data)
         warnings: list[str] = []
@@ -205,7 +205,7 @@ class Renders:
         key = f"snhc-studio-{clip.id}"
         queue = Queue(key, client=self.client)
         future = self.client.submit(render_with_progress, key, job.text, job.request,
-                                    job.outputs, batch._scattered(self.client, job), key=key,
+                                    job.outputs, batch.scattered(self.client, job), key=key,
                                     retries=1, pure=False)
         while not future.done():
             news = queue.get(batch=True)  # what has come, without waiting

@@ -218,13 +218,13 @@ def _from_stream(header: Header, u: Performance) -> Performance:
     if header.recorded:
         return u  # its own audio came with it (stream.session)
     try:
-        lang = languages.find(header.voice)
+        lang = languages.find(header.language)
     except SnhcError:
         lang = None
     if lang is None:
-        raise SnhcError(f"the stream's language {header.voice!r} is not one of this "
+        raise SnhcError(f"the stream's language {header.language!r} is not one of this "
                         "snhc-gl's (snhc-gl languages lists them)")
-    name = _voice_here(header.speaker, lang, header.sample_rate)
+    name = _voice_here(header.voice, lang, header.sample_rate)
     _, spoken = speak(u.tokens, lang, header.rate_wpm, header.pitch, name)
     samples = spoken.samples
     if spoken.sample_rate != header.sample_rate:  # another voice, at its own rate
@@ -236,7 +236,7 @@ def _from_stream(header: Header, u: Performance) -> Performance:
     gestures = u.gestures if u.gestures.loudness is not None else replace(
         u.gestures, loudness=loudness_of(u.timeline, samples, header.sample_rate))
     return Performance(u.seed, u.tokens, u.timeline, gestures, u.samples,
-                       header.sample_rate, u.timing, samples, lang.code, header.speaker)
+                       header.sample_rate, u.timing, samples, lang.code, header.voice)
 
 
 def _voice_here(name: str, lang: languages.Language, rate: int) -> str:

@@ -21,7 +21,7 @@ FORMAT_VERSION = 3  # 2: head gestures, saccades, sway and gaze; 3: prosody, bre
 #: A voice as a stream names it (voices.canonical): kind:NAME, never a path, so a sender
 #: cannot make a receiver load a file of its choosing; the receiver looks NAME up among its
 #: own installed voices.
-SPEAKER = re.compile(r"([a-z]{1,16}:[A-Za-z0-9_][A-Za-z0-9_ +-]{0,63})?")
+VOICE = re.compile(r"([a-z]{1,16}:[A-Za-z0-9_][A-Za-z0-9_ +-]{0,63})?")
 
 
 @dataclass(frozen=True)
@@ -32,9 +32,9 @@ class Header:
     face_id: bytes  # 8 bytes: Face.identity of the face the sender rendered
     rate_wpm: int
     pitch: int
-    voice: str  # the language (espeak-ng's code); RECORDED: the audio travels in the stream
+    language: str  # espeak-ng's code; RECORDED: the audio travels in the stream
     sample_rate: int
-    speaker: str = ""  # who speaks it (speech/voices.py's canonical name; "": espeak-ng's)
+    voice: str = ""  # who speaks it (speech/voices.py's canonical name; "": espeak-ng's)
     expressions: str = ""  # a library other than the built-in one (expression_library JSON)
 
     def library(self):
@@ -44,19 +44,19 @@ class Header:
 
     @property
     def recorded(self) -> bool:
-        return self.voice == RECORDED
+        return self.language == RECORDED
 
     @property
     def ipa(self) -> bool:
         """Whether its phonemes are IPA (a language other than US English)."""
-        return self.voice not in (RECORDED, US_ENGLISH)
+        return self.language not in (RECORDED, US_ENGLISH)
 
     def pack(self) -> bytes:
-        voice, speaker = self.voice.encode("ascii"), self.speaker.encode("ascii")
+        language, voice = self.language.encode("ascii"), self.voice.encode("ascii")
         library = self.expressions.encode("utf-8")
         return (MAGIC + struct.pack(">BIIHB", FORMAT_VERSION, round(self.fps * 1000),
                                     self.sample_rate, self.rate_wpm, self.pitch)
-                + self.face_id + bytes([len(voice)]) + voice + bytes([len(speaker)]) + speaker
+                + self.face_id + bytes([len(language)]) + language + bytes([len(voice)]) + voice
                 + struct.pack(">H", len(library)) + library)
 
     @classmethod
@@ -68,17 +68,17 @@ class Header:
                               f"is not supported (this snhc-gl reads version {FORMAT_VERSION})")
         _, fps_milli, sample_rate, rate, pitch = struct.unpack(">BIIHB", data[4:16])
         face_id, n = data[16:24], data[24]
-        voice = data[25:25 + n]
+        language = data[25:25 + n]
         m = data[25 + n] if len(data) > 25 + n else -1
-        speaker = data[26 + n:26 + n + m]
+        voice = data[26 + n:26 + n + m]
         at = 26 + n + m
         k = struct.unpack(">H", data[at:at + 2])[0] if len(data) >= at + 2 else -1
         library = data[at + 2:at + 2 + k]
-        if len(voice) != n or m < 0 or k < 0 or len(data) != at + 2 + k \
-                or not voice.isascii() or not speaker.isascii():
+        if len(language) != n or m < 0 or k < 0 or len(data) != at + 2 + k \
+                or not language.isascii() or not voice.isascii():
             raise CodingError("malformed stream header")
-        if not SPEAKER.fullmatch(speaker.decode("ascii")):
-            raise CodingError(f"its voice {speaker[:40].decode('ascii')!r} is not a voice's "
+        if not VOICE.fullmatch(voice.decode("ascii")):
+            raise CodingError(f"its voice {voice[:40].decode('ascii')!r} is not a voice's "
                               "name (kind:NAME; a stream never names a file)")
         try:
             expressions = library.decode("utf-8")
@@ -94,5 +94,5 @@ class Header:
         low, high = SAMPLE_RATES
         if not low <= sample_rate <= high:
             raise CodingError(f"its sample rate {sample_rate} Hz is out of range ({low}-{high})")
-        return cls(fps_milli / 1000, face_id, rate, pitch, voice.decode("ascii"), sample_rate,
-                   speaker.decode("ascii"), expressions)
+        return cls(fps_milli / 1000, face_id, rate, pitch, language.decode("ascii"),
+                   sample_rate, voice.decode("ascii"), expressions)

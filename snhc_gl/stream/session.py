@@ -50,9 +50,9 @@ class StreamWriter:
         seconds, and where the language or the voice changes (a text in several languages,
         SSML xml:lang; the header first made before the voice was known)."""
         out = b""
-        if not self.header.recorded and (u.language, u.voice) != (self.header.voice,
-                                                                  self.header.speaker):
-            self.header = replace(self.header, voice=u.language, speaker=u.voice,
+        if not self.header.recorded and (u.language, u.voice) != (self.header.language,
+                                                                  self.header.voice):
+            self.header = replace(self.header, language=u.language, voice=u.voice,
                                   sample_rate=u.sample_rate)
             self.since_header = None
         if self.since_header is None or self.since_header >= HEADER_EVERY:
