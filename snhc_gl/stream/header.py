@@ -63,6 +63,10 @@ class Header:
     def unpack(cls, data: bytes) -> Header:
         if data[:4] != MAGIC:
             raise CodingError("not an snhc-gl stream header")
+        if len(data) > 4 and data[4] > FORMAT_VERSION:
+            raise CodingError(f"the stream is format {data[4]}, newer than the format "
+                              f"{FORMAT_VERSION} this snhc-gl reads; decode it with a newer "
+                              "snhc-gl")
         if len(data) < 25 or data[4] != FORMAT_VERSION:
             raise CodingError(f"stream format version {data[4] if len(data) > 4 else '?'} "
                               f"is not supported (this snhc-gl reads version {FORMAT_VERSION})")
