@@ -131,9 +131,10 @@ def test_a_csv_with_a_header_row_is_read_as_jobs(tmp_path):
     jobs = read_jobs(tmp_path / "jobs.csv")
     assert [(j.id, j.line, j.text) for j in jobs] == [("intro", 2, "Hello, world."),
                                                       ("bonjour", 3, "Bonjour.")]
-    assert jobs[0].options == ["--seed=4"]
+    assert jobs[0].values == {"seed": "4"} and jobs[0].request.seed == 4
     assert jobs[0].outputs == {"output": "intro.mp4", "trace": "intro.json"}
-    assert jobs[1].options == ["--lang=fr"] and not jobs[0].error and not jobs[1].error
+    assert jobs[1].values == {"lang": "fr"} and not jobs[0].error and not jobs[1].error
+    assert jobs[1].request.voice.language == "fr-fr"  # espeak-ng's code for it
 
 
 def _start(*args, env=None):

@@ -185,5 +185,5 @@ def test_batch_progress_counts_refused_jobs_in_its_total(tmp_path):
 def test_a_stream_of_a_newer_format_says_which_snhc_gl_reads_it(good, tmp_path, capsys):
     packed = bytearray(good[0].pack())
     packed[4] = header.FORMAT_VERSION + 1
-    with pytest.raises(CodingError, match=f"format {header.FORMAT_VERSION + 1}, newer than"):
+    with pytest.raises(CodingError, match=f"version {header.FORMAT_VERSION + 1}, newer than"):
         header.Header.unpack(bytes(packed))

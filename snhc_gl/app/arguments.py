@@ -1,23 +1,19 @@
-"""The command line's arguments: the parser of every command, and the options a parsed
-command line asks for (`options_of`). app/cli.py runs the commands."""
+"""The command line's arguments: the parser of every command (a request's options made from
+the one table, options.py), and the request a parsed command line asks for (`options_of`).
+app/cli.py runs the commands."""
 
 from __future__ import annotations
 
 import argparse
 import difflib
-import math
 from pathlib import Path
 
 from .. import __version__
-from ..core import expression
-from ..core.gestures import GAZE_STYLES, HEAD_STYLES
 from ..core.errors import SnhcError
-from ..engine.performances import GestureOptions, MAX_SEED, Voice
-from ..engine.request import Look, SayOptions
-from ..face.character import PREFIX, bundled
-from ..outputs.sinks import OUTPUTS, Targets
-from ..render.registry import RENDERERS
-from ..speech import languages, synth
+from ..outputs.sinks import OUTPUTS
+from ..speech import languages
+from ..engine.request import SayOptions
+from .options import DRAWING, FACE, OPTIONS, SCENE, SPEECH, request_of
 
 
 class _Once(argparse.Action):
@@ -62,38 +58,17 @@ class _Parser(argparse.ArgumentParser):
 FACE_HELP = "face model, photo or character (as say's --face; default: the bundled one)"
 
 
-def _size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"--size {text!r} is not WIDTHxHEIGHT, e.g. 512x600") \
-            from None
-    return w, h
-
-
-def _seed(text: str) -> int:
-    try:
-        seed = int(text)
-    except ValueError:
-        seed = -1
-    if not 0 <= seed <= MAX_SEED:
-        raise argparse.ArgumentTypeError(f"--seed {text[:20]!r} is not a whole number "
-                                         f"0-{MAX_SEED}")
-    return seed
-
-
-def _place(text: str | None) -> tuple[float, float, float] | None:
-    if text is None:
-        return None
-    try:
-        x, y, scale = (float(v) for v in text.split(","))
-    except ValueError:
-        raise SnhcError(f"--place {text!r} is not X,Y,SCALE, e.g. 640,360,0.8") from None
-    if not (math.isfinite(x) and math.isfinite(y)):
-        raise SnhcError(f"--place {text!r}: X and Y must be numbers of pixels")
-    if not 0.05 <= scale <= 20:
-        raise SnhcError(f"--place scale {scale:g} is out of range; give 0.05-20")
-    return x, y, scale
+def _options(p: argparse.ArgumentParser, names) -> None:
+    """The options named, as the one table (options.py) defines them."""
+    for name in names:
+        o = OPTIONS[name]
+        kw = {"dest": name, "help": o.help}
+        if o.flag:
+            kw["action"] = "store_true"
+        else:
+            kw.update(default=o.default, metavar=o.metavar,
+                      type=Path if o.file else o.read, choices=o.choices or None)
+        p.add_argument(o.option, **{k: v for k, v in kw.items() if v is not None})
 
 
 def _recording_argument(p: argparse.ArgumentParser) -> None:
@@ -114,86 +89,6 @@ def _ssml_argument(p: argparse.ArgumentParser) -> None:
                    "begins with <speak> always is): break, prosody, emphasis, say-as, mark")
 
 
-def _language_argument(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--lang", default=languages.DEFAULT, metavar="CODE",
-                   help="the language, an espeak-ng code: de, fr, es, pt-br, ru, cmn, hi, ... "
-                        "(`snhc-gl languages` lists them; default en-us, read by snhc-gl's "
-                        "own front end)")
-
-
-def _speech_arguments(p: argparse.ArgumentParser) -> None:
-    """What the face does while it speaks: the options say, encode and send share."""
-    _language_argument(p)
-    p.add_argument("--fps", type=float, default=30.0, help="frame rate (default 30, NTSC)")
-    p.add_argument("--seed", type=_seed, default=0, help="random seed (default 0)")
-    p.add_argument("--rate", type=int, default=synth.DEFAULT_RATE_WPM,
-                   help=f"speaking rate in words per minute (default {synth.DEFAULT_RATE_WPM})")
-    p.add_argument("--pitch", type=int, default=synth.DEFAULT_PITCH,
-                   help=f"voice pitch 0-100 (default {synth.DEFAULT_PITCH})")
-    _voice_argument(p)
-    p.add_argument("--expression", default="neutral",
-                   help="starting expression NAME[:0-15]: neutral, joy, sadness, anger, "
-                        "fear, disgust, surprise, excited, tense, sarcastic (inline tags "
-                        "like [joy 12] change it)")
-    _expressions_argument(p)
-    p.add_argument("--no-blinks", action="store_true", help="no random blinks")
-    p.add_argument("--no-brows", action="store_true", help="no brow raises on stressed words")
-    _motion_arguments(p)
-
-
-def _expressions_argument(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--expressions", type=Path, metavar="FILE.json",
-                   help="your own expressions, added to the built-in ones or replacing them "
-                        "by name (up to 16 in all)")
-
-
-def _voice_argument(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--voice", metavar="NAME",
-                   help="who speaks: espeak:VARIANT (f3, m2, klatt2, whisper, ...; any "
-                        "language), flite:NAME (kal, awb, rms, slt; US English), "
-                        "piper:VOICE.onnx (the piper extra); default: the face's voice, else "
-                        "espeak-ng's (`snhc-gl voices` lists this machine's)")
-
-
-def _motion_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--tween", choices=("coarticulated", "linear"), default="coarticulated",
-                   help="the mouth between phones: coarticulated (dominance blending; default) "
-                        "or the paper's linear tweens (Eq. 1, Fig. 5)")
-    p.add_argument("--head", choices=tuple(HEAD_STYLES), default="calm",
-                   help="head motion: nods on stressed syllables, turns at phrase ends and "
-                        "a slow sway (default calm)")
-    p.add_argument("--gaze", choices=GAZE_STYLES, default="natural",
-                   help="the eyes: none (fixed), viewer (on the viewer as the head moves), "
-                        "natural (saccades, mostly to the viewer while speaking; default)")
-
-
-def _face_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--face", type=Path,
-                   help="face model (FACE.json), a photo (fitted on the fly and cached), or "
-                        "a drawn character: a folder with its character.json, or a bundled "
-                        f"one ({', '.join(PREFIX + n for n in bundled())}) (default: the "
-                        "bundled portrait)")
-    p.add_argument("--face-index", type=int, default=0,
-                   help="with a photo of several faces: which one, 0 the largest")
-
-
-def _style_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--on-twos", action="store_true",
-                   help="hold each pose for two frames, as drawn animation does")
-    p.add_argument("--exaggerate", type=float, default=1.0, metavar="GAIN",
-                   help="scale the face's FAPs (mouth, expression, lids, brows) by GAIN, "
-                        "0.25-3 (default 1; a cartoon likes 1.3-1.6)")
-
-
-def _output_arguments(p: argparse.ArgumentParser) -> None:
-    """Where rendered frames go: the options say, decode and receive share."""
-    p.add_argument("--size", type=_size, help="output WIDTHxHEIGHT (default: the photo's)")
-    p.add_argument("--renderer", choices=RENDERERS, default="gl",
-                   help="gl: OpenGL through EGL (default); cpu: the paper's forward affine "
-                        "mapping with NSAT hole filling; cpu-inverse: inverse mapping")
-    _style_arguments(p)
-
-
 def _sink_arguments(p: argparse.ArgumentParser, fields=("trace", "frames", "wav")) -> None:
     """The file outputs a command writes, from the one catalogue (sinks.OUTPUT_KINDS)."""
     for field in fields:
@@ -210,18 +105,8 @@ def build_parser() -> argparse.ArgumentParser:
     say = sub.add_parser("say", help="render a video of the face speaking the text")
     _text_arguments(say)
     _recording_argument(say)
-    _face_arguments(say)
-    say.add_argument("--background", type=Path,
-                     help="a still scene to compose the talking head into (output: its size)")
-    say.add_argument("--place", help="with --background: X,Y,SCALE, where the centre of the "
-                                     "head goes in the scene and how much the photo is scaled")
-    say.add_argument("--transparent", action="store_true",
-                     help="the head alone on a transparent background, for editors and OBS: "
-                          "a .webm output with alpha, RGBA --frames")
-    _output_arguments(say)
-    _speech_arguments(say)
+    _options(say, FACE + SCENE + DRAWING + SPEECH)
     _sink_arguments(say, OUTPUTS)
-    say.add_argument("--fap-fps", type=float, help="the .fap file's frame rate (default: --fps)")
 
     enc = sub.add_parser("encode", help="write the text (or a recording) as an SNHC parameter "
                                         "stream (.snhc): phonemes and animation, a few "
@@ -230,15 +115,13 @@ def build_parser() -> argparse.ArgumentParser:
     _recording_argument(enc)
     enc.add_argument("-o", "--output", required=True,
                      help="the .snhc file to write ('-' for stdout)")
-    _face_arguments(enc)
-    _speech_arguments(enc)
+    _options(enc, FACE + SPEECH)
 
     dec = sub.add_parser("decode", help="render an SNHC parameter stream (.snhc) as the "
                                         "sender would have")
     dec.add_argument("talk", metavar="STREAM", help="the .snhc file ('-' reads stdin)")
     dec.add_argument("--preview", action="store_true", help="play it in the preview window")
-    _face_arguments(dec)
-    _output_arguments(dec)
+    _options(dec, FACE + DRAWING)
     _sink_arguments(dec, ("output", "trace", "frames", "wav"))
 
     snd = sub.add_parser("send", help="speak texts to a receiver or relay over TCP, each "
@@ -249,8 +132,7 @@ def build_parser() -> argparse.ArgumentParser:
     snd.add_argument("--key", help="the relay's publisher key (relay --publish-key)")
     _ssml_argument(snd)
     _recording_argument(snd)
-    _face_arguments(snd)
-    _speech_arguments(snd)
+    _options(snd, FACE + SPEECH)
 
     rcv = sub.add_parser("receive", help="render a stream from a sender (--listen) or a "
                                          "relay (--from) as it arrives")
@@ -266,8 +148,7 @@ def build_parser() -> argparse.ArgumentParser:
     rcv.add_argument("--once", action="store_true",
                      help="with --from: stop at the end of the first stream (by default a "
                           "relay's subscriber stays for the next publisher's)")
-    _face_arguments(rcv)
-    _output_arguments(rcv)
+    _options(rcv, FACE + DRAWING)
 
     rly = sub.add_parser("relay", help="fan one sender's stream out to many receivers")
     rly.add_argument("--listen", required=True, help="[HOST:]PORT to listen on (port 0: any)")
@@ -285,9 +166,7 @@ def build_parser() -> argparse.ArgumentParser:
     rd.add_argument("-o", "--output", type=Path, help="MP4 file to write")
     rd.add_argument("--audio", type=Path, help="a WAV file to mux in")
     rd.add_argument("--face", type=Path, help=FACE_HELP)
-    rd.add_argument("--size", type=_size, help="output WIDTHxHEIGHT (default: the photo's)")
-    rd.add_argument("--renderer", choices=RENDERERS, default="gl")
-    _style_arguments(rd)
+    _options(rd, DRAWING)
     rd.add_argument("--trace", type=Path, help="write what was drawn as JSON")
     rd.add_argument("--frames", type=Path, help="also write every frame as PNG into this folder")
 
@@ -306,7 +185,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "overrides it)")
 
     sh = sub.add_parser("sheet", help="render contact sheets: visemes, expressions, a blink")
-    _expressions_argument(sh)
+    _options(sh, ("expressions",))
     sh.add_argument("-o", "--output", type=Path, default=Path("."),
                     help="folder for visemes.png, expressions.png, blink.png (default: here)")
     sh.add_argument("--face", type=Path, help=FACE_HELP)
@@ -314,19 +193,14 @@ def build_parser() -> argparse.ArgumentParser:
     pv = sub.add_parser("preview", help="open a window: type a line, watch the face say it")
     pv.add_argument("text", nargs="?", help="a line to speak at once")
     pv.add_argument("--face", type=Path, help=FACE_HELP)
-    pv.add_argument("--expression", default="neutral", help="starting expression NAME[:0-15]")
-    pv.add_argument("--seed", type=_seed, default=0, help="random seed for blinks")
-    _language_argument(pv)
-    _voice_argument(pv)
-    _expressions_argument(pv)
-    _motion_arguments(pv)
+    _options(pv, ("expression", "seed", "lang", "voice", "expressions", "tween", "head", "gaze"))
     pv.add_argument("--frames", type=int, help="run for N frames, then close (scripts, tests)")
     pv.add_argument("--screenshot", type=Path, help="with --frames: save the last frame as PNG")
 
     ph = sub.add_parser("phonemes", help="print each word's phonemes and visemes")
     _text_arguments(ph)
     _recording_argument(ph)
-    _language_argument(ph)
+    _options(ph, ("lang",))
     ph.add_argument("--json", action="store_true", help="print JSON instead of text")
     ph.add_argument("--no-lexicon", action="store_true",
                     help="pronounce every word by the letter-to-sound rules alone")
@@ -370,24 +244,8 @@ def language_of(args: argparse.Namespace) -> str:
 
 
 def options_of(args: argparse.Namespace, with_outputs: bool = True) -> SayOptions:
-    """The request of a parsed command line, each part from its argument group (a command
-    without a group gets that part's defaults; `with_outputs` False: no output files)."""
-    def arg(name, default=None):
-        return getattr(args, name, default)
-    parts = {}
-    if hasattr(args, "rate"):
-        parts["voice"] = Voice(args.rate, args.pitch, language_of(args), arg("voice"))
-    if hasattr(args, "expression"):
-        parts["gestures"] = GestureOptions(expression.parse(args.expression),
-                                           not args.no_blinks, not args.no_brows,
-                                           args.tween, args.head, args.gaze)
-    parts["look"] = Look(arg("face"), arg("face_index", 0), arg("size"), arg("renderer", "gl"),
-                         arg("background"), _place(arg("place")), arg("transparent", False),
-                         arg("on_twos", False), arg("exaggerate", 1.0))
-    if with_outputs:
-        reads = ("file", "face", "background", "talk", "audio", "fapfile", "expressions")
-        parts["targets"] = Targets(**{field: arg(field) for field in OUTPUTS},
-                                   fap_fps=arg("fap_fps"),
-                                   keep=tuple(Path(arg(n)) for n in reads
-                                              if arg(n) not in (None, "-")))
-    return SayOptions(arg("seed", 0), arg("fps", 30.0), **parts)
+    """The request of a parsed command line (options.request_of of its values; a command
+    without an option gets its default; `with_outputs` False: no output files)."""
+    reads = tuple(Path(getattr(args, n)) for n in ("file", "talk", "audio", "fapfile")
+                  if getattr(args, n, None) not in (None, "-"))
+    return request_of(vars(args), with_outputs, reads)

@@ -30,6 +30,7 @@ from ..engine.request import SayOptions
 from ..face.character import PREFIX, character_file, files_of, is_character
 from ..outputs.sinks import OUTPUTS, OUTPUT_KINDS
 from ..ttp import ssml
+from .options import JOB_VALUES, request_of, values_of
 
 #: Outputs a job asks for with `"KEY": true` (a Targets field): the file each makes, from
 #: the job's id (sinks.OUTPUT_KINDS). The video is always made (ID.mp4; ID.webm when
@@ -38,10 +39,6 @@ WANTED = {k.field: k.job for k in OUTPUT_KINDS if k.job and k.field not in ("out
 CUE_FORMATS = ("tsv", "json", "dat")  # "cues": one of these (true: tsv) -> ID.cues.EXT
 #: Job keys whose value is a file the job reads (it travels with the job).
 FILES = ("face", "background", "audio", "expressions")
-#: Job keys given to `say` as they are: --KEY VALUE (flags: --KEY when true).
-VALUES = ("expression", "seed", "fps", "size", "rate", "pitch", "renderer", "place", "lang",
-          "face_index", "fap_fps", "head", "gaze", "tween", "voice", "exaggerate")
-FLAGS = ("no_blinks", "no_brows", "transparent", "on_twos")
 ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,99}")
 RECORD = "batch.json"
 
@@ -61,7 +58,7 @@ class Job:
     id: str
     line: int
     text: str | None
-    options: list[str]  # its values as say's --KEY=VALUE, as written (the digest's)
+    values: dict[str, object]  # its options as written (options.JOB_VALUES; the digest's)
     files: dict[str, Bundle] = field(default_factory=dict)  # job key -> what it reads
     outputs: dict[str, str] = field(default_factory=dict)  # Targets field -> DIR file name,
     # the video ("output") first
@@ -71,7 +68,8 @@ class Job:
 
     @property
     def digest(self) -> str:
-        h = hashlib.sha256(json.dumps([self.text, self.options, sorted(self.outputs.items()),
+        h = hashlib.sha256(json.dumps([self.text, sorted(self.values.items()),
+                                       sorted(self.outputs.items()),
                                        sorted((k, b.digest) for k, b in self.files.items()),
                                        __version__]).encode())
         return h.hexdigest()[:24]
@@ -159,20 +157,15 @@ def _job(row, n: int, path: Path, read) -> Job:
     if text is not None and len(str(text)) > MAX_TEXT_CHARS:
         raise SnhcError(f"{where}: the text has more than {MAX_TEXT_CHARS:,} characters; "
                         "split the job")
-    unknown = sorted(set(row) - set(WANTED) - {"cues"} - set(FILES) - set(VALUES) - set(FLAGS))
+    unknown = sorted(set(row) - set(WANTED) - {"cues"} - set(FILES) - set(JOB_VALUES))
     if unknown:
         raise SnhcError(f"{where}: unknown option {unknown[0][:40]!r}; give say's long names "
                         f"(face, expression, seed, fps, size, lang, ...; trace, wav, cues)")
     video = OUTPUTS["output"].job.format(id=ident)
     if _true(row.get("transparent")):
         video = video.replace(".mp4", ".webm")  # the one format with alpha
-    job = Job(ident, n, None if text is None else str(text), [], outputs={"output": video})
-    for key in VALUES:  # --KEY=VALUE: the value is the option's, whatever it holds
-        if key in row:
-            job.options.append(f"--{key.replace('_', '-')}={row[key]}")
-    for key in FLAGS:
-        if _true(row.get(key)):
-            job.options.append(f"--{key.replace('_', '-')}")
+    job = Job(ident, n, None if text is None else str(text),
+              {k: row[k] for k in JOB_VALUES if k in row}, outputs={"output": video})
     for key, name in WANTED.items():
         if _true(row.get(key)):
             job.outputs[key] = name.format(id=ident)
@@ -183,17 +176,16 @@ def _job(row, n: int, path: Path, read) -> Job:
         job.outputs["cues"] = OUTPUTS["cues"].job.format(id=ident, format=fmt)
     for key in FILES:
         if key == "face" and str(row.get(key, "")).startswith(PREFIX):
-            job.options += ["--face", str(row[key])]  # bundled: every worker has it
+            job.values["face"] = str(row[key])  # bundled: every worker has it
         elif key in row:
             try:
                 job.files[key] = read((path.parent / str(row[key])).resolve(), key)
             except SnhcError as exc:
                 job.error = str(exc)
-    if not job.error:  # say's parser reads the values now: a bad one fails only its job
-        from .arguments import options_of
+    if not job.error:  # read as say's options are: a bad value fails only its job
         try:
-            with using(library_of(job.files)):  # its --expression may be the file's
-                job.request = options_of(parser().parse_args(["say", *job.options]))
+            with using(library_of(job.files)):  # its expression may be the file's
+                job.request = request_of(values_of(job.values, where))
         except SnhcError as exc:
             job.error = str(exc)
     return job
@@ -209,12 +201,6 @@ def library_of(files: dict) -> Library | None:
         return with_file(given)
     (name, data), = given.files
     return with_text(data, f"the expressions {name}")
-
-
-@functools.cache
-def parser():
-    from .arguments import build_parser
-    return build_parser()
 
 
 def _true(value) -> bool:

@@ -64,9 +64,9 @@ class Header:
         if data[:4] != MAGIC:
             raise CodingError("not an snhc-gl stream header")
         if len(data) > 4 and data[4] > FORMAT_VERSION:
-            raise CodingError(f"the stream is format {data[4]}, newer than the format "
-                              f"{FORMAT_VERSION} this snhc-gl reads; decode it with a newer "
-                              "snhc-gl")
+            raise CodingError(f"the stream is format version {data[4]}, newer than the "
+                              f"version {FORMAT_VERSION} this snhc-gl reads; decode it with a "
+                              "newer snhc-gl")
         if len(data) < 25 or data[4] != FORMAT_VERSION:
             raise CodingError(f"stream format version {data[4] if len(data) > 4 else '?'} "
                               f"is not supported (this snhc-gl reads version {FORMAT_VERSION})")
