@@ -5,10 +5,10 @@ An utterance is sent as timed events, not frames: each word (its text, and the p
 prosody changes and marks before it), each phoneme (Table 1 symbol, stress, duration in
 ms), each silence, and the expression changes, blinks, brow raises, head gestures and
 saccades at millisecond offsets into the phoneme or silence they fall in (angles in tenths
-of a degree), or as the plan the receiver makes again. Everything the receiver draws follows from these with the same
-code the sender used, and its speech from the phonemes and prosody with the same espeak-ng
-settings, so nothing is lost. A mark arrives as its name (what it did to the face came as
-events).
+of a degree), or as the plan the receiver makes again. Everything the receiver draws
+follows from these with the same code the sender used, and its speech from the phonemes
+and prosody with the same espeak-ng settings. A mark arrives as its name. Every older
+layout is decoded too (models.LAYOUTS).
 """
 
 from __future__ import annotations
@@ -25,11 +25,10 @@ from ..core.performance import (Blink, BrowRaise, Gestures, Nod, Performance, Sa
 from ..core.phonetics import SILENCE, ipa_of, ipa_symbol, is_ipa, is_vowel
 from ..core.tokens import Mark, Pause, Prosody, Sound, Token, Word
 from .arith import CodingError, Decoder, Encoder
-from .models import (BLINK, BROW, END, END_OF_WORD, EXPRESSION, GAZES, MAX_IPA_BYTES, NOD,
-                     TWEENS,
-                     PART_ANIMATION, PART_PHONEMES, PART_TEXT, BETWEEN, PHONE, PLANS, SACCADE,
-                     SILENCE_EVENT, STRESSES, SYMBOLS, WORD, Models, duration_class, unzigzag,
-                     zigzag)
+from .models import (BETWEEN, BLINK, BROW, CURRENT, END, END_OF_WORD, EXPRESSION, GAZES,
+                     MAX_IPA_BYTES, NOD, PART_ANIMATION, PART_PHONEMES, PART_TEXT, PAUSES, PHONE,
+                     PLANS, SACCADE, SILENCE_EVENT, STRESSES, SYMBOLS, TWEENS, WORD, Layout,
+                     Models, duration_class, unzigzag, zigzag)
 
 # ---- encoding ----------------------------------------------------------------------------
 
@@ -66,14 +65,12 @@ def _tenths(degrees: float) -> int:
 
 def encode_utterance(u: Performance, sample_rate: int, ipa: bool = False,
                      resynthesised: bool = False) -> tuple[bytes, dict[str, float]]:
-    """The coded utterance, and the bits of information each part took; with `ipa` (a
-    language other than US English: Header.ipa) each phoneme as its IPA's bytes; with
-    `resynthesised` (the receiver makes the speech again, sample for sample) the vowels'
-    loudness is left for it to measure where that gives the same."""
+    """The coded utterance (CURRENT), and the bits each part took; `ipa` (Header.ipa): each
+    phoneme as its IPA's bytes; `resynthesised` (the receiver makes the speech again, sample
+    for sample): the vowels' loudness left for it to measure where that gives the same."""
     g = u.gestures
-    if len(u.timeline) + len(g.blinks) + len(g.brows) + len(g.nods) + len(g.saccades) \
-            > MAX_EVENTS or \
-            u.duration > MAX_UTTERANCE_SECONDS:
+    events = len(u.timeline) + len(g.blinks) + len(g.brows) + len(g.nods) + len(g.saccades)
+    if events > MAX_EVENTS or u.duration > MAX_UTTERANCE_SECONDS:
         raise SnhcError(f"the utterance is longer than a stream's {MAX_EVENTS} events or "
                         f"{MAX_UTTERANCE_SECONDS // 60} minutes; send it in parts")
     enc, m = Encoder(), Models()
@@ -89,7 +86,8 @@ def encode_utterance(u: Performance, sample_rate: int, ipa: bool = False,
     measured = g.loudness is None or (loud and resynthesised and u.audio is not None and
                                       planning.loudness_of(u.timeline, u.audio, u.sample_rate)
                                       == g.loudness)
-    enc.symbol(m.tween, 3 * TWEENS.index(g.tween) + (2 if measured else loud), PART_ANIMATION)
+    enc.symbol(m.tween, CURRENT.tweens * TWEENS.index(g.tween) + (2 if measured else loud),
+               PART_ANIMATION)
     loud = loud and not measured
     if not plan:
         enc.symbol(m.gaze, GAZES.index(g.gaze), PART_ANIMATION)
@@ -244,20 +242,25 @@ def _between_words(tokens: tuple[Token, ...]) -> list[list[Token]]:
 
 # ---- decoding ----------------------------------------------------------------------------
 
-def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Performance:
-    """The utterance coded in `data` (`ipa`: as encode_utterance); CodingError if it is
-    not one."""
-    dec, m = Decoder(data), Models()
+def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False,
+                     layout: Layout = CURRENT) -> Performance:
+    """The utterance coded in `data` (`ipa`: as encode_utterance; `layout`: as that
+    version of the stream coded it, models.LAYOUTS, with the defaults an older one implied:
+    no head or eye motion before 2, linear tweens without loudness before 2b); CodingError
+    if it is not one."""
+    dec, m = Decoder(data), Models(layout)
     seed = dec.uint(m.lengths["seed"])
     start = _expression(dec.symbol(m.select), dec.symbol(m.intensity))
-    plan = dec.symbol(m.plan)
-    tween, loud = divmod(dec.symbol(m.tween), 3)
+    plan = dec.symbol(m.plan) if layout.motion else None
+    tween, loud = divmod(dec.symbol(m.tween), layout.tweens) if layout.tweens else (0, 0)
     if tween >= len(TWEENS):
         raise CodingError("an unknown tween")
     measured, loud = loud == 2, loud == 1
     loudness: list[int] = []
     prev_loud = 0
-    if plan:
+    if plan is None:
+        gaze, sway = "none", None
+    elif plan:
         gaze, sway = PLANS[plan - 1][1], None
     else:
         gaze = GAZES[dec.symbol(m.gaze)]
@@ -279,7 +282,7 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
         if kind == END:
             break
         if kind == WORD:
-            order += _decode_between(dec, m)
+            order += _decode_between(dec, m, layout)
             words.append((_decode_text(dec, m, "word"), []))
             order.append(len(words) - 1)
             prev_phone = "^"
@@ -329,7 +332,7 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
         if clock > MAX_UTTERANCE_SECONDS * 1000:
             raise CodingError(f"an utterance longer than {MAX_UTTERANCE_SECONDS // 60} minutes")
     samples = clock * sample_rate // 1000 + unzigzag(dec.uint(m.lengths["end"]))
-    order += _decode_between(dec, m)
+    order += _decode_between(dec, m, layout)
     if not timeline or samples <= 0 or int(samples * 1000 // sample_rate) != clock:
         raise CodingError("the utterance's audio length does not match its phonemes")
     timeline[-1] = Timed(timeline[-1].symbol, timeline[-1].start, samples / sample_rate,
@@ -339,7 +342,7 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False) -> Perfor
     tokens = tuple(Word(words[t][0], tuple(words[t][1]), "stream") if isinstance(t, int) else t
                    for t in order)
     timeline = tuple(timeline)
-    if plan:
+    if plan:  # None before format 2: no motion at all
         nods, saccades, sway = planning.plan(seed, timeline, samples / sample_rate,
                                              *PLANS[plan - 1])
     return Performance(seed, tokens, timeline,
@@ -360,9 +363,13 @@ def _decode_text(dec: Decoder, m: Models, what: str) -> str:
     return _decode_bytes(dec, m.letter_after, MAX_WORD_BYTES, f"a {what}")
 
 
-def _decode_between(dec: Decoder, m: Models) -> list[Token]:
+def _decode_between(dec: Decoder, m: Models, layout: Layout) -> list[Token]:
+    def next_item() -> str:  # before format 3 only pauses, short or long, were coded
+        if layout.between:
+            return BETWEEN[dec.symbol(m.between)]
+        return {None: "end", False: ",", True: "."}[PAUSES[dec.symbol(m.pause)]]
     out: list[Token] = []
-    while (item := BETWEEN[dec.symbol(m.between)]) != "end":
+    while (item := next_item()) != "end":
         if len(out) >= MAX_BETWEEN:
             raise CodingError(f"more than {MAX_BETWEEN} pauses, prosody changes and marks in "
                               "a row")
@@ -373,8 +380,8 @@ def _decode_between(dec: Decoder, m: Models) -> list[Token]:
             out.append(Prosody(*values[:4], bool(values[4])))
         elif item == "mark":
             out.append(Mark(name=_decode_text(dec, m, "mark")))
-        else:
-            timed = dec.uint(m.lengths["pause"])  # 0: the voice's own length, else 1 + ms
+        else:  # 0: the voice's own length, else 1 + ms (not coded before format 3)
+            timed = dec.uint(m.lengths["pause"]) if layout.between else 0
             out.append(Pause(item, item != ",", _bounded(timed - 1) / 1000 if timed else None))
     return out
 

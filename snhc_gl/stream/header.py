@@ -6,11 +6,12 @@ from __future__ import annotations
 
 import re
 import struct
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ..core.errors import SnhcError
 from ..core.limits import MAX_FPS, MIN_FPS, SAMPLE_RATES
 from .arith import CodingError
+from .models import CURRENT
 
 MAGIC = b"SNHC"
 #: The header's voice of a stream of recorded speech: there is no voice to speak with, each
@@ -18,6 +19,10 @@ MAGIC = b"SNHC"
 RECORDED = ""
 US_ENGLISH = "en-us"  # the voice whose phonemes are Table 1's
 FORMAT_VERSION = 3  # 2: head gestures, saccades, sway and gaze; 3: prosody, breaks, marks
+#: The older formats still read, with the layouts their utterances may be in, likelier first
+#: (format 3's: a header without a voice, 3a; with one but no expressions, 3b or 3a).
+OLDER = (1, 2)
+OLDER_LAYOUTS = {1: ("1",), 2: ("2c", "2b", "2a")}
 #: A voice as a stream names it (voices.canonical): kind:NAME, never a path, so a sender
 #: cannot make a receiver load a file of its choosing; the receiver looks NAME up among its
 #: own installed voices.
@@ -36,6 +41,9 @@ class Header:
     sample_rate: int
     voice: str = ""  # who speaks it (speech/voices.py's canonical name; "": espeak-ng's)
     expressions: str = ""  # a library other than the built-in one (expression_library JSON)
+    #: The utterance layouts (models.LAYOUTS) its utterances may be in, the likelier first:
+    #: an older stream's, read from what its header holds (packing writes the current one).
+    layouts: tuple[str, ...] = field(default=(CURRENT.name,), compare=False)
 
     def library(self):
         """The expression library its utterances are drawn with (None: the built-in)."""
@@ -67,19 +75,24 @@ class Header:
             raise CodingError(f"the stream is format version {data[4]}, newer than the "
                               f"version {FORMAT_VERSION} this snhc-gl reads; decode it with a "
                               "newer snhc-gl")
-        if len(data) < 25 or data[4] != FORMAT_VERSION:
+        if len(data) < 25 or data[4] not in OLDER + (FORMAT_VERSION,):
             raise CodingError(f"stream format version {data[4] if len(data) > 4 else '?'} "
                               f"is not supported (this snhc-gl reads version {FORMAT_VERSION})")
-        _, fps_milli, sample_rate, rate, pitch = struct.unpack(">BIIHB", data[4:16])
+        version, fps_milli, sample_rate, rate, pitch = struct.unpack(">BIIHB", data[4:16])
         face_id, n = data[16:24], data[24]
-        language = data[25:25 + n]
-        m = data[25 + n] if len(data) > 25 + n else -1
-        voice = data[26 + n:26 + n + m]
-        at = 26 + n + m
-        k = struct.unpack(">H", data[at:at + 2])[0] if len(data) >= at + 2 else -1
-        library = data[at + 2:at + 2 + k]
-        if len(language) != n or m < 0 or k < 0 or len(data) != at + 2 + k \
-                or not language.isascii() or not voice.isascii():
+        language, rest = data[25:25 + n], data[25 + n:]
+        voice, library, layouts = b"", b"", OLDER_LAYOUTS.get(version, ())
+        if version == FORMAT_VERSION and rest:  # its voice, then its expressions
+            voice, rest = rest[1:1 + rest[0]], rest[1 + rest[0]:]
+            if len(voice) != data[25 + n] or len(rest) == 1:
+                raise CodingError("malformed stream header")
+            layouts = ("3b", "3a")  # 16 expressions came a little before the library
+            if rest:
+                k = struct.unpack(">H", rest[:2])[0]
+                library, rest, layouts = rest[2:2 + k], rest[2 + k:], (CURRENT.name,)
+                if len(library) != k:
+                    raise CodingError("malformed stream header")
+        if len(language) != n or rest or not language.isascii() or not voice.isascii():
             raise CodingError("malformed stream header")
         if not VOICE.fullmatch(voice.decode("ascii")):
             raise CodingError(f"its voice {voice[:40].decode('ascii')!r} is not a voice's "
@@ -99,4 +112,4 @@ class Header:
         if not low <= sample_rate <= high:
             raise CodingError(f"its sample rate {sample_rate} Hz is out of range ({low}-{high})")
         return cls(fps_milli / 1000, face_id, rate, pitch, language.decode("ascii"),
-                   sample_rate, voice.decode("ascii"), expressions)
+                   sample_rate, voice.decode("ascii"), expressions, layouts or ("3a",))

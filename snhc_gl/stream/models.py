@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import functools
 import json
+from dataclasses import dataclass
 
 from ..core import gestures as planning
 from ..core.expression import MAX_INTENSITY
@@ -35,6 +36,37 @@ MAX_IPA_BYTES = 32  # one phoneme's IPA, UTF-8
 PART_PHONEMES, PART_TEXT, PART_ANIMATION = "phonemes", "text", "animation"
 
 
+#: How the text between two words was coded before format 3: pauses only (no more, a short
+#: one, a long one).
+PAUSES = (None, False, True)
+
+
+@dataclass(frozen=True)
+class Layout:
+    """What one layout of an utterance codes: every stream snhc-gl ever wrote is one of
+    LAYOUTS (docs/stream.md section 8). Several layouts were written under one format
+    number; the header tells the format, and which layouts it may hold (Header.layouts)."""
+
+    name: str
+    kinds: int = len(EVENT_NAMES)  # event kinds: 7 before the head's and eyes' (NOD, SACCADE)
+    motion: bool = True  # the head's and eyes' plan, gaze and sway are coded
+    tweens: int = 3  # per tween: 0 none coded (linear, no loudness), 2 loudness sent or not,
+    #                  3 also measured by the receiver
+    between: bool = True  # pauses, prosody and marks between words (before: PAUSES)
+    selects: int = MAX_EXPRESSIONS  # FAP 2's expression_select alphabet (7 before 16)
+
+
+LAYOUTS = {layout.name: layout for layout in (
+    Layout("1", kinds=7, motion=False, tweens=0, between=False, selects=7),
+    Layout("2a", tweens=0, between=False, selects=7),  # the head and eyes
+    Layout("2b", tweens=2, between=False, selects=7),  # coarticulation, loudness
+    Layout("2c", between=False, selects=7),  # loudness measured by the receiver
+    Layout("3a", selects=7),  # SSML: prosody, timed pauses, marks
+    Layout("3b"),  # 16 expressions
+)}
+CURRENT = LAYOUTS["3b"]
+
+
 # ---- the models --------------------------------------------------------------------------
 
 @functools.cache
@@ -45,15 +77,16 @@ def _priors() -> dict:
 class Models:
     """All adaptive models of one packet, created fresh (from the priors) for each."""
 
-    def __init__(self) -> None:
-        self.kind = {k: Model(len(EVENT_NAMES)) for k in range(len(EVENT_NAMES))}
+    def __init__(self, layout: Layout = CURRENT) -> None:
+        self.kind = {k: Model(layout.kinds) for k in range(layout.kinds)}
         self.phone: dict[str, Model] = {}
         self.stress = {v: Model(len(STRESSES)) for v in (False, True)}
         self.duration = {k: lengths_model() for k in range(4)}
         self.letters: dict[str, Model] = {}
         self.ipa: dict[int | None, Model] = {}  # an IPA phoneme's bytes, after the last
         self.between = Model(len(BETWEEN))
-        self.select = Model(MAX_EXPRESSIONS)
+        self.pause = Model(len(PAUSES))
+        self.select = Model(layout.selects)
         self.intensity = Model(MAX_INTENSITY + 1)
         self.lengths = {p: lengths_model() for p in ("seed", "offset", "ramp", "blink", "brow",
                                                     "end", "sway", "nod", "angle", "loud",
@@ -61,7 +94,7 @@ class Models:
         self.gaze = Model(len(GAZES))
         self.plan = Model(len(PLANS) + 1)
         # the tween, and the vowels' loudness: none, sent, or measured by the receiver
-        self.tween = Model(3 * len(TWEENS))
+        self.tween = Model(max(layout.tweens, 1) * len(TWEENS))
 
     def phone_after(self, prev: str) -> Model:
         if prev not in self.phone:

@@ -18,6 +18,7 @@ from . import audio
 from .arith import CodingError
 from .codec import decode_utterance, encode_utterance
 from .header import Header, US_ENGLISH
+from .models import LAYOUTS
 from .packets import AUDIO, END, HEADER, MAX_PAYLOAD, Packet, PacketReader, UTTERANCE
 
 log = logging.getLogger("snhc_gl")
@@ -156,7 +157,7 @@ class StreamReader:
     def _utterance(self, payload: bytes) -> Performance:
         """The utterance, with its recorded audio when the stream carries it."""
         with using(self.header.library()):  # its expressions are the header's
-            u = decode_utterance(payload, self.header.sample_rate, self.header.ipa)
+            u = self._decoded(payload)
         if not self.header.recorded:
             return u
         coded, self._audio = self._audio, None
@@ -166,6 +167,18 @@ class StreamReader:
             log.warning("stream: part of an utterance's audio was lost; silence there")
         return replace(u, timing=self._timing,
                        audio=audio.decode(bytes(coded), u.sample_rate, u.samples))
+
+    def _decoded(self, payload: bytes) -> Performance:
+        """The utterance in the first of the header's layouts that decodes it whole (an old
+        stream's layout is not always told by its header: a wrong one fails its checks)."""
+        h = self.header
+        for k, name in enumerate(h.layouts):
+            try:
+                return decode_utterance(payload, h.sample_rate, h.ipa, LAYOUTS[name])
+            except CodingError:
+                if k == len(h.layouts) - 1:
+                    raise
+        raise CodingError("a header without layouts")
 
     def _drop(self, why: str) -> None:
         self.dropped += 1
