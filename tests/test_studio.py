@@ -161,7 +161,7 @@ def test_a_page_reload_finds_the_visits_clips(server, browser):
     context.close()
 
 
-def test_a_photo_is_fitted_and_renders_and_bad_uploads_are_one_line(server, browser):
+def test_a_photo_is_fitted_and_renders_and_bad_uploads_are_one_line(server, browser, tmp_path):
     pytest.importorskip("dlib")
     page = browser.new_page()
     page.goto(server.url)
@@ -172,8 +172,11 @@ def test_a_photo_is_fitted_and_renders_and_bad_uploads_are_one_line(server, brow
     page.click("#fit")
     page.wait_for_function("() => document.querySelector('#face-error').textContent")
     assert "is not a photo" in page.inner_text("#face-error")
-    page.set_input_files("#photo", {"name": "huge.jpg", "mimeType": "image/jpeg",
-                                    "buffer": b"\xff\xd8\xff" + b"\0" * (41 * 2 ** 20)})
+    huge = tmp_path / "huge.jpg"  # a file, not a buffer: Playwright would copy 41 MB (26 s)
+    with huge.open("wb") as f:
+        f.write(b"\xff\xd8\xff")
+        f.truncate(41 * 2 ** 20)
+    page.set_input_files("#photo", str(huge))
     page.click("#fit")
     page.wait_for_function("() => document.querySelector('#face-error').textContent"
                            ".includes('larger')")
