@@ -4,6 +4,9 @@ and its server (studio, studio_jobs: renders as batch jobs; the page in page/), 
 preview (preview, preview_window, preview_clock), contact sheets (sheet) and the terminal
 progress line (progress).
 
+    from snhc_gl.app.cli import main
+    main(["say", "Welcome to here.", "-o", "welcome.mp4"])   # 0, or 2 with one line
+
 May import: core, ttp, recorded, speech, face, animation, render, outputs, stream, engine,
 pipeline (only the app and the pipeline know the whole chain).
 """

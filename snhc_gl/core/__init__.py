@@ -5,6 +5,9 @@ stages pass on (tokens: words, sounds, pauses, marks; performance: a timed perfo
 its gestures, on the millisecond grid); and the output transaction (files: every output
 written under a temporary name and published when the whole run succeeded).
 
+    from snhc_gl.core.phonetics import viseme_of
+    viseme_of("AA"), viseme_of("/ɑ/")   # Table 2's viseme of a Table 1 or an IPA phoneme
+
 May import: nothing of snhc_gl outside core (so any stage, the stream or another tool can
 share it without loading a stage).
 """

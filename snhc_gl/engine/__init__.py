@@ -2,6 +2,9 @@
 preview, the studio). A front end builds a typed request (`SayOptions`: voice, gestures,
 look, targets, seed, fps) and calls the engine; none builds another's argv.
 
+    from snhc_gl.engine import SayOptions, Targets, prepare
+    perf = prepare("Welcome to here.")   # pipeline.say(text, SayOptions(...)) renders it
+
 prepare makes a performance from a text, a recording or a received utterance; take plays
 several performances as one take (audio, frames, cues); play is the one frame loop into the
 sinks; request holds the request types and their checks.

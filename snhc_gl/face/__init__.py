@@ -4,5 +4,8 @@ cached), fitting a photo (landmarks: dlib's 68 points; fit; meshfit: a mesh that
 lips: what the photo's mouth shows), the affine maps (affine: Eq. 2-6), how far a triangle may
 stretch (shape), and the fit's picture (overlay).
 
+    from snhc_gl.face.sources import load_face
+    face = load_face(None); vertices = face.deform(faps)   # the bundled face, 85 vertices
+
 May import: core.
 """

@@ -3,5 +3,8 @@ force-aligned to a transcript or recognised by a phone loop with pocketsphinx (r
 span by span between pauses for a long recording (alignment, with sequences' banded edit
 paths); and dynamic time warping of a synthetic rendering onto it (dtw).
 
+    from snhc_gl.recorded.recognise import read_audio
+    samples, rate, at_16k = read_audio(Path("voice.wav"))   # bounded, mono int16
+
 May import: core.
 """

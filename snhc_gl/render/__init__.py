@@ -1,5 +1,8 @@
 """Renderers: one small interface, `render_frame(geometry) -> image`.
 
+    renderer = RENDERERS["gl"](face, face.size)   # render.registry
+    image = renderer.render_frame(FrameGeometry.of(face, frame.faps))   # RGBA pixels
+
 The pipeline builds a `FrameGeometry` per frame (the 85 face vertices and the mouth
 interior quads, in photo pixels) and hands it to whichever renderer it was given.
 `mouth.py` is the mouth interior layer drawn beneath the lips, `sprites.py` a drawn

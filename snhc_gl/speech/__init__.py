@@ -5,5 +5,8 @@ registry of kinds; flite and piper_voice the two besides espeak-ng), and one fro
 kind of language behind one interface (front_ends: words of a text, speak, time a
 recording).
 
+    lang = languages.find("de"); reader = front_end(lang)   # speech.front_ends
+    tokens, speech = reader.speak(reader.transcribe("Guten Morgen.", lang), lang, 175, 50)
+
 May import: core, ttp, recorded.
 """

@@ -1,5 +1,8 @@
 """Text to phonemes: the paper's rule-based text-to-phoneme engine (RB-TTP).
 
+    from snhc_gl.ttp import transcribe
+    tokens = transcribe("Welcome to here.")   # Words with their Table 1 sounds, and Pauses
+
 `transcribe(text)` normalises the text (`normalise.py`: numbers, abbreviations, acronyms,
 addresses, punctuation as pauses, inline expression tags), then pronounces each word: a
 function word inside a phrase takes its weak form, a word in the lexicon (CMUdict, with
