@@ -209,6 +209,24 @@ def test_visits_cannot_fill_the_queue_past_the_servers_bound(server, monkeypatch
     assert status == 400 and "at most 20,000" in body["error"]
 
 
+def test_fits_run_on_the_engine_a_few_at_once(server):
+    pytest.importorskip("dlib")
+    photo = {"photo": ("a.jpg", (FIXTURES / "astronaut.jpg").read_bytes())}
+    answers, before = [], stored(server)
+
+    def fit():
+        answers.append(Http(server).visit().post("/api/faces", {}, photo))
+    many = [threading.Thread(target=fit) for _ in range(studio.MAX_FITS + 2)]
+    for t in many:
+        t.start()
+    for t in many:
+        t.join(120)
+    statuses = sorted(status for status, _ in answers)
+    assert 1 <= statuses.count(200) <= studio.MAX_FITS and statuses.count(503) >= 2, answers
+    assert all("busy fitting" in body["error"] for status, body in answers if status == 503)
+    assert len(stored(server) - before) == 3 * statuses.count(200)  # photo, model, mesh each
+
+
 # ---- 5: the user's files --------------------------------------------------------------------
 
 def test_expiry_removes_only_what_the_studio_made(tmp_path):
@@ -261,11 +279,11 @@ def test_a_damaged_clip_record_is_skipped_and_the_studio_starts(tmp_path, caplog
                                             ("9" * 5000, "is not a number"),
                                             ("1e400", "is out of range")])
 def test_a_face_number_that_is_no_number_is_one_line(server, index, message):
-    me = Http(server).visit()
+    me, before = Http(server).visit(), stored(server)
     photo = {"photo": ("a.jpg", (FIXTURES / "astronaut.jpg").read_bytes())}
     status, body = me.post("/api/faces", {"index": index}, photo)
     assert status == 400 and message in body["error"] and len(body["error"]) < 200
-    assert stored(server) == set()
+    assert stored(server) == before
 
 
 def test_a_voice_is_only_one_of_the_studios_never_a_path(server):
@@ -328,6 +346,7 @@ def test_a_page_on_another_origin_can_neither_read_nor_write(server, tmp_path):
     evil = http.server.ThreadingHTTPServer(("127.0.0.1", port), handler)
     threading.Thread(target=evil.serve_forever, daemon=True).start()
     clips_before = {p.name for p in (server.state / "clips").iterdir()}
+    uploads_before = stored(server)
     with pw.sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS + [
             "--host-resolver-rules=MAP rebind.test 127.0.0.1"])
@@ -349,4 +368,4 @@ def test_a_page_on_another_origin_can_neither_read_nor_write(server, tmp_path):
             browser.close()
             evil.shutdown()
     assert {p.name for p in (server.state / "clips").iterdir()} == clips_before
-    assert stored(server) == set()
+    assert stored(server) == uploads_before
