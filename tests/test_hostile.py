@@ -6,8 +6,6 @@ import json
 import os
 import socket
 import struct
-import subprocess
-import sys
 import threading
 import time
 import tracemalloc
@@ -24,7 +22,7 @@ from snhc_gl.core.errors import SnhcError
 from snhc_gl.recorded import dtw, recognise
 from snhc_gl.stream import audio, header
 from snhc_gl.stream.arith import CodingError
-from conftest import CLI, cli, one_line
+from conftest import cli, one_line
 
 pytestmark = pytest.mark.process
 
