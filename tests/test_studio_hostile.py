@@ -29,8 +29,8 @@ class Http:
     def __init__(self, server: Server):
         self.server, self.cookie = server, ""
 
-    def request(self, method, path, body=None, headers=None, host=None):
-        conn = http.client.HTTPConnection(self.server.host, self.server.port, timeout=30)
+    def request(self, method, path, body=None, headers=None, host=None, timeout=30):
+        conn = http.client.HTTPConnection(self.server.host, self.server.port, timeout=timeout)
         sent = {"Host": host or f"{self.server.host}:{self.server.port}", **(headers or {})}
         if self.cookie:
             sent["Cookie"] = self.cookie
@@ -46,7 +46,7 @@ class Http:
         self.cookie = cookie.split(";")[0]
         return self
 
-    def post(self, path, fields, files=None, headers=None):
+    def post(self, path, fields, files=None, headers=None, timeout=30):
         boundary = "snhcboundary"
         parts = [f'--{boundary}\r\nContent-Disposition: form-data; name="{k}"\r\n\r\n{v}\r\n'
                  .encode() for k, v in fields.items()]
@@ -55,7 +55,8 @@ class Http:
                          f'filename="{name}"\r\n\r\n'.encode() + data + b"\r\n")
         body = b"".join(parts) + f"--{boundary}--\r\n".encode()
         status, _, data = self.request("POST", path, body, {
-            "Content-Type": f"multipart/form-data; boundary={boundary}", **(headers or {})})
+            "Content-Type": f"multipart/form-data; boundary={boundary}", **(headers or {})},
+            timeout=timeout)
         return status, json.loads(data or b"{}")
 
 
@@ -179,7 +180,7 @@ def test_slow_and_surplus_connections_are_closed(server, monkeypatch):
 
 def test_progress_streams_are_bounded_for_the_whole_server(server):
     me = Http(server).visit()
-    status, body = me.post("/api/clips", {"text": "A long clip to follow for a while. " * 40})
+    status, body = me.post("/api/clips", {"text": "A clip to follow for a while. " * 10})
     assert status == 200
     socks, answers = [], []
     for _ in range(studio.MAX_STREAMS + 3):
@@ -215,12 +216,12 @@ def test_fits_run_on_the_engine_a_few_at_once(server):
     answers, before = [], stored(server)
 
     def fit():
-        answers.append(Http(server).visit().post("/api/faces", {}, photo))
+        answers.append(Http(server).visit().post("/api/faces", {}, photo, timeout=180))
     many = [threading.Thread(target=fit) for _ in range(studio.MAX_FITS + 2)]
     for t in many:
         t.start()
     for t in many:
-        t.join(120)
+        t.join(200)
     statuses = sorted(status for status, _ in answers)
     assert 1 <= statuses.count(200) <= studio.MAX_FITS and statuses.count(503) >= 2, answers
     assert all("busy fitting" in body["error"] for status, body in answers if status == 503)

@@ -135,15 +135,18 @@ def make_app(state: Path, client, gate: Gate):
         if sum(f["visitor"] == visitor for f in faces.values()) >= MAX_FACES:
             return error(f"this visit already has {MAX_FACES} faces; reload the page to "
                          "start again", 429)
-        if len(faces) >= MAX_ALL_FACES or busy["fits"] >= MAX_FITS:
-            return error("the studio is busy fitting other photos; try again in a minute", 503)
-        busy["fits"] += 1
         try:
             form = await request.form(**FORM)
             index = limits.number(str(form.get("index", 0)), "the face number", 0, 99,
                                   whole=True)
             data = await upload_of(form, "photo", IMAGE_MAGIC, "a photo (PNG, JPEG, GIF, "
                                    "WebP or BMP)")
+        except SnhcError as exc:
+            return error(str(exc))
+        if len(faces) >= MAX_ALL_FACES or busy["fits"] >= MAX_FITS:
+            return error("the studio is busy fitting other photos; try again in a minute", 503)
+        busy["fits"] += 1
+        try:
             store.room(3 * len(data))
             photo = store.new("uploads", suffix_of(data))
             made = (photo, photo.with_suffix(".face.json"), photo.with_suffix(".mesh.png"))

@@ -39,6 +39,7 @@ MAX_QUEUED = 12  # renders queued or running, all visits together
 MAX_CLIP_SECONDS = 15 * 60  # of video in one clip
 MAX_QUEUED_SECONDS = 90 * 60  # of video planned among the renders queued or running
 PROGRESS_EVERY = 0.1  # seconds between progress messages from a worker
+FIT_PRIORITY = 10  # a fit runs before the renders queued (theirs is 0)
 BREAK = re.compile(r"<break\b[^>]*?time\s*=\s*[\"']\s*([\d.]+)\s*(ms|s)\b", re.IGNORECASE)
 
 
@@ -165,9 +166,11 @@ class Renders:
                 del self.clips[key]
 
     def fit(self, data: bytes, index: int, name: str) -> dict:
-        """A photo fitted on the cluster (fit_on_worker); SnhcError with the fit's message."""
+        """A photo fitted on the cluster (fit_on_worker), before any render waiting there (a
+        visitor waits for it); SnhcError with the fit's message."""
         try:
-            result = self.client.submit(fit_on_worker, data, index, name, pure=False).result()
+            result = self.client.submit(fit_on_worker, data, index, name, pure=False,
+                                        priority=FIT_PRIORITY).result()
         except Exception as exc:  # noqa: BLE001 - the worker was lost
             raise SnhcError(f"the fit failed on its worker ({type(exc).__name__}); try "
                             "again") from None
