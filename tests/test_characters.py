@@ -16,6 +16,7 @@ from PIL import Image
 from snhc_gl.animation import mouth_shapes as ms
 from snhc_gl.app.cli import main
 from snhc_gl.core import expression as E
+from snhc_gl.core.phonetics import RHUBARB_SHAPES
 from snhc_gl.core.fap import constrain, viseme_faps
 from snhc_gl.core.paths import asset_path
 from snhc_gl.engine.performances import prepare
@@ -44,7 +45,7 @@ def test_the_bundled_character_is_what_its_script_draws(tmp_path):
     bundled = asset_path("characters/otto")
     assert json.loads((tmp_path / "character.json").read_text()) == \
         json.loads((bundled / "character.json").read_text())
-    for name in ["otto.png"] + [f"mouths/{s}.png" for s in ms.SHAPES]:
+    for name in ["otto.png"] + [f"mouths/{s}.png" for s in RHUBARB_SHAPES]:
         a = np.asarray(Image.open(tmp_path / name), float)
         b = np.asarray(Image.open(bundled / name), float)
         assert a.shape == b.shape and np.abs(a - b).mean() < 1.0, name
@@ -313,7 +314,7 @@ def test_any_timeline_gives_a_well_formed_track(segments):
     switches = ms.ShapeTrack.of(timeline).switches
     starts = [s for s, _ in switches]
     assert starts == sorted(starts) and len(set(starts)) == len(starts)
-    assert all(shape in ms.SHAPES for _, shape in switches)
+    assert all(shape in RHUBARB_SHAPES for _, shape in switches)
     assert all(a != b for (_, a), (_, b) in zip(switches, switches[1:]))
     for (s, shape), (after, _) in zip(switches, switches[1:]):
         tween = shape in ms.IN_BETWEEN.values() and after - s == pytest.approx(ms.TWEEN)

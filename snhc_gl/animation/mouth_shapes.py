@@ -24,10 +24,9 @@ import functools
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from ..core.phonetics import (PAPER_TO_RHUBARB, RHUBARB_SHAPES, SILENCE, split_diphthong,
+from ..core.phonetics import (PAPER_TO_RHUBARB, SILENCE, split_diphthong,
                               viseme_of)
 
-SHAPES = RHUBARB_SHAPES
 #: How open each shape is, 0 (shut) to 3 (wide): the closing in-betweens follow it.
 OPENNESS = {"X": 0, "A": 0, "B": 1, "F": 1, "G": 1, "C": 2, "E": 2, "H": 2, "D": 3}
 IN_BETWEEN = {3: "C", 2: "B"}  # the shape a closing mouth passes, by the openness it leaves

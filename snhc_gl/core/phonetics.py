@@ -244,6 +244,11 @@ RHUBARB_SHAPES = "ABCDEFGHX"
 PAPER_TO_RHUBARB = {0: "X", 1: "A", 2: "G", 3: "B", 4: "B", 5: "B", 6: "B", 7: "B", 8: "B",
                     9: "F", 10: "D", 11: "C", 12: "B", 13: "F", 14: "F", 15: "F", 16: "C",
                     17: "E", 18: "E"}
+#: The other way: each mouth shape as the paper's viseme drawing it (a Moho track's shape,
+#: a drawn character's): the first viseme PAPER_TO_RHUBARB gives that shape, and for H,
+#: Rhubarb's long L that no viseme is given as, viseme 8 (n, l).
+RHUBARB_TO_PAPER = {shape: min((v for v, s in PAPER_TO_RHUBARB.items() if s == shape),
+                               default=8) for shape in RHUBARB_SHAPES}
 
 #: Table 1 phoneme -> Amazon Polly's en-US viseme (phoneme based, as Polly's table is).
 PHONEME_TO_POLLY = {

@@ -35,7 +35,6 @@ from .pictures import rasterised
 log = logging.getLogger("snhc_gl")
 
 PREFIX = "character:"
-SHAPES = RHUBARB_SHAPES  # one drawing each, in this order in the atlas
 FALLBACK = {"G": "B", "H": "C", "X": "A"}
 GUTTER = 8  # transparent texels between the atlas's tiles: no shape bleeds into the next
 
@@ -43,8 +42,8 @@ GUTTER = 8  # transparent texels between the atlas's tiles: no shape bleeds into
 @dataclass(frozen=True, eq=False)
 class Mouths:
     """A character's drawn mouths: the atlas of every shape's image (RGBA, one tile each in
-    SHAPES order, GUTTER apart), the tile size, and where the canvas lies on the neutral
-    face (its centre and width in picture pixels)."""
+    RHUBARB_SHAPES order, GUTTER apart), the tile size, and where the canvas lies on the
+    neutral face (its centre and width in picture pixels)."""
 
     atlas: np.ndarray
     tile: tuple[int, int]  # width, height
@@ -54,7 +53,7 @@ class Mouths:
     def tile_box(self, shape: str) -> tuple[int, int, int, int]:
         """`shape`'s tile in the atlas, in texels: x0, y0, x1, y1."""
         w, h = self.tile
-        x0 = SHAPES.index(shape) * (w + GUTTER) + GUTTER
+        x0 = RHUBARB_SHAPES.index(shape) * (w + GUTTER) + GUTTER
         return x0, GUTTER, x0 + w, GUTTER + h
 
     @property
@@ -123,7 +122,7 @@ def _mouth_folder(data: dict) -> Path:
 def _mouth_files(folder: Path) -> dict[str, Path]:
     """Each shape's drawing in `folder` that there is (a PNG before an SVG)."""
     found = {}
-    for shape in SHAPES:
+    for shape in RHUBARB_SHAPES:
         files = [folder / f"{shape}{ext}" for ext in (".png", ".svg")]
         files = [f for f in files if f.is_file() and  # no link out of the folder
                  f.resolve().is_relative_to(folder.resolve())]
@@ -172,7 +171,7 @@ def _mouths(path: Path, data: dict, face) -> Mouths:
         raise SnhcError(f"the character {path}'s mouths: {exc}") from None
     files = _mouth_files(folder)
     images: dict[str, np.ndarray] = {}
-    for shape in SHAPES:
+    for shape in RHUBARB_SHAPES:
         if shape in files:
             images[shape] = _image(files[shape], images)
         elif shape in FALLBACK:
@@ -184,9 +183,9 @@ def _mouths(path: Path, data: dict, face) -> Mouths:
     if any(im.shape[:2] != (h, w) for im in images.values()):
         raise SnhcError(f"the character {path}'s mouths are not all one size; draw them on "
                         "one canvas")
-    mouths = Mouths(np.zeros((h + 2 * GUTTER, len(SHAPES) * (w + GUTTER) + GUTTER, 4),
+    mouths = Mouths(np.zeros((h + 2 * GUTTER, len(RHUBARB_SHAPES) * (w + GUTTER) + GUTTER, 4),
                              np.uint8), (w, h), centre, width)
-    for shape in SHAPES:
+    for shape in RHUBARB_SHAPES:
         x0, y0, x1, y1 = mouths.tile_box(shape)
         mouths.atlas[y0:y1, x0:x1] = images[shape]
     return mouths

@@ -6,9 +6,8 @@ shape itself.
 
 Shapes are Preston Blair's as Rhubarb names them (A-H, X) or as Papagayo writes them (MBP,
 etc, E, AI, O, U, FV, L, WQ, rest; a file with any of those names is read as Papagayo's, so
-its E is Rhubarb's C); each is drawn as one of the paper's visemes (SHAPES): the
-first that exporters.py's Rhubarb cues give that shape (PAPER_TO_RHUBARB), and for H, the
-long L that no viseme is exported as, viseme 8 (n, l).
+its E is Rhubarb's C); each is drawn as one of the paper's visemes
+(phonetics.RHUBARB_TO_PAPER: the inverse of the table the Rhubarb cues are exported by).
 """
 
 from __future__ import annotations
@@ -19,10 +18,9 @@ from ..animation import sampling
 from ..core.errors import SnhcError
 from ..core.fap import BLEND_MAX
 from ..core.limits import MAX_FAP_FRAMES
-from ..core.phonetics import PAPER_TO_MPEG4
+from ..core.phonetics import PAPER_TO_MPEG4, RHUBARB_TO_PAPER
 from .fapfile import FapFrame, FapStream
 
-SHAPES = {"A": 1, "B": 3, "C": 11, "D": 10, "E": 17, "F": 9, "G": 2, "H": 8, "X": 0}
 PRESTON_BLAIR = {"MBP": "A", "ETC": "B", "E": "C", "AI": "D", "O": "E", "U": "F", "WQ": "F",
                  "FV": "G", "L": "H", "REST": "X"}
 TAIL_SECONDS = 0.5  # the last shape is held this long when no audio gives the length
@@ -41,14 +39,14 @@ def read(path: Path, fps: float, seconds: float | None = None) -> FapStream:
         raise SnhcError(f"{path} is not Moho switch data (its first line is not MohoSwitch1)")
     switches: list[tuple[int, str]] = []
     named = {line.split()[1].upper() for line in lines[1:] if len(line.split()) == 2}
-    blair = bool(named - set(SHAPES))  # "E" is Rhubarb's E unless Papagayo's names are used
+    blair = bool(named - set(RHUBARB_TO_PAPER))  # E is Rhubarb's unless Papagayo's names are
     for n, line in enumerate(lines[1:], 2):
         if not line.strip():
             continue
         parts = line.split()
         shape = parts[1].upper() if len(parts) == 2 else ""
         shape = PRESTON_BLAIR.get(shape, shape) if blair else shape
-        if not parts[0].isdigit() or shape not in SHAPES or int(parts[0]) < 1 or \
+        if not parts[0].isdigit() or shape not in RHUBARB_TO_PAPER or int(parts[0]) < 1 or \
                 (switches and int(parts[0]) <= switches[-1][0]) or \
                 int(parts[0]) > MAX_FAP_FRAMES:
             raise SnhcError(f"{path} line {n}: {line.strip()[:40]!r} is not a FRAME SHAPE "
@@ -64,7 +62,7 @@ def read(path: Path, fps: float, seconds: float | None = None) -> FapStream:
         while at + 1 < len(switches) and switches[at + 1][0] <= k + 1:
             at += 1
         shape = switches[at][1] if switches[at][0] <= k + 1 else "X"
-        v = PAPER_TO_MPEG4[SHAPES[shape]]
+        v = PAPER_TO_MPEG4[RHUBARB_TO_PAPER[shape]]
         out.append(FapFrame(k, {}, (v, v, BLEND_MAX), None))
         shapes.append(shape)
     return FapStream(fps, out, Path(path).stem, tuple(shapes))
