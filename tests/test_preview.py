@@ -92,6 +92,21 @@ def test_a_voice_line_switches_the_voice_and_a_bad_one_is_one_line(app):
     assert app.utterance.performance.voice == ""
 
 
+def test_an_option_line_sets_any_of_the_tables_options_with_its_checks(app):
+    app.speak("Good morning, my friend.")
+    normal = app.utterance.performance.duration
+    app.speak("/rate 300")
+    app.speak("/no-blinks true")
+    app.speak("Good morning, my friend.")
+    assert app.utterance.performance.duration < 0.8 * normal  # spoken at 300 words a minute
+    assert app.utterance.performance.gestures.blinks == ()
+    app.speak("/rate fast")  # read as --rate is: one line, the rate kept
+    app.speak("/rate 5")  # and checked as the engine checks it
+    said = app.out.getvalue()
+    assert "--rate 'fast' is not a whole number" in said and "the speaking rate 5" in said
+    assert app.values["rate"] == 300
+
+
 def test_the_window_shows_the_same_face_as_the_headless_render(app):
     app.speak("Hello there, how are you today?")
     for _ in range(8):

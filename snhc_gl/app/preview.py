@@ -20,7 +20,7 @@ import sys
 import threading
 import time
 from contextlib import nullcontext
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from datetime import datetime
 from pathlib import Path
 
@@ -35,18 +35,24 @@ from ..core.expression_library import using
 from ..core.gestures import plan as plan_motion
 from ..core.performance import Gestures, Performance, Timed
 from ..core.phonetics import SILENCE
-from ..engine.performances import GestureOptions, Voice, prepare
-from ..engine.request import Look, SayOptions
+from ..engine.performances import prepare
+from ..engine.request import SayOptions, check_request
 from ..face.model import Face
 from ..face.sources import load_face
 from ..outputs.sinks import Targets
 from ..speech import languages, voices
+from .options import SPEECH, request_of, values_of
 from .preview_clock import AudioClock
 from .preview_window import Screen
 
 IDLE_SECONDS = 3600.0  # the idle blink schedule repeats after this
 
 
+#: The options a `/NAME VALUE` line sets in a typed line's request (/rate 150, /no-blinks
+#: true, ...): lang and voice have lines of their own that say more, the expression and the
+#: head's and eyes' styles their keys and the command line.
+SPOKEN = tuple(n for n in SPEECH if n not in ("lang", "voice", "expression", "expressions",
+                                             "seed", "head", "gaze", "tween"))
 IN_FORCE = object()  # an utterance drawn with the library in force (a typed line's)
 
 
@@ -105,6 +111,7 @@ class Preview:
         self._fps_times: list[float] = []
         self._blinks = idle.blinks(seed, IDLE_SECONDS)
         self.head, self.gaze, self.tween = head, gaze, tween
+        self.values: dict = {}  # what `/NAME VALUE` lines set: the table's other options
         rest = (Timed(SILENCE, 0.0, IDLE_SECONDS),)  # idling is one long pause
         nods, saccades, sway = plan_motion(seed, rest, IDLE_SECONDS, head, gaze)
         self._idle = Motion(Gestures(nods=nods, saccades=saccades, sway=sway, gaze=gaze), rest)
@@ -119,16 +126,33 @@ class Preview:
                                   on_resize=self.on_resize)
 
     # ---- speaking ----------------------------------------------------------------------
+    def request(self, start: expression.Expression, values: dict | None = None,
+                language: str | None = None, voice: str | None = None) -> SayOptions:
+        """The request a typed line is spoken with: the window's language, voice, styles and
+        expression, and what `/NAME VALUE` lines set (`values`; options.request_of)."""
+        given = self.values if values is None else values
+        opts = request_of({**given, "lang": language or self.language,
+                           "voice": self.voice if voice is None else voice, "seed": self.seed,
+                           "head": self.head, "gaze": self.gaze, "tween": self.tween,
+                           "face": self.face_source}, with_outputs=False)
+        return replace(opts, gestures=replace(opts.gestures, expression=start))
+
     def prepare(self, text: str) -> Utterance:
-        perf = prepare(text, self.seed, Voice(language=self.language, name=self.voice),
-                       GestureOptions(self.expression, tween=self.tween, head=self.head,
-                                      gaze=self.gaze))
-        return Utterance.of(text, self.expression, perf)
+        opts = self.request(self.expression)
+        return Utterance.of(text, self.expression,
+                            prepare(text, opts.seed, opts.voice, opts.gestures))
 
     def speak(self, text: str) -> None:
         """Speak a typed line (or, for `/lang CODE`, switch the language; for `/voice NAME`,
-        the voice)."""
+        the voice; for `/NAME VALUE`, set any other option of the request, as --NAME)."""
         try:
+            name, _, value = text.partition(" ")
+            if name.startswith("/") and name[1:].replace("-", "_") in SPOKEN:
+                given = values_of({name[1:].replace("-", "_"): value.strip()}, name)
+                check_request(self.request(self.expression, {**self.values, **given}))
+                self.values.update(given)  # checked first, as a --NAME would be
+                print(f"snhc-gl: {name[1:]} is {value.strip()}", file=self.out)
+                return
             if text.split()[:1] == ["/lang"]:
                 self.language = languages.find(" ".join(text.split()[1:]) or "?").code
                 print(f"snhc-gl: speaking {languages.find(self.language).name} "
@@ -169,12 +193,9 @@ class Preview:
             print("snhc-gl: nothing spoken yet to save", file=self.out)
             return None
         name = Path(f"snhc-gl-{datetime.now():%Y%m%d-%H%M%S}.mp4")
-        pipeline.say(self.utterance.text, SayOptions(
-            self.seed, voice=Voice(language=self.utterance.performance.language,
-                                   name=self.utterance.performance.voice),
-            gestures=GestureOptions(self.utterance.start, tween=self.tween, head=self.head,
-                                    gaze=self.gaze),
-            look=Look(self.face_source), targets=Targets(name)))
+        perf = self.utterance.performance
+        opts = self.request(self.utterance.start, None, perf.language, perf.voice)
+        pipeline.say(self.utterance.text, replace(opts, targets=Targets(name)))
         print(f"saved {name}", file=self.out)
         return name
 

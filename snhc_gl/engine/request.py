@@ -23,7 +23,7 @@ from ..render.registry import RENDERERS, composer, matted
 from .frame_loop import Stage
 from ..core.expression_library import builtin, current
 from ..core.performance import Performance
-from ..speech import languages, voices
+from ..speech import languages, synth, voices
 from ..stream.header import Header, RECORDED
 from .performances import GestureOptions, Voice
 
@@ -91,6 +91,13 @@ def output_size(face: Face, size: tuple[int, int] | None) -> tuple[int, int]:
     if w % 2 or h % 2:
         raise SnhcError(f"--size {w}x{h} has an odd side; H.264 (yuv420p) needs even sides")
     return w, h
+
+
+def check_request(opts: SayOptions) -> None:
+    """The request's frame rate and voice checked now, as the engine checks them before
+    it speaks (a front end that keeps a request between lines: the preview)."""
+    check_fps(opts.fps)
+    synth.check_voice(opts.voice.rate_wpm, opts.voice.pitch)
 
 
 def check_fps(fps: float, flag: str = "--fps") -> None:
