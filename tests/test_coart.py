@@ -40,6 +40,7 @@ def story():
 
 
 @pytest.mark.parametrize("fps", [30, 25])
+@pytest.mark.long
 def test_every_p_b_m_shuts_the_lips_on_a_frame(story, fps):
     frames = animate.animate(story.timeline, story.duration, fps, story.gestures)
     g = gap(frames)

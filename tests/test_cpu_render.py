@@ -145,6 +145,7 @@ def test_nsat_stays_inside_its_region():
     assert (img[:, 6:] == 0).all()
 
 
+@pytest.mark.long
 def test_say_with_the_cpu_renderer(tmp_path):
     res = pipeline.say("Hi Bob", SayOptions(targets=Targets(frames=tmp_path / "f"), look=Look(renderer="cpu")))
     assert res.frame_count == len(list((tmp_path / "f").glob("*.png")))

@@ -100,6 +100,7 @@ def test_the_seeds_three_added_expressions_are_data_and_do_what_they_say():
     assert abs(rise["4.5"] - rise["4.6"]) > 3  # one brow up, one down
 
 
+@pytest.mark.long
 def test_every_expression_keeps_the_mesh_unfolded_on_two_faces():
     from snhc_gl.face.model import signed_areas
     faces = [FACE]

@@ -234,6 +234,7 @@ def test_composition_bad_input(tmp_path, capsys):
         assert msg in capsys.readouterr().err
 
 
+@pytest.mark.long
 def test_a_small_face_in_a_large_scene_is_found(base, tmp_path):
     face, iod = base
     scene = Image.new("RGB", (2600, 2000), (100, 130, 160))

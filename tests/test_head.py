@@ -189,6 +189,7 @@ def test_the_stream_carries_the_head_and_eyes_at_the_same_bit_rate():
     assert back.gestures == rec.gestures  # ...sent one by one, as no plan makes them again
 
 
+@pytest.mark.long
 def test_a_fap_file_carries_the_head_and_the_eyes(tmp_path):
     assert main(["say", LONG, "--head", "lively", "--seed", "2", "--size", "128x150",
                  "--fap", str(tmp_path / "a.fap"), "--trace", str(tmp_path / "a.json")]) == 0

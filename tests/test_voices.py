@@ -262,6 +262,7 @@ def test_a_batch_job_chooses_a_voice(tmp_path):
 
 
 @needs_piper
+@pytest.mark.long
 def test_a_voice_without_alignments_is_timed_by_the_aligner(monkeypatch, caplog):
     pytest.importorskip("pocketsphinx")
     from snhc_gl.speech import piper_voice
