@@ -3,6 +3,7 @@ can reach. A real server (`snhc-gl serve`) driven by raw HTTP and by Chromium on
 origin and on a rebinding host name; each hostile request is made here."""
 
 import errno
+import functools
 import http.client
 import json
 import logging
@@ -299,7 +300,8 @@ def test_a_voice_is_only_one_of_the_studios_never_a_path(server):
 def test_a_studio_clip_is_synthesised_once_for_all_its_files(monkeypatch):
     from snhc_gl.app import batch, jobs
     from snhc_gl.speech import espeak
-    row = studio._row({"text": "One render for every file.", "expression": "joy"}, {}, "me")
+    row = studio._row({"text": "One render for every file.", "expression": "joy"},
+                      lambda face_id: None)
     job = jobs.job_of(row, Path("the request"))
     said = []
     real = espeak.synthesize
@@ -343,7 +345,7 @@ def test_a_page_on_another_origin_can_neither_read_nor_write(server, tmp_path):
     import playwright.sync_api as pw
     (tmp_path / "evil.html").write_text(EVIL % server.port)
     port = free_port("127.0.0.1")
-    handler = lambda *a: http.server.SimpleHTTPRequestHandler(*a, directory=str(tmp_path))  # noqa: E731
+    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(tmp_path))
     evil = http.server.ThreadingHTTPServer(("127.0.0.1", port), handler)
     threading.Thread(target=evil.serve_forever, daemon=True).start()
     clips_before = {p.name for p in (server.state / "clips").iterdir()}

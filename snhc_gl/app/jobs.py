@@ -30,7 +30,7 @@ from ..engine.request import SayOptions
 from ..face.character import PREFIX, character_file, files_of, is_character
 from ..outputs.sinks import OUTPUTS, OUTPUT_KINDS
 from ..ttp import ssml
-from .options import JOB_VALUES, request_of, values_of
+from .options import JOB_VALUES, request_of, true, values_of
 
 #: Outputs a job asks for with `"KEY": true` (a Targets field): the file each makes, from
 #: the job's id (sinks.OUTPUT_KINDS). The video is always made (ID.mp4; ID.webm when
@@ -150,7 +150,7 @@ def _job(row, n: int, path: Path, read) -> Job:
         raise SnhcError(f"{where}: every job needs an id of letters, digits, . _ - "
                         f"(it names its files), not {ident[:40]!r}")
     text = row.pop("text", None)
-    if text is not None and _true(row.pop("ssml", False)):
+    if text is not None and true(row.pop("ssml", False)):
         text = ssml.wrapped(str(text))
     if text is None and "audio" not in row:
         raise SnhcError(f"{where}: the job {ident} has no text (or audio) to speak")
@@ -162,15 +162,15 @@ def _job(row, n: int, path: Path, read) -> Job:
         raise SnhcError(f"{where}: unknown option {unknown[0][:40]!r}; give say's long names "
                         f"(face, expression, seed, fps, size, lang, ...; trace, wav, cues)")
     video = OUTPUTS["output"].job.format(id=ident)
-    if _true(row.get("transparent")):
+    if true(row.get("transparent")):
         video = video.replace(".mp4", ".webm")  # the one format with alpha
     job = Job(ident, n, None if text is None else str(text),
               {k: row[k] for k in JOB_VALUES if k in row}, outputs={"output": video})
     for key, name in WANTED.items():
-        if _true(row.get(key)):
+        if true(row.get(key)):
             job.outputs[key] = name.format(id=ident)
     if row.get("cues") not in (None, False, "", "false", "0", "no"):
-        fmt = "tsv" if _true(row["cues"]) else str(row["cues"]).lower()
+        fmt = "tsv" if true(row["cues"]) else str(row["cues"]).lower()
         if fmt not in CUE_FORMATS:
             raise SnhcError(f"{where}: cues is one of {', '.join(CUE_FORMATS)} (or true)")
         job.outputs["cues"] = OUTPUTS["cues"].job.format(id=ident, format=fmt)
@@ -201,10 +201,6 @@ def library_of(files: dict) -> Library | None:
         return with_file(given)
     (name, data), = given.files
     return with_text(data, f"the expressions {name}")
-
-
-def _true(value) -> bool:
-    return value is True or str(value).lower() in ("true", "1", "yes")
 
 
 def _bundle(path: Path, key: str) -> Bundle:

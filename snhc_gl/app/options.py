@@ -49,7 +49,7 @@ class Option:
     def value(self, given) -> object:
         """A value as a job line or a form gives it (text, a number, true/false)."""
         if self.flag:
-            return given is True or str(given).strip().lower() in ("1", "true", "yes", "on")
+            return true(given)
         text = str(given)
         if self.choices and text not in self.choices:
             raise SnhcError(f"{self.option} {text[:40]!r} is not one of "
@@ -57,6 +57,11 @@ class Option:
         if self.file:
             return Path(text)
         return self.read(text) if self.read else text
+
+
+def true(value) -> bool:
+    """Whether a job line's or a form's value means yes: true, 1 or yes (any case)."""
+    return value is True or str(value).lower() in ("true", "1", "yes")
 
 
 def _number(name: str, low: float, high: float, whole: bool = False):

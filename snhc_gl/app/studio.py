@@ -35,10 +35,10 @@ from ..core import limits
 from ..core.errors import SnhcError
 from ..face.character import PREFIX, bundled
 from . import studio_jobs
-from .studio_gate import BODY_BYTES, MAX_CONNECTIONS, Gate, Refused, loopback, slow_protocol
+from .studio_gate import (MAX_CONNECTIONS, SAFE_METHODS, Gate, Refused, loopback,
+                          slow_protocol)
 from .studio_jobs import Clip, Renders
-from .studio_store import (AUDIO_MAGIC, IMAGE_MAGIC, JSON_MAGIC, UPLOAD_BYTES, Store,
-                           suffix_of, upload_of)
+from .studio_store import AUDIO_MAGIC, IMAGE_MAGIC, JSON_MAGIC, Store, suffix_of, upload_of
 
 PAGE = Path(__file__).parent / "page"
 MAX_FACES = 8  # photos a visitor keeps fitted
@@ -91,18 +91,13 @@ def make_app(state: Path, client, gate: Gate):
         request = Request(scope, receive)
         try:
             scope["snhc_visitor"] = gate.visitor(request)
-            if request.method not in ("GET", "HEAD"):
-                if int(request.headers.get("content-length") or 0) > BODY_BYTES:
-                    raise Refused(413, f"the file is larger than {UPLOAD_BYTES // 2 ** 20} "
-                                  "MB; send a smaller one")
-                if gate.bodies.locked():
-                    raise Refused(503, "the studio is receiving other uploads; try again "
-                                  "in a moment")
+            if request.method not in SAFE_METHODS:
+                gate.admit_body(request)
         except Refused as no:
             await error(str(no), no.status)(scope, receive, send)
             return
         expire()
-        if request.method in ("GET", "HEAD"):
+        if request.method in SAFE_METHODS:
             await app(scope, receive, send)
             return
         async with gate.bodies:  # a body too large or too slow: Refused, in `refused`
@@ -110,8 +105,9 @@ def make_app(state: Path, client, gate: Gate):
 
     async def refused(request: Request, no) -> Response:
         """A Refused request, or Starlette's own (a form with too many fields or files)."""
-        return error(str(getattr(no, "detail", no)), getattr(no, "status", 400) if
-                     isinstance(no, Refused) else no.status_code)
+        if isinstance(no, Refused):
+            return error(str(no), no.status)
+        return error(no.detail, no.status_code)
 
     async def page(request: Request) -> Response:
         response = FileResponse(PAGE / "index.html")
@@ -167,19 +163,21 @@ def make_app(state: Path, client, gate: Gate):
                              "warnings": [plain(w) for w in fitted["warnings"]],
                              "mesh": f"/uploads/{photo.stem}.mesh.png"})
 
-    def face_of(request: Request, face_id: str) -> dict | None:
+    def face_of(visitor: str, face_id: str) -> dict | None:
+        """The visit's face of that id (None: no such face, or another visit's)."""
         face = faces.get(face_id)
-        return face if face is not None and face["visitor"] == visitor_of(request) else None
+        return face if face is not None and face["visitor"] == visitor else None
 
     async def mesh(request: Request) -> Response:
-        face = face_of(request, request.path_params["name"].removesuffix(".mesh.png"))
+        face = face_of(visitor_of(request),
+                       request.path_params["name"].removesuffix(".mesh.png"))
         return error("no such face", 404) if face is None else FileResponse(face["mesh"])
 
     async def sheets(request: Request) -> Response:
         """The face's contact sheets (visemes, expressions, a blink), made when first asked
         (one face's at a time)."""
         face_id = request.path_params["face"]
-        face = face_of(request, face_id)
+        face = face_of(visitor_of(request), face_id)
         if face is None:
             return error("no such face", 404)
         folder = uploads / f"{face_id}.sheets"
@@ -202,7 +200,7 @@ def make_app(state: Path, client, gate: Gate):
                          "finish first", 429)
         try:
             form = await request.form(**FORM)
-            row = _row(form, faces, visitor)
+            row = _row(form, lambda face_id: face_of(visitor, face_id))
             files = {}
             for key, magic, what in (("audio", AUDIO_MAGIC, "a recording (WAV, MP3, OGG, "
                                       "FLAC, M4A)"),
@@ -281,9 +279,10 @@ def make_app(state: Path, client, gate: Gate):
     return app
 
 
-def _row(form, faces: dict, visitor: str) -> dict:
-    """A clip's request as a jobs line's fields, from the page's form; SnhcError for a
-    face, character or voice that is not this visit's or this studio's."""
+def _row(form, face_of) -> dict:
+    """A clip's request as a jobs line's fields, from the page's form (`face_of`: the visit's
+    face of an id, or None); SnhcError for a face, character or voice that is not this
+    visit's or this studio's."""
     row = {k: str(form[k]) for k in FIELDS if form.get(k) not in (None, "")}
     row["expression"] = f"{form.get('expression', 'neutral')}:{form.get('intensity', 10)}"
     row.update(id=secrets.token_hex(6), trace=True, cues="json", speech_marks=True,
@@ -297,8 +296,8 @@ def _row(form, faces: dict, visitor: str) -> dict:
     if row.get("voice") and row["voice"] not in _voices():
         raise SnhcError(f"the voice {row['voice'][:40]!r} is not one of this studio's voices")
     if form.get("face"):
-        face = faces.get(str(form["face"]))
-        if face is None or face["visitor"] != visitor:
+        face = face_of(str(form["face"]))
+        if face is None:
             raise SnhcError("that face is not this visit's; upload it again")
         row["face"] = str(face["model"])
     if form.get("character"):  # a bundled drawn character, instead of the face

@@ -39,8 +39,9 @@ BODY_SECONDS = 120.0  # for a whole request body to arrive
 BODIES = 4  # request bodies being received at once
 HEADER_SECONDS = 10.0  # for a request's headers, from its first byte (or the connection's)
 MAX_CONNECTIONS = 100  # open connections; more are closed at once
-PAGES = ("/", "/page/")  # what needs no session: the page and its static files
+PAGE, STATIC = "/", "/page/"  # what needs no session: the page and its static files
 SAFE_METHODS = ("GET", "HEAD")
+TOO_LARGE = f"the file is larger than {UPLOAD_BYTES // 2 ** 20} MB; send a smaller one"
 
 
 class Refused(Exception):
@@ -72,14 +73,12 @@ class Gate:
         """The request's visit ("" for none), after Host, Origin and the token are checked;
         Refused otherwise."""
         self._check_host(request.headers.get("host", ""))
-        page = request.method in SAFE_METHODS and request.url.path == "/"
-        site = request.headers.get("sec-fetch-site")
+        page = request.method in SAFE_METHODS and request.url.path == PAGE
         origin = request.headers.get("origin")
         own = f"http://{request.headers.get('host', '').lower()}"
-        if origin is not None and origin.lower() != own and not page:
-            raise Refused(403, "this studio answers only its own page (the request came "
-                          "from another site)")
-        if site not in (None, "same-origin", "none") and not page:
+        foreign = origin is not None and origin.lower() != own or \
+            request.headers.get("sec-fetch-site") not in (None, "same-origin", "none")
+        if foreign and not page:
             raise Refused(403, "this studio answers only its own page (the request came "
                           "from another site)")
         visit = self.verify(request.cookies.get(self.cookie, ""))
@@ -93,7 +92,7 @@ class Gate:
                               "serve` printed (with ?token=...)")
             if "authorization" in request.headers:
                 return "token"
-        if not request.url.path.startswith(PAGES[1]) and request.url.path != PAGES[0]:
+        if request.url.path != PAGE and not request.url.path.startswith(STATIC):
             raise Refused(403, "open the studio's page first (it starts your visit)")
         return ""
 
@@ -125,6 +124,14 @@ class Gate:
 
     # ---- the body --------------------------------------------------------------------
 
+    def admit_body(self, request) -> None:
+        """Refused unless a body may be received now: its length, where it is given, within
+        BODY_BYTES, and fewer than BODIES being received."""
+        if int(request.headers.get("content-length") or 0) > BODY_BYTES:
+            raise Refused(413, TOO_LARGE)
+        if self.bodies.locked():
+            raise Refused(503, "the studio is receiving other uploads; try again in a moment")
+
     def bounded(self, receive):
         """`receive` that raises Refused past BODY_BYTES or BODY_SECONDS."""
         loop = asyncio.get_running_loop()
@@ -138,8 +145,7 @@ class Gate:
                               "again on a faster link or with a smaller file") from None
             got[0] += len(message.get("body", b""))
             if got[0] > BODY_BYTES:
-                raise Refused(413, f"the file is larger than {BODY_BYTES // 2 ** 20} MB; "
-                              "send a smaller one")
+                raise Refused(413, TOO_LARGE)
             return message
         return read
 

@@ -127,7 +127,8 @@ def check_targets(targets: Targets, alpha: bool = False) -> None:
 def stage_of(look: Look) -> Stage:
     """The face, the output size, the renderer's maker and the style, all checked."""
     if not MIN_GAIN <= look.gain <= MAX_GAIN:
-        raise SnhcError(f"--exaggerate {look.gain:g} is out of range; give {MIN_GAIN:g}-{MAX_GAIN:g}")
+        raise SnhcError(f"--exaggerate {look.gain:g} is out of range; give "
+                        f"{MIN_GAIN:g}-{MAX_GAIN:g}")
     style = {"on_twos": look.on_twos, "gain": look.gain}
     face = load_face(look.face, look.face_index)
     if look.renderer not in RENDERERS:

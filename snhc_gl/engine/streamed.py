@@ -11,9 +11,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
-from ..core.errors import SnhcError
 from ..core.files import Outputs
-from ..core.limits import MAX_UTTERANCE_SECONDS
 from ..core.performance import Performance
 from ..face.model import Face
 from ..stream.session import TIMINGS, StreamWriter
@@ -33,9 +31,6 @@ class StreamTap:
             if self.writer is None:  # a recording's header carries its own rate
                 recorded = perf if perf.timing in TIMINGS else None
                 self.writer = StreamWriter(stream_header(self.face, self.opts, recorded))
-            if perf.timing in TIMINGS and perf.duration > MAX_UTTERANCE_SECONDS:
-                raise SnhcError(f"a recording sent as a stream may be at most "
-                                f"{MAX_UTTERANCE_SECONDS // 60} minutes; leave out --stream")
             self.data += self.writer.utterance(perf)
             yield perf
 

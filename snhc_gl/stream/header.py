@@ -81,7 +81,7 @@ class Header:
         version, fps_milli, sample_rate, rate, pitch = struct.unpack(">BIIHB", data[4:16])
         face_id, n = data[16:24], data[24]
         language, rest = data[25:25 + n], data[25 + n:]
-        voice, library, layouts = b"", b"", OLDER_LAYOUTS.get(version, ())
+        voice, library, layouts = b"", b"", OLDER_LAYOUTS.get(version, ("3a",))
         if version == FORMAT_VERSION and rest:  # its voice, then its expressions
             voice, rest = rest[1:1 + rest[0]], rest[1 + rest[0]:]
             if len(voice) != data[25 + n] or len(rest) == 1:
@@ -112,4 +112,4 @@ class Header:
         if not low <= sample_rate <= high:
             raise CodingError(f"its sample rate {sample_rate} Hz is out of range ({low}-{high})")
         return cls(fps_milli / 1000, face_id, rate, pitch, language.decode("ascii"),
-                   sample_rate, voice.decode("ascii"), expressions, layouts or ("3a",))
+                   sample_rate, voice.decode("ascii"), expressions, layouts)

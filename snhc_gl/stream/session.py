@@ -172,13 +172,12 @@ class StreamReader:
         """The utterance in the first of the header's layouts that decodes it whole (an old
         stream's layout is not always told by its header: a wrong one fails its checks)."""
         h = self.header
-        for k, name in enumerate(h.layouts):
+        for name in h.layouts[:-1]:
             try:
                 return decode_utterance(payload, h.sample_rate, h.ipa, LAYOUTS[name])
             except CodingError:
-                if k == len(h.layouts) - 1:
-                    raise
-        raise CodingError("a header without layouts")
+                pass  # the next one, then
+        return decode_utterance(payload, h.sample_rate, h.ipa, LAYOUTS[h.layouts[-1]])
 
     def _drop(self, why: str) -> None:
         self.dropped += 1
