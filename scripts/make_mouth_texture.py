@@ -3,7 +3,8 @@
     python scripts/make_mouth_texture.py
 
 A 256x256 RGBA image in four horizontal bands (snhc_gl/mouth.py maps each band onto a quad):
-rows 0-127 the cavity (dark, redder toward the tongue at the bottom), 128-175 the upper
+rows 0-127 the cavity (darkest at the back, lit toward the rim, redder toward the
+tongue at the bottom), 128-175 the upper
 teeth (biting edge at the bottom), 176-223 the lower teeth (edge at the top, in shadow),
 224-255 the tongue tip (rounded top, transparent around it). Teeth are drawn dimmer than
 white: inside a mouth they are in shadow, and bright teeth look pasted on.
@@ -19,11 +20,17 @@ OUT = Path(__file__).resolve().parents[1] / "assets" / "mouth_interior.png"
 
 
 def cavity(h: int) -> np.ndarray:
+    """Depth: the back of the mouth (the middle of the opening, a little above its centre)
+    darkest, lit toward the rim where the inner lips and cheeks catch the light, the floor
+    (the tongue's body) redder; darker toward the corners, where the cheeks shade it."""
     y = np.linspace(0, 1, h)[:, None]
     x = np.linspace(-1, 1, W)[None, :]
-    top, bottom = np.array([28, 10, 12]), np.array([105, 42, 48])
-    col = top + (bottom - top) * (y ** 1.6)[..., None]
-    col = col * (1 - 0.45 * x ** 2)[..., None]  # darker toward the mouth corners
+    deep, rim, floor = np.array([10, 3, 5]), np.array([92, 38, 42]), np.array([120, 52, 58])
+    r = np.sqrt((x / 0.8) ** 2 + ((y - 0.42) / 0.42) ** 2)
+    lit = np.clip((r - 0.25) / 0.75, 0, 1) ** 1.5
+    col = deep + (rim - deep) * lit[..., None]
+    col = col + (floor - col) * (np.clip((y - 0.55) / 0.45, 0, 1) ** 2)[..., None]
+    col = col * (1 - 0.35 * x ** 4)[..., None]
     return np.dstack([col, np.full((h, W), 255)])
 
 

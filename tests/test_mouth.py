@@ -52,3 +52,27 @@ def test_a_fitted_photo_opens_as_far_for_its_size(astronaut):
     a, i = peaks(astronaut, OPEN_A, "AA"), peaks(astronaut, CLOSE_I, "IY")
     assert 0.25 <= np.median(a) <= 0.40 and 0.08 <= np.median(i) <= 0.20, (a, i)
     assert a.min() >= 0.2 and a.max() <= 0.40
+
+
+def test_the_cavity_is_darkest_at_the_back_and_lit_toward_the_lips():
+    """An open /AA/ on the bundled face: inside the opening, away from the teeth, the middle
+    (the back of the mouth) is darker than the ring just inside the lips (not flat black)."""
+    from snhc_gl.core.fap import constrain, viseme_faps
+    from snhc_gl.face.affine import polygon_mask
+    from snhc_gl.render import FrameGeometry, lip_curve
+    from snhc_gl.render.gl import GlRenderer
+    face = default_face()
+    geometry = FrameGeometry.of(face, constrain(viseme_faps()[10]))
+    renderer = GlRenderer(face, face.size)
+    grey = renderer.render_frame(geometry)[..., :3].astype(float).mean(2)
+    renderer.close()
+    loop = np.concatenate([geometry.vertices, geometry.lips])[list(lip_curve.layout(face).loop)]
+    centre = loop.mean(0)
+    h, w = grey.shape
+    opening = polygon_mask(loop, (h, w))
+    inner = polygon_mask(centre + (loop - centre) * 0.45, (h, w))
+    rim = opening & ~polygon_mask(centre + (loop - centre) * 0.8, (h, w))
+    dark = grey < 90  # the teeth are lighter than any of the cavity
+    back, lit = grey[inner & dark].mean(), grey[rim & dark].mean()
+    assert (inner & dark).sum() > 50 and (rim & dark).sum() > 50
+    assert back < 25 and lit > back + 12, (back, lit)
