@@ -4,15 +4,22 @@ PYTHON ?= python3
 VENV := .venv
 TEXT ?= Welcome to here. I am the default face of snhc-gl, speaking the paper's sentence.
 
+# The main job's needs and the natural voice (`demo`); everything the tests use (`install`).
+$(VENV)/.natural: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install --quiet --upgrade pip
+	$(VENV)/bin/pip install --quiet ".[natural]"
+	touch $@
+
 $(VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install --quiet --upgrade pip
 	$(VENV)/bin/pip install --quiet ".[test]"
-	touch $@
+	touch $(VENV)/.natural $@
 
 install: $(VENV)/.installed
 
-demo: install
+demo: $(VENV)/.natural
 	$(VENV)/bin/snhc-gl say "$(TEXT)" -o welcome.mp4 --trace welcome.json
 	@echo "wrote welcome.mp4 and welcome.json"
 

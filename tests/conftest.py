@@ -3,6 +3,7 @@ read; the test sentence; the CLI in a process of its own and its one-line errors
 of two pictures; the loudness match of two recordings; the mouth's opening over frames."""
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -13,6 +14,11 @@ import pytest
 from snhc_gl import pipeline
 from snhc_gl.engine import SayOptions
 from snhc_gl.engine.request import Targets
+
+# The suite speaks with espeak-ng's default voice (SNHC_GL_VOICE, the default when none is
+# named): fast and the same on every machine. The natural default (Piper's joe where it is
+# installed) has its own tests (test_natural_voice.py), which lift this.
+os.environ["SNHC_GL_VOICE"] = "espeak"
 
 SENTENCE = "Bob put my map on the car, so who knew the old blue boat?"
 CLI = [sys.executable, "-m", "snhc_gl.app.cli"]

@@ -207,8 +207,14 @@ def build_parser() -> argparse.ArgumentParser:
                     help="pronounce every word by the letter-to-sound rules alone")
 
     sub.add_parser("languages", help="list the languages (espeak-ng's codes and names)")
-    sub.add_parser("voices", help="list the voices this machine has (kind:name, languages, "
-                                  "sample rate, licence)")
+    vo = sub.add_parser("voices", help="list the voices this machine has (kind:name, "
+                        "language, sex, sample rate, licence, where from); natural ones first")
+    vo.add_argument("--sample", metavar="NAME", help="write a short sample of the voice NAME "
+                    "(as --voice takes it) instead")
+    vo.add_argument("-o", "--output", type=Path, help="where the sample goes (default "
+                    "NAME.wav, the name's ':' as '-')")
+    vo.add_argument("--lang", help="the sample's language, for a voice that speaks any "
+                    "(default: US English)")
 
     sv = sub.add_parser("serve", help="the studio: a local web page for making clips")
     sv.add_argument("--host", default="127.0.0.1", help="address to listen on (default "

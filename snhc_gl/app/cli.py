@@ -245,9 +245,20 @@ def cmd_serve(args: argparse.Namespace) -> int:
 
 
 def cmd_voices(args: argparse.Namespace) -> int:
-    """Every voice this machine has: the name --voice takes, languages, rate, licence."""
-    for v in engine.voice_listing():
-        print(f"{v.name or 'espeak'}\t{v.languages}\t{v.sample_rate} Hz\t{v.licence}")
+    """Every voice this machine has, natural ones first, the characters and effects last
+    (the name --voice takes, language, sex, rate, licence, where from); or one's sample."""
+    if args.sample is not None:
+        target = args.output or Path(args.sample.replace(":", "-") + ".wav")
+        engine.check_writable(target)
+        data, text = engine.voice_sample(args.sample, args.lang)
+        engine.write_bytes(target, data)
+        print(f"wrote {target}: {args.sample or 'espeak'} saying \"{text}\"", file=sys.stderr)
+        return 0
+    listed = sorted(engine.voice_listing(), key=lambda v: (v.more, not v.natural))
+    for v in listed:
+        print("\t".join([v.name, v.languages, v.sex or "-", f"{v.sample_rate} Hz",
+                         ("natural" if v.natural else "more" if v.more else "synthetic"),
+                         v.licence, v.source]))
     return 0
 
 

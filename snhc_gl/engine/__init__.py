@@ -35,7 +35,7 @@ from ..ttp.ssml import wrapped as as_ssml
 from .catalogue import (CHARACTER_PREFIX, DEFAULT_LANGUAGE, DEFAULT_PITCH, DEFAULT_RATE_WPM,
                         GAZE_STYLES, HEAD_STYLES, RENDERERS, Language, aligned_words,
                         characters, check_voice, expression_names, find_language,
-                        language_table, phoneme_rows, voice_listing)
+                        language_table, phoneme_rows, voice_listing, voice_sample)
 from .commands import (EncodeResult, check_stream_face, decode, drawable, encode, perform,
                        performances_of, receive, render_fap, render_utterance, say, send)
 from .frame_loop import Played, Stage, play
@@ -60,6 +60,7 @@ __all__ = [
     "CHARACTER_PREFIX", "DEFAULT_LANGUAGE", "DEFAULT_PITCH", "DEFAULT_RATE_WPM", "GAZE_STYLES",
     "HEAD_STYLES", "RENDERERS", "Language", "aligned_words", "characters", "check_voice",
     "expression_names", "find_language", "language_table", "phoneme_rows", "voice_listing",
+    "voice_sample",
     "character_file", "files_of", "is_character",
     # a live session, a link
     "Live", "Utterance", "label", "link_utterances", "stream_utterances", "Screen",

@@ -26,7 +26,7 @@ from .request import Voice
 __all__ = ["CHARACTER_PREFIX", "DEFAULT_LANGUAGE", "DEFAULT_PITCH", "DEFAULT_RATE_WPM",
            "GAZE_STYLES", "HEAD_STYLES", "Language", "RENDERERS", "aligned_words",
            "characters", "check_voice", "expression_names", "find_language", "language_table",
-           "phoneme_rows", "voice_listing"]
+           "phoneme_rows", "voice_listing", "voice_sample"]
 
 
 def language_table() -> list[Language]:
@@ -38,6 +38,36 @@ def language_table() -> list[Language]:
 def voice_listing():
     """Every voice this machine has (name, languages, sample rate, licence)."""
     return voices.listing()
+
+
+#: What a voice's sample says, by language (others: the English one).
+SAMPLE_TEXTS = {
+    "en": "Good evening. Here is the news, read to you in this voice.",
+    "fr": "Bonsoir. Voici les informations, lues avec cette voix.",
+    "de": "Guten Abend. Hier sind die Nachrichten, gelesen mit dieser Stimme.",
+    "es": "Buenas noches. Estas son las noticias, leídas con esta voz.",
+    "it": "Buonasera. Ecco le notizie, lette con questa voce.",
+    "pt": "Boa noite. Aqui estão as notícias, lidas com esta voz.",
+    "nl": "Goedenavond. Hier is het nieuws, voorgelezen met deze stem.",
+}
+
+
+def voice_sample(name: str, code: str | None = None) -> tuple[bytes, str]:
+    """A short WAV of the voice `name` (its own rate) reading a sample sentence in its
+    language (one that speaks any: `code`'s, else US English), and the sentence."""
+    import io
+    from ..outputs.video import write_wav_to
+    check_voice(name)
+    info = next((v for v in voices.listing() if v.name == name or (v.name == "espeak"
+                                                                     and not name)), None)
+    if info is not None and info.languages != "any":
+        code = info.languages.split()[0]
+    lang = find_language(code or DEFAULT_LANGUAGE)
+    text = SAMPLE_TEXTS.get(lang.code.split("-")[0], SAMPLE_TEXTS["en"])
+    perf = prepare(text, voice=Voice(language=lang.code, name=name or "espeak"))
+    out = io.BytesIO()
+    write_wav_to(out, perf.audio, perf.sample_rate)
+    return out.getvalue(), text
 
 
 def check_voice(name: str) -> None:

@@ -178,7 +178,7 @@ def spoken_in(tokens: tuple[ttp.Token, ...],
 def _from_tokens(tokens: tuple[ttp.Token, ...], seed: int, voice: Voice,
                  options: GestureOptions) -> Performance:
     lang = languages.find(voice.language)
-    name = voice.name or ""
+    name = voices.resolve(voice.name, lang)
     tokens, spoken = speak(tokens, lang, voice.rate_wpm, voice.pitch, name)
     return Performance(seed, tokens, spoken.phonemes,
                        plan_gestures(tokens, spoken.phonemes, spoken.duration, seed, options,

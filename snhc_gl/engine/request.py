@@ -42,7 +42,7 @@ class Voice:
     rate_wpm: int = synth.DEFAULT_RATE_WPM
     pitch: int = synth.DEFAULT_PITCH
     language: str = languages.DEFAULT  # espeak-ng's code; US English: the own front end
-    name: str | None = None  # speech/voices.py's (None: the face's voice, else espeak-ng's)
+    name: str | None = None  # speech/voices.py's (None or "": the face's, else the default)
 
 
 @dataclass(frozen=True)
@@ -87,8 +87,8 @@ class SayOptions:
 
 
 def voiced(opts: SayOptions, face: Face) -> SayOptions:
-    """The request with its voice named: --voice, else the face's own (FACE.json), else
-    espeak-ng's default."""
+    """The request with its voice named: --voice, else the face's own (FACE.json); where
+    neither names one, the language's default (voices.resolve: natural where installed)."""
     if opts.voice.name is not None:
         return opts
     return replace(opts, voice=replace(opts.voice, name=face.voice))
@@ -102,9 +102,10 @@ def stream_header(face: Face, opts: SayOptions, recorded: Performance | None = N
     if recorded is not None:
         return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch,
                       RECORDED, recorded.sample_rate, "", library)
-    name = opts.voice.name or ""
+    lang = languages.find(opts.voice.language)
+    name = voices.resolve(opts.voice.name, lang)
     return Header(opts.fps, face.identity, opts.voice.rate_wpm, opts.voice.pitch,
-                  languages.find(opts.voice.language).code, voices.sample_rate(name),
+                  lang.code, voices.sample_rate(name),
                   voices.canonical(name), library)
 
 
