@@ -7,7 +7,8 @@ import pytest
 
 from snhc_gl.core.errors import SnhcError
 from snhc_gl.ttp import Pause, transcribe, words_of
-from snhc_gl.ttp.normalise import cardinal, normalise, ordinal, pronounceable
+from snhc_gl.ttp.normalise import normalise, pronounceable
+from snhc_gl.ttp.numbers import cardinal, ordinal
 from snhc_gl.ttp.rules import rule_table
 
 

@@ -22,7 +22,7 @@ from ..core.performance import Timed
 from ..core.errors import SnhcError
 from ..core.tokens import Language, tidy
 from ..ttp import scripts, ssml
-from . import espeak_reads, languages, synth, voices
+from . import espeak_reads, language_guess, languages, synth, voices
 
 log = logging.getLogger("snhc_gl")
 
@@ -58,6 +58,7 @@ class _Reader:
 
     def transcribe(self, text, lang):
         if not ssml.is_ssml(text):
+            language_guess.warn_if_other(text, lang)
             return self._plain(text, lang, False)
         tokens: list[ttp.Token] = []
         current = lang
@@ -71,6 +72,8 @@ class _Reader:
                 tokens += front_end(current)._plain(piece, current, True)
             elif isinstance(piece, ssml.Spelled):
                 tokens += front_end(current)._spelled(piece.text, current)
+            elif isinstance(piece, ssml.SayAs):
+                tokens += front_end(current)._said_as(piece, current)
             else:
                 tokens.append(piece)
         if not any(isinstance(t, ttp.Word) for t in tokens):
@@ -110,6 +113,9 @@ class OwnEnglish(_Reader):
     def _spelled(self, text, lang):
         return ttp.spelled(text)
 
+    def _said_as(self, piece, lang):
+        return ttp.said_as(piece.text, piece.interpret_as, piece.format)
+
     def speak_espeak(self, tokens, lang, rate_wpm, pitch, variant):
         return tokens, synth.synthesize(tokens, rate_wpm, pitch, variant)
 
@@ -140,6 +146,9 @@ class Espeak(_Reader):
 
     def _spelled(self, text, lang):
         return scripts.transcribe_in(" ".join(text), lang.scripts, part=True)
+
+    def _said_as(self, piece, lang):  # espeak-ng reads it as it reads text
+        return self._plain(piece.text, lang, True)
 
     def speak_espeak(self, tokens, lang, rate_wpm, pitch, variant):
         return espeak_reads.speak_in(tokens, lang, rate_wpm, pitch, variant)

@@ -18,15 +18,16 @@ from __future__ import annotations
 
 import dataclasses
 import logging
+import re
 
 from ..core.errors import SnhcError
 from ..core.limits import MAX_TEXT_CHARS, MAX_WORD_LETTERS, MAX_WORD_PHONEMES
 from ..core.tokens import Language, Mark, Pause, Prosody, Sound, Token, Word, tidy
-from . import lexicon, normalise, rules
+from . import lexicon, normalise, rules, semiotic
 from .marks import mark_of
 
-__all__ = ["Language", "Mark", "Pause", "Prosody", "Sound", "Token", "Word", "spelled",
-           "transcribe", "words_of"]
+__all__ = ["Language", "Mark", "Pause", "Prosody", "Sound", "Token", "Word", "said_as",
+           "spelled", "transcribe", "words_of"]
 
 log = logging.getLogger("snhc_gl")
 
@@ -69,6 +70,25 @@ def transcribe(text: str, use_lexicon: bool = True, part: bool = False) -> tuple
     if not any(isinstance(t, Word) for t in tokens):
         raise SnhcError("the text has no words to speak; give a sentence with letters in it")
     return tidy(tokens)
+
+
+def said_as(text: str, interpret_as: str, fmt: str = "") -> tuple[Token, ...]:
+    """A text read as one semiotic class (SSML say-as; semiotic.SAY_AS), a date's fields in
+    `fmt`'s order (mdy, dmy, ymd); one warning and plain reading where it is not one."""
+    t = " ".join(text.split())
+    if interpret_as == "date" and fmt[:3] in ("dmy", "ymd", "ydm", "myd") and re.fullmatch(
+            r"\d{1,4}[/.-]\d{1,4}[/.-]\d{1,4}", t):
+        fields = dict(zip(fmt[:3], re.split(r"[/.-]", t)))
+        t = f"{fields['m']}/{fields['d']}/{fields['y']}"
+    if interpret_as == "address":
+        return transcribe(t, part=True)
+    try:
+        words = semiotic.SAY_AS[interpret_as](normalise.fold(t)[0])
+    except (ValueError, TypeError, KeyError, IndexError, AttributeError, StopIteration):
+        log.warning("say-as %s: %r is not one; it is read as plain text", interpret_as,
+                    t[:40])
+        return transcribe(t, part=True)
+    return transcribe(" ".join(words).replace(" ,", ","), part=True)
 
 
 def spelled(text: str) -> tuple[Token, ...]:

@@ -17,7 +17,10 @@ scripts are handled as there) and the tokens the markup makes:
   ms; strong and x-strong end a sentence): a Pause of exactly that length.
 * `s` and `p`: a sentence's end before and after. `mark name`: marks.named.
 * `sub alias`: the alias is read instead. `say-as interpret-as` characters/tts:char: spelled;
-  digits/tts:digits/telephone: digit by digit; any other is read as plain text would be.
+  digits/tts:digits: digit by digit; date, time, telephone, currency, ordinal, cardinal,
+  fraction, unit, address (semiotic.SAY_AS; `format` mdy, dmy, ymd for dates): read as that
+  class by a front end that has it (US English's), as plain text by espeak-ng's; any other
+  is read as plain text would be.
 * xml:lang (on `speak`, `voice`, `s`, `p`, any element): the language of what is inside it
   (a Switch); the front ends read each piece in its language, and a text that changes
   language is spoken in parts, one per language (engine/performances.py).
@@ -37,6 +40,7 @@ from ..core.errors import SnhcError
 from ..core.limits import MAX_BREAK_SECONDS, MAX_SSML_DEPTH, MAX_TEXT_CHARS
 from ..core.tokens import Pause, Prosody, Token
 from .marks import named
+from .semiotic import SAY_AS
 
 log = logging.getLogger("snhc_gl")
 
@@ -57,7 +61,7 @@ EMPHASIS = {"none": (100, 100, 100, False), "reduced": (105, 95, 75, False),
 BREAKS = {"none": 0.0, "x-weak": 0.07, "weak": 0.14, "medium": 0.21, "strong": 0.4,
           "x-strong": 0.8}
 SPELLED = ("characters", "tts:char")
-DIGITS = ("digits", "tts:digits", "telephone")
+DIGITS = ("digits", "tts:digits")
 SKIPPED = ("metadata", "desc", "lexicon", "meta")
 READ_AS_TEXT = ("phoneme", "audio")
 
@@ -67,6 +71,15 @@ class Spelled:
     """Text to say character by character (say-as characters), digits one by one."""
 
     text: str
+
+
+@dataclass(frozen=True)
+class SayAs:
+    """Text to read as one semiotic class (say-as interpret-as: date, telephone, ...)."""
+
+    text: str
+    interpret_as: str
+    format: str = ""
 
 
 @dataclass(frozen=True)
@@ -172,6 +185,8 @@ class _Reader:
             inside = "".join(el.itertext())
             if how in SPELLED or how in DIGITS:
                 self.doc.pieces.append(Spelled(inside))
+            elif how in SAY_AS:
+                self.doc.pieces.append(SayAs(inside, how, el.attrib.get("format", "")[:8]))
             else:
                 self.text(inside)
         else:
