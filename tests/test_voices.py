@@ -54,12 +54,12 @@ def test_the_list_names_every_kind_this_machine_has(capsys, tmp_path, monkeypatc
     assert main(["voices"]) == 0
     rows = [line.split("\t") for line in capsys.readouterr().out.splitlines()]
     names = {r[0]: r for r in rows}
-    assert names["espeak"][1:3] == ["any", "22050 Hz"]
+    assert names["espeak"][1:4] == ["any", "male", "22050 Hz"]
     assert {"espeak:f3", "espeak:m2", "espeak:klatt2", "espeak:whisper"} <= set(names)
     if shutil.which("flite"):
-        assert names["flite:slt"][1:3] == ["en-us", "16000 Hz"]
+        assert names["flite:slt"][1:4] == ["en-us", "female", "16000 Hz"]
     if JOE:
-        assert names["piper:joe"][1:3] == ["en-us", "22050 Hz"]
+        assert names["piper:joe"][1:5] == ["en-us", "-", "22050 Hz", "natural"]
 
 
 def test_an_espeak_variant_is_another_voice_on_the_same_phonemes_in_any_language():

@@ -2,9 +2,10 @@
 for making clips without a terminal. The page is static (app/page/: HTML, CSS and plain
 JavaScript, nothing fetched from elsewhere); it talks to this server's JSON API:
 
-* GET /api/options: languages, expressions, voices, head and gaze styles, the bundled
-  drawn characters, and every option the form offers (options.STUDIO, as
-  options.described says them: the page lays out those it knows and lists the rest);
+* GET /api/options: languages, expressions, voices (grouped, studio_voices.py), head and
+  gaze styles, the bundled drawn characters, and every option the form offers
+  (options.STUDIO, as options.described says them: the page lays out those it knows and
+  lists the rest); GET /api/voices/sample?name=NAME: a short WAV of a voice;
 * POST /api/faces (a photo): fitted on the batch engine, kept for the visit; its mesh drawn
   over it;
 * POST /api/clips (the request as a jobs line's fields, a recording and an expressions file
@@ -36,7 +37,7 @@ from ..core.errors import SnhcError
 from ..engine import (CHARACTER_PREFIX as PREFIX, GAZE_STYLES, Face, HEAD_STYLES, characters,
                       expression_names, language_table, limits, voice_listing, write_sheets)
 from .options import STUDIO, described
-from . import studio_jobs
+from . import studio_jobs, studio_voices
 from .studio_gate import (MAX_CONNECTIONS, SAFE_METHODS, Gate, Refused, loopback,
                           slow_protocol)
 from .studio_jobs import Clip, Renders
@@ -67,6 +68,7 @@ def make_app(state: Path, client, gate: Gate):
     store = Store(state)
     uploads = state / "uploads"
     renders = Renders(client, store)
+    samples = studio_voices.Samples()
     faces: dict[str, dict] = {}  # face id -> {"visitor", "model", "photo", ...}
     busy = {"fits": 0, "sheets": asyncio.Semaphore(MAX_SHEETS), "streams": 0}
     swept = [0.0]  # when expired files were last looked for
@@ -123,7 +125,8 @@ def make_app(state: Path, client, gate: Gate):
         return JSONResponse({
             "languages": [[la.code, la.name] for la in langs],
             "expressions": list(expression_names()), "head": list(HEAD_STYLES),
-            "gaze": list(GAZE_STYLES), "voices": _voices(), "characters": characters(),
+            "gaze": list(GAZE_STYLES), "voices": studio_voices.menu(),
+            "characters": characters(),
             "fields": described(FIELDS)})
 
     async def add_face(request: Request) -> Response:
@@ -253,6 +256,14 @@ def make_app(state: Path, client, gate: Gate):
         return Followed(stream(), media_type="text/event-stream",
                         headers={"Cache-Control": "no-store"})
 
+    async def voice_sample(request: Request) -> Response:
+        try:
+            data = await samples.wav(request.query_params.get("name", "")[:100])
+        except SnhcError as exc:
+            return error(plain(str(exc)), 404)
+        return Response(data, media_type="audio/wav",
+                        headers={"Cache-Control": "private, max-age=3600"})
+
     async def file(request: Request) -> Response:
         clip = renders.clips.get(request.path_params["clip"])
         name = request.path_params["name"]
@@ -266,6 +277,7 @@ def make_app(state: Path, client, gate: Gate):
               Route("/api/faces/{face}/sheets/{kind}", sheets),
               Route("/api/clips", add_clip, methods=["POST"]),
               Route("/api/clips", list_clips), Route("/api/clips/{clip}/events", events),
+              Route("/api/voices/sample", voice_sample),
               Route("/files/{clip}/{name}", file),
               Mount("/page", StaticFiles(directory=PAGE))]
     inner = Starlette(routes=routes, exception_handlers={Refused: refused,

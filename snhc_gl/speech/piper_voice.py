@@ -18,8 +18,10 @@ Rate is the length scale; Piper takes no pitch and no SSML prosody (a warning sa
 from __future__ import annotations
 
 import functools
+import hashlib
 import importlib.util
 import logging
+import os
 import unicodedata
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -73,11 +75,46 @@ def load(path: Path) -> Loaded:
                         f".onnx.json beside it ({config.name} is missing or not one)") from None
     rate = number(rate, f"{config.name}: its sample rate", *SAMPLE_RATES, whole=True)
     from piper import PiperVoice
+    timed = _with_alignments(path)
     try:
-        voice = PiperVoice.load(path, config, include_alignments=True)
+        voice = PiperVoice.load(timed, config, include_alignments=timed == path)
     except Exception as exc:  # onnxruntime's own errors, whatever the file held
         raise SnhcError(f"{path} is not a Piper voice ({type(exc).__name__})") from None
     return Loaded(voice, languages.find(code).code, rate)
+
+
+def cache_folder() -> Path:
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "snhc-gl" / "piper"
+
+
+def _with_alignments(path: Path) -> Path:
+    """The voice file with its per-phoneme sample counts as an output (piper's
+    add_alignment_output), patched once and kept in cache_folder() under a name of its
+    contents' hash (patching takes about 1.4 s a load, hashing 0.1 s; loading the patched
+    file 0.7 s); `path` itself where it cannot be (Piper then patches it in memory)."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    cached = cache_folder() / f"{path.stem}-{digest.hexdigest()[:16]}.onnx"
+    if cached.is_file():
+        return cached
+    try:
+        import onnx
+        from piper.patch_voice_with_alignment import add_alignment_output
+        model = onnx.load(str(path))
+        add_alignment_output(model)
+        cached.parent.mkdir(parents=True, exist_ok=True)
+        part = cached.with_name(f"{cached.name}.{os.getpid()}.part")
+        try:
+            part.write_bytes(model.SerializeToString())
+            os.replace(part, cached)
+        finally:
+            part.unlink(missing_ok=True)
+        return cached
+    except Exception:  # no onnx, no such output, not a model, a cache not writable
+        return path
 
 
 class Untimed(Exception):

@@ -16,6 +16,39 @@ function fill(select, items, chosen) {
   }
 }
 
+// The voice menu: the server's groups (natural first; characters and effects last) as
+// option groups; "Hear it" plays the chosen voice's sample.
+function voices(entries) {
+  const select = $("voice");
+  const groups = new Map();
+  for (const e of entries) {
+    if (!groups.has(e.group)) {
+      const group = document.createElement("optgroup");
+      group.label = e.group;
+      select.append(group);
+      groups.set(e.group, group);
+    }
+    groups.get(e.group).append(new Option(e.label, e.name, false, e.name === ""));
+  }
+}
+
+$("hear").addEventListener("click", async () => {
+  const player = $("voice-sample");
+  $("hear").disabled = true;
+  $("voice-error").textContent = "";
+  try {
+    const answer = await fetch("/api/voices/sample?name=" + encodeURIComponent($("voice").value));
+    if (!answer.ok) throw new Error((await answer.json()).error || "no sample");
+    player.src = URL.createObjectURL(await answer.blob());
+    player.hidden = false;
+    await player.play().catch(() => {});  // (a browser may refuse to play unasked)
+  } catch (error) {
+    $("voice-error").textContent = error.message;
+  } finally {
+    $("hear").disabled = false;
+  }
+});
+
 // The form's other options, from the server's one table (options.STUDIO): each one the
 // page does not lay out itself becomes a field of "More options", as the table says it.
 function more(fields) {
@@ -49,7 +82,7 @@ function more(fields) {
 async function start() {
   const options = await json(await fetch("/api/options"));
   fill($("lang"), options.languages, "en-us");
-  fill($("voice"), options.voices, "espeak");
+  voices(options.voices);
   fill($("expression"), options.expressions, "neutral");
   fill($("head"), options.head, "calm");
   fill($("gaze"), options.gaze, "natural");
@@ -124,7 +157,6 @@ $("clip").addEventListener("submit", async (event) => {
   event.preventDefault();
   $("clip-error").textContent = "";
   const form = new FormData($("clip"));
-  if (form.get("voice") === "espeak") form.delete("voice");
   if (!$("audio").files.length) form.delete("audio");
   if (!$("expressions").files.length) form.delete("expressions");
   try {
