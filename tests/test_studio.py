@@ -364,6 +364,10 @@ def test_the_voice_menu_is_grouped_and_a_voice_can_be_heard(server, browser):
         assert dict(groups)[labels[1]] == ["piper:en_US-joe-medium"]
     more = dict(groups)["More: characters and effects"]
     assert "espeak:AnxiousAndy" in more and "espeak:f3" not in more
+    hidden = "() => document.querySelector('#voice optgroup:last-of-type').hidden"
+    assert page.evaluate(hidden)  # until asked for
+    page.check("#more-voices")
+    assert not page.evaluate(hidden)
     assert page.eval_on_selector("#voice", "s => s.value") == ""  # the face's own voice
     page.select_option("#voice", "espeak:f3")
     page.click("#hear")

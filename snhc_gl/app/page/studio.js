@@ -16,8 +16,8 @@ function fill(select, items, chosen) {
   }
 }
 
-// The voice menu: the server's groups (natural first; characters and effects last) as
-// option groups; "Hear it" plays the chosen voice's sample.
+// The voice menu: the server's groups (natural first; characters and effects last, shown
+// when "more voices" is ticked) as option groups; "Hear it" plays the chosen voice's sample.
 function voices(entries) {
   const select = $("voice");
   const groups = new Map();
@@ -30,6 +30,10 @@ function voices(entries) {
     }
     groups.get(e.group).append(new Option(e.label, e.name, false, e.name === ""));
   }
+  const more = [...groups.values()].filter((g) => g.label.startsWith("More"));
+  const shown = () => { for (const g of more) g.hidden = !$("more-voices").checked; };
+  $("more-voices").addEventListener("change", shown);
+  shown();
 }
 
 $("hear").addEventListener("click", async () => {
