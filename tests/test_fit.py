@@ -195,34 +195,6 @@ def test_say_with_a_photo_fits_it_once_and_caches_it(tmp_path, monkeypatch):
     assert sources.load_face(copy).photo == copy
 
 
-def test_composed_frames_leave_the_scene_untouched_outside_the_head(tmp_path):
-    y, x = np.mgrid[0:360, 0:640]
-    scene = np.stack([60 + x / 6, 80 + y / 4, 150 + 0 * x], -1).astype(np.uint8)
-    Image.fromarray(scene).save(tmp_path / "scene.png")
-    opts = SayOptions(targets=Targets(frames=tmp_path / "f", trace=tmp_path / "t.json"), look=Look(background=tmp_path / "scene.png", place=(420, 180, 0.55)))
-    res = pipeline.say("Hello from the meeting room.", opts)
-    assert res.size == (640, 360)
-    trace = json.loads((tmp_path / "t.json").read_text())
-    face = default_face()
-    from snhc_gl.face.affine import polygon_mask
-    from snhc_gl.render import Placement
-    ring = np.array([face.point(n) for n in face.names if n.startswith("ring.")])
-    centre = ring.mean(0)
-    place = Placement((640, 360), 0.55, (420 - centre[0] * 0.55, 180 - centre[1] * 0.55))
-    inside = polygon_mask(place.apply(ring), (360, 640))
-    grow = inside.copy()  # a pixel of margin for the edge's antialiasing-free rounding
-    grow[1:] |= inside[:-1]
-    grow[:-1] |= inside[1:]
-    grow[:, 1:] |= inside[:, :-1]
-    grow[:, :-1] |= inside[:, 1:]
-    frames = sorted((tmp_path / "f").glob("*.png"))
-    assert len(frames) == trace["frame_count"]
-    for f in frames[::7]:
-        img = np.asarray(Image.open(f))
-        assert np.array_equal(img[~grow], scene[~grow])
-        assert np.abs(img[inside].astype(int) - scene[inside]).mean() > 10  # a head is there
-
-
 def test_composition_bad_input(tmp_path, capsys):
     Image.new("RGB", (320, 240)).save(tmp_path / "s.png")
     for args, msg in ((["--place", "1,2,3"], "needs --background"),

@@ -179,7 +179,7 @@ def test_the_outputs_ending_names_its_format(tmp_path, ending, codec, audio, lea
     assert psnr(decoded[k], rendered[k]) > least_psnr
 
 
-def test_a_transparent_head_is_the_same_face_matted_onto_nothing(tmp_path):
+def test_a_transparent_person_is_the_same_face_matted_onto_nothing(tmp_path):
     small = Look(size=(256, 300))
     pipeline.say("Hi there.", SayOptions(seed=1, look=small, targets=Targets(
         frames=tmp_path / "opaque")))
@@ -191,8 +191,10 @@ def test_a_transparent_head_is_the_same_face_matted_onto_nothing(tmp_path):
     for a, b in zip(opaque[::5], matted[::5]):
         alpha = b[..., 3]
         assert alpha[:20, :20].max() == 0 and alpha[150, 128] == 255  # corner off, nose on
-        inside = alpha == 255  # the head itself: the opaque render's pixels exactly
-        assert inside.mean() > 0.05 and np.abs(a[inside].astype(int) - b[..., :3][inside]).max() <= 1
+        # the person itself: the opaque render's pixels (within 2 levels, where the
+        # shrunk frame mixes in the cut-out's edge, whose colour lacks the background's)
+        inside = alpha == 255
+        assert inside.mean() > 0.05 and np.abs(a[inside].astype(int) - b[..., :3][inside]).max() <= 2
     r = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-v", "error", "-c:v", "libvpx-vp9",
                         "-i", str(tmp_path / "head.webm"), "-frames:v", "1", "-f", "rawvideo",
                         "-pix_fmt", "rgba", "-"], capture_output=True, check=True)

@@ -23,6 +23,7 @@ from ..face.model import Face
 from ..face.pictures import load_photo
 from . import FrameGeometry, Placement, lip_curve
 from ..face.eyes import without_irises
+from ..face.matte import cutout
 from .eyes import eye_layer, hidden, iris_atlas
 from .mouth import ROW_TRIANGLES, interior_texture
 from .sprites import COLUMNS, TRIANGLES
@@ -66,20 +67,25 @@ class GlRenderer:
     def __init__(self, face: Face, out_size: tuple[int, int], photo: np.ndarray | None = None,
                  ctx: moderngl.Context | None = None, scene: np.ndarray | None = None,
                  placement: Placement | None = None, antialias: bool = True,
-                 layers: bool = True):
-        """`scene` (RGB, out_size) composes the head into a still scene at `placement`,
-        with a soft matte that fades the mesh out toward its outer ring; `antialias` False
+                 layers: bool = True, matte: np.ndarray | None = None):
+        """`scene` (RGB or RGBA, out_size) composes the head into a still scene at
+        `placement`: with `matte` (the person's alpha in the photo, face/matte.py) the
+        person cut out (drawn whole into a layer of its own, moved as the opaque render
+        moves it, then laid over the scene), else the face mesh alone fading out toward its
+        outer ring; `antialias` False
         leaves the mouth's opening hard-edged, `layers` False draws neither the scene layer
         nor the eye layer (the face mesh alone, eyes and all; for comparison)."""
         self.antialias = antialias
         self.face = face
         self.placement = placement or Placement.fit(face.size, out_size)
-        self._scene = scene is not None
+        self._person = scene is not None and matte is not None
+        self._scene = scene is not None and not self._person
         self._own_context = ctx is None
         self.ctx = ctx = create_context() if ctx is None else ctx
         w, h = out_size
         self.texture = ctx.texture((w, h), 4)
         self._fbo = ctx.framebuffer(color_attachments=[self.texture])
+        self._target = self._fbo  # what the head is drawn into (the person's layer, below)
         self._pixels = np.empty((h, w, 4), np.uint8)
         self._background_drawn = False
         self._prog = ctx.program(vertex_shader=shader_source("textured.vert"),
@@ -93,7 +99,8 @@ class GlRenderer:
         if photo is None:
             photo = np.asarray(load_photo(face.photo))
         self._layers = layers
-        self._photo = self._texture(without_irises(face, photo) if layers else photo)
+        photo = without_irises(face, photo) if layers else photo
+        self._photo = self._texture(cutout(photo, matte) if self._person else photo)
         atlas, _ = iris_atlas(face)
         self._irises = self._texture(atlas)
         self._atlas_size = (atlas.shape[1], atlas.shape[0])
@@ -108,19 +115,19 @@ class GlRenderer:
         self._mouth.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
 
         pw, ph = face.size
-        if scene is not None:  # the background is the scene, in output pixels
+        if self._scene:  # the background is the scene, in output pixels
             self._background = self._texture(scene)
             self._bg_place = (1.0, 1.0, 0.0, 0.0)
-            bw, bh = w, h
+            self._bg = self._quad(w, h)
         else:
             self._background = self._photo
             self._bg_place = self._photo_place
-            bw, bh = pw, ph
-        corners = np.array([[0, 0], [bw, 0], [bw, bh], [0, bh]], "f4")
-        bg = np.hstack([corners, corners / [bw, bh], np.ones((4, 1))]).astype("f4")
-        self._bg = ctx.vertex_array(self._prog, [(ctx.buffer(bg.tobytes()), "2f 2f 1f",
-                                                  "in_pos", "in_uv", "in_alpha")],
-                                    index_buffer=ctx.buffer(_QUAD_INDEX.tobytes()))
+            self._bg = self._quad(pw, ph)
+        if self._person:  # the person drawn into a layer of their own, then over the scene
+            self._layer = ctx.texture((w, h), 4)
+            self._target = ctx.framebuffer(color_attachments=[self._layer])
+            self._scene_tex = self._texture(scene)
+            self._whole = self._quad(w, h)
         self._mouth_vbo = ctx.buffer(reserve=16 * 5 * 4, dynamic=True)
         self._rows_vbo = ctx.buffer(reserve=ROW_TRIANGLES * 3 * 5 * 4, dynamic=True)
         self._rows_vao = ctx.vertex_array(
@@ -143,12 +150,12 @@ class GlRenderer:
         edge = np.concatenate([face.texture, curve])[self._loop]
         uv = (np.concatenate([face.texture, edge, edge, layer.vertices, curve])
               / [pw, ph]).astype("f4")
-        alpha = np.array([0.0 if (scene is not None and name.startswith("ring.")) else 1.0
+        alpha = np.array([0.0 if (self._scene and name.startswith("ring.")) else 1.0
                           for name in face.names] + [FEATHER_ALPHA] * n + [0.0] * n
                          + [1.0] * (len(layer.vertices) + len(curve)), "f4")
         shown = lip_curve.refine(face, face.triangles[~hidden(face)] if layers
                                  else face.triangles, nv + 2 * n + len(layer.vertices))
-        drawn = shown if scene is not None or not layers else np.concatenate(
+        drawn = shown if self._scene or not layers else np.concatenate(
             [shown, np.where(layer.triangles >= nv, layer.triangles + 2 * n, layer.triangles)])
         self._face_vbo = ctx.buffer(reserve=len(uv) * 2 * 4, dynamic=True)
         attributes = [(self._face_vbo, "2f", "in_pos"), (ctx.buffer(uv.tobytes()), "2f", "in_uv"),
@@ -168,6 +175,14 @@ class GlRenderer:
                 self._prog, [(self._sprite_vbo, "2f 2f 1f", "in_pos", "in_uv", "in_alpha")],
                 index_buffer=ctx.buffer(TRIANGLES.tobytes()))
 
+    def _quad(self, w: float, h: float) -> moderngl.VertexArray:
+        """A w x h rectangle from (0, 0), textured whole."""
+        corners = np.array([[0, 0], [w, 0], [w, h], [0, h]], "f4")
+        data = np.hstack([corners, corners / [w, h], np.ones((4, 1))]).astype("f4")
+        return self.ctx.vertex_array(self._prog, [(self.ctx.buffer(data.tobytes()), "2f 2f 1f",
+                                                   "in_pos", "in_uv", "in_alpha")],
+                                     index_buffer=self.ctx.buffer(_QUAD_INDEX.tobytes()))
+
     def _texture(self, rgb: np.ndarray) -> moderngl.Texture:
         h, w, c = rgb.shape
         tex = self.ctx.texture((w, h), c, np.ascontiguousarray(rgb).tobytes())
@@ -186,19 +201,31 @@ class GlRenderer:
 
     def draw(self, geometry: FrameGeometry) -> None:
         """Render a frame into `texture` without reading it back (for a window)."""
-        self._fbo.use()
+        self._target.use()
         if not self._background_drawn or self._scene:
             # Outside the scene layer's still outer ring nothing ever moves, and inside it
             # the face's and the scene's triangles and the mouth layer cover every pixel
             # each frame: the
-            # background is drawn once and kept in the framebuffer. (A matted head blends
-            # into the scene, so there the scene is drawn again every frame.)
-            self._fbo.clear(0.0, 0.0, 0.0)
+            # background is drawn once and kept in the framebuffer (the person's layer: the
+            # photo cut out). (A head matted by its ring blends into the scene, so there the
+            # scene is drawn again every frame.)
+            self._target.clear(0.0, 0.0, 0.0, 0.0)
             self._prog["u_place"].value = self._bg_place
             self._background.use(0)
             self._bg.render()
             self._background_drawn = True
         self._face_layers(geometry)
+        if self._person:  # the scene, then the person's layer over it
+            self._fbo.use()
+            self._prog["u_place"].value = (1.0, 1.0, 0.0, 0.0)
+            self._scene_tex.use(0)
+            self._whole.render()
+            self.ctx.enable(moderngl.BLEND)
+            self.ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,
+                                   moderngl.ONE, moderngl.ONE_MINUS_SRC_ALPHA)
+            self._layer.use(0)
+            self._whole.render()
+            self.ctx.disable(moderngl.BLEND)
 
     def _face_layers(self, geometry: FrameGeometry) -> None:
         """The mouth interior (quads, then the photo's rows, then the feather along the

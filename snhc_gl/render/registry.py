@@ -8,6 +8,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..core.errors import SnhcError
+from ..face.matte import matte_of
 from . import Placement, Renderer
 
 
@@ -36,8 +37,9 @@ RENDERERS: dict[str, Callable] = {"gl": _gl, "cpu": _cpu("forward"),
 
 
 def composer(face, scene: np.ndarray, place: tuple[float, float, float] | None) -> Renderer:
-    """A GL renderer that draws the head into `scene`: the photo scaled by SCALE with the
-    head's centre (the outer ring's centroid) at X, Y (default: centred, fitting the scene)."""
+    """A GL renderer that draws the person (face/matte.py; where there is no matte, the
+    head) into `scene`: the photo scaled by SCALE with the head's centre (the outer ring's
+    centroid) at X, Y (default: centred, fitting the scene)."""
     from .gl import GlRenderer
     h, w = scene.shape[:2]
     ring = np.array([face.point(n) for n in face.names if n.startswith("ring.")])
@@ -53,13 +55,14 @@ def composer(face, scene: np.ndarray, place: tuple[float, float, float] | None) 
     if not (lo[0] < w and lo[1] < h and hi[0] > 0 and hi[1] > 0):
         raise SnhcError(f"the head placed at {x:g},{y:g} (scale {scale:g}) is wholly outside "
                         f"the {w}x{h} scene; give X,Y inside it")
-    return GlRenderer(face, (w, h), scene=scene, placement=placement)
+    return GlRenderer(face, (w, h), scene=scene, placement=placement, matte=matte_of(face))
 
 
 def matted(face, size: tuple[int, int]) -> Renderer:
-    """A GL renderer that draws the head alone, placed as in the photo, onto nothing: the
-    scene is transparent, so each frame's alpha is the head's matte (fading out toward the
-    outer ring, as in a composed scene) and its colours are premultiplied by it."""
+    """A GL renderer that draws the person alone, placed as in the photo, onto nothing: the
+    scene is transparent, so each frame's alpha is the person's matte (face/matte.py; where
+    there is none, the head's, fading out toward the outer ring) and its colours are
+    premultiplied by it."""
     from .gl import GlRenderer
     w, h = size
-    return GlRenderer(face, size, scene=np.zeros((h, w, 4), np.uint8))
+    return GlRenderer(face, size, scene=np.zeros((h, w, 4), np.uint8), matte=matte_of(face))
