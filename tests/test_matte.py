@@ -115,3 +115,25 @@ def test_composed_frames_are_the_person_over_the_scene(tmp_path):
         img = np.asarray(Image.open(f))
         assert np.array_equal(img[~near], scene[~near])  # the scene, untouched
         assert np.abs(img[shoulders].astype(int) - scene[shoulders]).mean() > 30  # a person
+
+
+@pytest.mark.parametrize("preset,share", [("left", 0.3), ("right", 0.7), ("centre", 0.5)])
+def test_a_preset_frames_head_and_shoulders_as_a_newsroom_does(preset, share):
+    from snhc_gl.render.framing import HAIR, HEAD_SHARE, framing
+    face = default_face()
+    x, y, scale = framing(face, (640, 360), preset)
+    ring = np.array([face.point(n) for n in face.names if n.startswith("ring.")])
+    head = (np.ptp(ring[:, 1]) * (1 + HAIR)) * scale
+    assert abs(head / 360 - HEAD_SHARE) < 0.01 and abs(x / 640 - share) < 0.01
+    centre = ring.mean(0)
+    assert abs((y - centre[1] * scale) + face.size[1] * scale - 360) < 0.5  # shoulders: the edge
+
+
+def test_a_preset_never_enlarges_the_photo_and_says_so(caplog):
+    from snhc_gl.render.framing import framing
+    face = default_face()
+    _, _, scale = framing(face, (3840, 2160), "centre")
+    assert scale == 1.0 and "too small for --place centre" in caplog.text
+    caplog.clear()
+    framing(face, (640, 360), (320, 180, 2.0))  # asked for by hand: done, with a warning
+    assert "enlarged 2x" in caplog.text

@@ -19,7 +19,8 @@ from pathlib import Path
 
 from ..core.errors import SnhcError
 from ..engine import (CHARACTER_PREFIX, DEFAULT_LANGUAGE, DEFAULT_PITCH, DEFAULT_RATE_WPM,
-                      GAZE_STYLES, HEAD_STYLES, OUTPUTS, RENDERERS, GestureOptions, Library,
+                      GAZE_STYLES, HEAD_STYLES, OUTPUTS, PLACES, RENDERERS, GestureOptions,
+                      Library,
                       Look, SayOptions, Targets, Voice, characters, find_language, library_of,
                       limits, parse_expression)
 
@@ -95,11 +96,14 @@ def _seed(text: str) -> int:
 _seed.range = (0, limits.MAX_SEED, True)
 
 
-def _place(text: str) -> tuple[float, float, float]:
+def _place(text: str) -> tuple[float, float, float] | str:
+    if text.strip().lower() in PLACES:
+        return text.strip().lower()
     try:
         x, y, scale = (float(v) for v in text.split(","))
     except ValueError:
-        raise SnhcError(f"--place {text[:40]!r} is not X,Y,SCALE, e.g. 640,360,0.8") from None
+        raise SnhcError(f"--place {text[:40]!r} is not one of {', '.join(PLACES)} or X,Y,SCALE, "
+                        "e.g. 640,360,0.8") from None
     if not (math.isfinite(x) and math.isfinite(y)):
         raise SnhcError(f"--place {text[:40]!r}: X and Y must be numbers of pixels")
     if not 0.05 <= scale <= 20:
@@ -156,8 +160,9 @@ OPTIONS = {o.name: o for o in (
            _number("exaggerate"), metavar="GAIN", offered=("studio",)),
     Option("background", "a still scene to compose the talking head into (output: its size)",
            file=True),
-    Option("place", "with --background: X,Y,SCALE, where the centre of the head goes in the "
-           "scene and how much the photo is scaled", None, _place),
+    Option("place", "with --background: left, right, centre (the default) or full, framing "
+           "head and shoulders as a newsroom does; or X,Y,SCALE, where the centre of the head "
+           "goes in the scene and how much the photo is scaled", None, _place),
     Option("transparent", "the head alone on a transparent background, for editors and OBS: "
            "a .webm output with alpha, RGBA --frames", False, flag=True),
     Option("fap_fps", "the .fap file's frame rate (default: --fps)", None,

@@ -33,7 +33,7 @@ from ..stream.link import END_OF_STREAM, Received, accept_stream, parse_address,
 from ..stream.relay import run_relay
 from ..ttp.ssml import wrapped as as_ssml
 from .catalogue import (CHARACTER_PREFIX, DEFAULT_LANGUAGE, DEFAULT_PITCH, DEFAULT_RATE_WPM,
-                        GAZE_STYLES, HEAD_STYLES, RENDERERS, Language, aligned_words,
+                        GAZE_STYLES, HEAD_STYLES, PLACES, RENDERERS, Language, aligned_words,
                         characters, check_voice, expression_names, find_language,
                         language_table, phoneme_rows, voice_listing, voice_sample)
 from .commands import (EncodeResult, check_stream_face, decode, drawable, encode, perform,
@@ -58,7 +58,7 @@ __all__ = [
     "OUTPUTS", "OUTPUT_KINDS", "EXPORT_ENDINGS", "limits", "as_ssml",
     # the catalogue
     "CHARACTER_PREFIX", "DEFAULT_LANGUAGE", "DEFAULT_PITCH", "DEFAULT_RATE_WPM", "GAZE_STYLES",
-    "HEAD_STYLES", "RENDERERS", "Language", "aligned_words", "characters", "check_voice",
+    "HEAD_STYLES", "PLACES", "RENDERERS", "Language", "aligned_words", "characters", "check_voice",
     "expression_names", "find_language", "language_table", "phoneme_rows", "voice_listing",
     "voice_sample",
     "character_file", "files_of", "is_character",

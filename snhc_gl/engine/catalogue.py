@@ -14,6 +14,7 @@ from ..core.gestures import GAZE_STYLES, HEAD_STYLES
 from ..core.phonetics import ipa_of, shown, split_diphthong, viseme_of
 from ..face.character import PREFIX as CHARACTER_PREFIX, bundled as characters
 from ..outputs.sinks import mark_entry
+from ..render.framing import PRESETS as PLACES
 from ..render.registry import RENDERERS
 from ..speech import languages, voices
 from ..speech.front_ends import front_end
@@ -24,7 +25,7 @@ from .performances import Recording, prepare
 from .request import Voice
 
 __all__ = ["CHARACTER_PREFIX", "DEFAULT_LANGUAGE", "DEFAULT_PITCH", "DEFAULT_RATE_WPM",
-           "GAZE_STYLES", "HEAD_STYLES", "Language", "RENDERERS", "aligned_words",
+           "GAZE_STYLES", "HEAD_STYLES", "Language", "PLACES", "RENDERERS", "aligned_words",
            "characters", "check_voice", "expression_names", "find_language", "language_table",
            "phoneme_rows", "voice_listing", "voice_sample"]
 

@@ -66,7 +66,7 @@ class Look:
     size: tuple[int, int] | None = None  # default: the photo's size
     renderer: str = "gl"
     background: Path | None = None  # a scene to compose the head into
-    place: tuple[float, float, float] | None = None  # X, Y of the head's centre, SCALE
+    place: tuple[float, float, float] | str | None = None  # X, Y, SCALE or a preset (framing)
     transparent: bool = False  # the head alone, matted, on nothing (alpha in the frames)
     on_twos: bool = False  # each pose held two frames
     gain: float = 1.0  # the face's FAPs exaggerated (or calmed) by this factor

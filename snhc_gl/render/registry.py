@@ -10,6 +10,7 @@ import numpy as np
 from ..core.errors import SnhcError
 from ..face.matte import matte_of
 from . import Placement, Renderer
+from .framing import framing
 
 
 def _gl(face, size: tuple[int, int]) -> Renderer:
@@ -36,20 +37,16 @@ RENDERERS: dict[str, Callable] = {"gl": _gl, "cpu": _cpu("forward"),
                                   "cpu-inverse": _cpu("inverse")}
 
 
-def composer(face, scene: np.ndarray, place: tuple[float, float, float] | None) -> Renderer:
+def composer(face, scene: np.ndarray, place) -> Renderer:
     """A GL renderer that draws the person (face/matte.py; where there is no matte, the
-    head) into `scene`: the photo scaled by SCALE with the head's centre (the outer ring's
-    centroid) at X, Y (default: centred, fitting the scene)."""
+    head) into `scene`, placed by a preset's name or the user's (x, y, scale) (framing.py;
+    None: centre): the photo scaled by the scale, the head's centre (the outer ring's
+    centroid) at x, y."""
     from .gl import GlRenderer
     h, w = scene.shape[:2]
     ring = np.array([face.point(n) for n in face.names if n.startswith("ring.")])
     centre = ring.mean(axis=0)
-    if place is None:
-        extent = ring.max(axis=0) - ring.min(axis=0)
-        scale = 0.8 * min(w / extent[0], h / extent[1])
-        x, y = w / 2, h / 2
-    else:
-        x, y, scale = place
+    x, y, scale = framing(face, (w, h), "centre" if place is None else place)
     placement = Placement((w, h), scale, (x - centre[0] * scale, y - centre[1] * scale))
     lo, hi = placement.apply(ring).min(axis=0), placement.apply(ring).max(axis=0)
     if not (lo[0] < w and lo[1] < h and hi[0] > 0 and hi[1] > 0):
