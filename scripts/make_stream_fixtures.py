@@ -31,6 +31,7 @@ WRITERS = {
     "format3a": "3feee37^",  # 3a: SSML's prosody, timed pauses and marks; no voice named
     "format3a-voice": "8f12a82^",  # 3a, its header naming the voice
     "format3b-voice": "367c3dc^",  # 3b: 16 expressions, its header naming the voice
+    "format3b": "885e49e",  # 3b with the expressions in its header; before format 4
 }
 
 

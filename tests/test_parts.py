@@ -26,10 +26,13 @@ def test_parts_are_cut_at_sentence_ends_and_keep_every_word(small_parts):
     assert len(parts) == 4
     words = [w.text for p in parts for w in ttp.words_of(p)]
     assert words == [w.text for w in ttp.words_of(tokens)]
-    for p in parts[:-1]:
-        assert isinstance(p[-1], ttp.Word) and not isinstance(p[0], ttp.Pause)
+    for p in parts[:-1]:  # each ends with the pause it was cut at, timed
+        assert isinstance(p[-1], ttp.Pause) and p[-1].seconds == performances.CUT_PAUSE[0]
         assert len(ttp.words_of(p)) >= performances.PART_WORDS
-    assert isinstance(parts[-1][0], ttp.Mark)  # a tag goes with the word after it
+    for p in parts[1:]:  # and the next begins with it
+        assert isinstance(p[0], ttp.Pause) and p[0].long and p[0].seconds == \
+            performances.CUT_PAUSE[1]
+    assert isinstance(parts[-1][1], ttp.Mark)  # a tag goes with the word after it
 
 
 def test_a_short_text_is_one_part_exactly_as_before():

@@ -20,8 +20,9 @@ from snhc_gl.stream import session
 FIXTURES = Path(__file__).parent / "fixtures" / "streams"
 EXPECTED = json.loads((FIXTURES / "expected.json").read_text())
 #: The streams whose release drew them with another face model (the visemes' openings and
-#: the expressions before issue 37): the fields measured on the drawn mesh differ.
-MODEL_CHANGED = set(EXPECTED)
+#: the expressions before issue 37): the fields measured on the drawn mesh differ (format3b
+#: was written after them).
+MODEL_CHANGED = set(EXPECTED) - {"format3b"}
 DRAWN = ("points", "eyelid_gap")
 
 
@@ -61,3 +62,5 @@ def test_each_older_layout_is_read_with_the_defaults_it_implied():
     assert all(got[n].tween == "coarticulated" for n in EXPECTED if n >= "format2b")
     assert {(g.changes[0].expression.select, g.changes[0].expression.intensity)
             for g in got.values()} == {(1, 12)}  # [joy 12] in every one
+    # none planned to end as it begins (format 4): each plays as its release planned it
+    assert not any(g.seamless for g in got.values())

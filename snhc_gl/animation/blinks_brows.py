@@ -15,7 +15,7 @@ import bisect
 import numpy as np
 
 from ..core.fap import EYELID_FAPS, EYE_CLOSED, Fap
-from ..core.performance import Blink, BrowRaise, Timed
+from ..core.performance import Blink, BrowRaise, Timed, on_ms_grid
 from ..core.phonetics import is_vowel
 from . import sampling
 
@@ -57,7 +57,10 @@ def blinks(seed: int, duration: float) -> list[Blink]:
     out = []
     t = float(rng.uniform(*FIRST_BLINK))
     while t < duration:  # on whole milliseconds, as the parameter stream carries them
-        out.append(Blink(round(t, 3), round(float(rng.uniform(*BLINK_LENGTH)), 3)))
+        length = round(float(rng.uniform(*BLINK_LENGTH)), 3)
+        if t + length > duration:  # none cut by the end (the next part's eyes are open)
+            break
+        out.append(Blink(round(t, 3), length))
         t += float(rng.uniform(*BLINK_GAP))
     return out
 
@@ -113,4 +116,7 @@ def brow_raises(seed: int, timeline: tuple[Timed, ...], content_words: set[int],
             marked.append(BrowRaise(vowels[0].start, vowels[-1].end))
     out = [r for r in out if all(r.start - m.end >= BROW_GAP or m.start - r.end >= BROW_GAP
                                  for m in marked)]
-    return sorted(out + marked, key=lambda r: r.start)
+    # None still raised when the utterance ends: a raise near it lets go earlier.
+    end = timeline[-1].end if timeline else 0.0
+    return sorted((BrowRaise(r.start, max(r.start, min(r.end, on_ms_grid(end - BROW_FALL))))
+                   for r in out + marked), key=lambda r: r.start)

@@ -2,7 +2,8 @@
 gestures (core/gestures.py): the head is the sum of its gestures (raised-cosine bumps) and
 the sway (three sines an axis, periods 5.3-14.7 s at phases and scales drawn from the
 performance's seed: quasi-periodic, never a visible loop) whose amplitude falls to 40% in
-pauses (the head returns toward centre); the FAP limits clamp it to MAX_HEAD degrees. A saccade takes
+pauses (the head returns toward centre) and fades in and out over the utterance's first and
+last second (EDGE_FADE: parts of a long text meet with the head centred); the FAP limits clamp it to MAX_HEAD degrees. A saccade takes
 main-sequence time, 25 ms + 2.4 ms a degree (Lee, Badler and Badler 2002). The eyeballs turn
 by the gaze less the head's turn, so eyes on the viewer stay on the viewer as the head moves.
 """
@@ -27,6 +28,7 @@ MAX_HEAD = dict(zip(("pitch", "yaw", "roll"),
 #: The gaze (yaw, pitch) from the viewer: the (left) eyeball's turn plus the head's.
 GAZE_FAPS = ((Fap.YAW_L_EYEBALL, Fap.HEAD_YAW), (Fap.PITCH_L_EYEBALL, Fap.HEAD_PITCH))
 PAUSE_SWAY = 0.4  # the sway's share in a pause
+EDGE_FADE = 1.0  # s: the sway fades in from the utterance's start, out to its end
 
 
 def saccade_seconds(degrees: float) -> float:
@@ -53,14 +55,21 @@ class HeadAndEyes:
         self._times = [s.time for s in self.saccades]
         self.sway, self.eyes = gestures.sway, gestures.gaze
         self.pauses = speech_pauses(timeline)
+        # (streams before format 4 planned no fade: their utterances play as they did)
+        self.end = timeline[-1].end if timeline and gestures.seamless else None
         if self.sway is not None:
             rng = np.random.default_rng([self.sway.seed, 5])
             self._phases = rng.uniform(0, 2 * math.pi, (3, 3))
             self._scales = rng.uniform(0.85, 1.15, (3, 3))
 
     def _sway_share(self, t: float) -> float:
-        """1 while speaking, PAUSE_SWAY inside a pause, eased over 0.4 s at its edges."""
+        """1 while speaking, PAUSE_SWAY inside a pause, eased over 0.4 s at its edges; from
+        0 at the utterance's start and to 0 at its end, over EDGE_FADE (a text's parts meet
+        with the head centred)."""
         share = 1.0
+        if self.end is not None:
+            edge = min(max(min(t, self.end - t) / EDGE_FADE, 0.0), 1.0)
+            share = edge * edge * (3 - 2 * edge)
         for a, b in self.pauses:
             if a - 0.4 < t < b + 0.4:
                 inside = min(1.0, (t - a) / 0.4 + 1, (b - t) / 0.4 + 1)

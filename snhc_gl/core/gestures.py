@@ -11,6 +11,10 @@ of the parameter stream plans exactly what the sender did from the style alone.
   degrees down; a shift of more than 8 degrees turns the head a fifth of the way with it;
 * the sway: its amplitude, drawn at the performance's seed (animation/head.py draws it).
 
+An utterance ends as it begins, so that a text spoken in parts shows no seam: every gesture
+is over by its end (`within`), the eyes are back on the viewer LAST_LOOK before it, and the
+sway fades in and out at its edges (head.py).
+
 Angles are in tenths of a degree and times on the millisecond grid, as the stream carries
 them.
 """
@@ -19,7 +23,7 @@ from __future__ import annotations
 
 import bisect
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -27,6 +31,8 @@ from .performance import Nod, Saccade, Sway, Timed, on_ms_grid
 from .phonetics import SILENCE, is_vowel
 
 PHRASE_PAUSE = 0.25  # a pause at least this long ends a phrase
+MIN_NOD = 0.2  # s: a gesture cut by the utterance's end to less than this is dropped
+LAST_LOOK = 0.6  # s before the end: the eyes are back on the viewer by then
 
 
 @dataclass(frozen=True)
@@ -135,8 +141,8 @@ def plan_nods(seed: int, timeline: tuple[Timed, ...], style_at,
     return out  # (plan sorts them with the rest)
 
 
-def plan_saccades(seed: int, timeline: tuple[Timed, ...], duration: float, gaze_at
-                  ) -> tuple[list[Saccade], list[Nod]]:
+def plan_saccades(seed: int, timeline: tuple[Timed, ...], duration: float, gaze_at,
+                  seamless: bool = True) -> tuple[list[Saccade], list[Nod]]:
     """The saccades while the gaze `gaze_at(t)` is "natural" (back to the viewer, and none,
     while it is not), and the small head turns that follow the large ones."""
     if duration <= 0:
@@ -151,7 +157,7 @@ def plan_saccades(seed: int, timeline: tuple[Timed, ...], duration: float, gaze_
     follow: list[Nod] = []
     yaw = pitch = 0.0
     t = float(rng.uniform(0.4, 1.5))
-    while t < duration - 0.2:
+    while t < duration - (LAST_LOOK if seamless else 0.2):
         if gaze_at(t) != "natural":  # on the viewer until a tag says otherwise
             if yaw or pitch:
                 out.append(Saccade(on_ms_grid(t), 0.0, 0.0))
@@ -176,20 +182,40 @@ def plan_saccades(seed: int, timeline: tuple[Timed, ...], duration: float, gaze_
                                   0.0))
             yaw, pitch = to
         t += min(max(hold, 0.3), 4.0)
+    if seamless and (yaw or pitch):  # it ends looking at the viewer, as the next begins
+        last = out[-1].time if out else 0.0
+        back = on_ms_grid(max(last + 0.3, duration - LAST_LOOK))
+        if back < duration:
+            out.append(Saccade(back, 0.0, 0.0))
     return out, follow
 
 
 def plan(seed: int, timeline: tuple[Timed, ...], duration: float, head: str, gaze: str,
-         samples: np.ndarray | None = None, rate: int = 22050, changes: tuple = ()
-         ) -> tuple[tuple[Nod, ...], tuple[Saccade, ...], Sway | None]:
+         samples: np.ndarray | None = None, rate: int = 22050, changes: tuple = (),
+         seamless: bool = True) -> tuple[tuple[Nod, ...], tuple[Saccade, ...], Sway | None]:
     """The head's gestures, the saccades and the sway of an utterance whose head and gaze
     styles start as `head` and `gaze` and change at each of `changes` ((time, head or None,
     gaze or None): inline tags). The sway keeps the starting style's amplitude."""
     head_at, gaze_at = _styles(head, changes, 1), _styles(gaze, changes, 2)
     nods = plan_nods(seed, timeline, head_at, samples, rate)
-    saccades, follow = plan_saccades(seed, timeline, duration, gaze_at) if gaze != "none" \
-        else ([], [])
+    saccades, follow = plan_saccades(seed, timeline, duration, gaze_at, seamless) \
+        if gaze != "none" else ([], [])
     follow = [n for n in follow if HEAD_STYLES[head_at(n.start)] is not None]
     style = HEAD_STYLES[head]
     sway = Sway(style.sway, seed) if style is not None else None
-    return (tuple(sorted(nods + follow, key=lambda n: n.start)), tuple(saccades), sway)
+    nods = within(nods + follow, duration) if seamless else nods + follow
+    return tuple(sorted(nods, key=lambda n: n.start)), tuple(saccades), sway
+
+
+def within(nods: list[Nod], duration: float) -> list[Nod]:
+    """The gestures, each over by the utterance's end (one that would run past it is made
+    shorter, or dropped if under MIN_NOD): a text spoken in parts keeps no head turned
+    where one part ends and the next begins."""
+    out = []
+    for n in nods:
+        if n.start + n.length > duration:
+            if duration - n.start < MIN_NOD:
+                continue
+            n = replace(n, length=on_ms_grid(duration - n.start - 0.001))
+        out.append(n)
+    return out

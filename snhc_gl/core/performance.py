@@ -151,6 +151,9 @@ class Gestures:
     #: each timeline segment's, dB from the median vowel's; None: to be measured from the
     #: audio when it is made (a received utterance whose speech the receiver makes again)
     loudness: tuple[int, ...] | None = ()
+    #: planned to end as it begins (head centred, eyes on the viewer, no gesture cut: a
+    #: long text's parts meet without a seam); False in streams of formats before 4
+    seamless: bool = True
 
 
 @dataclass(frozen=True)

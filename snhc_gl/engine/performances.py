@@ -91,6 +91,9 @@ def _from_recording(rec: Recording, seed: int, voice: Voice,
 #: A text is spoken in parts of about this many words (a minute of speech), each cut at the
 #: first sentence end after it: memory and time per part stay bounded however long the text.
 PART_WORDS = 150
+#: s: the silences a part ends and the next begins with where the text was cut at a pause
+#: (the mouth at rest at the end, and beginning its first word from rest inside the part)
+CUT_PAUSE = (0.3, 0.3)
 
 
 def parts(text: str, seed: int = 0, voice: Voice = Voice(),
@@ -112,9 +115,9 @@ def parts(text: str, seed: int = 0, voice: Voice = Voice(),
 def split_parts(tokens: tuple[ttp.Token, ...]) -> list[tuple[ttp.Token, ...]]:
     """Tokens cut into parts: where the language changes (the Language token starts the
     next part), after PART_WORDS words at the next long pause (a sentence end), after twice
-    that at any pause, after three times that anywhere. No part starts with a pause (the
-    pause at a cut is dropped: each part ends and starts in silence); a tag goes with the
-    next word."""
+    that at any pause, after three times that anywhere. The pause at a cut ends the part and
+    begins the next, timed (CUT_PAUSE): the mouth comes to rest inside the one and begins
+    its first word from rest inside the other, as in one; a tag goes with the next word."""
     out: list[tuple[ttp.Token, ...]] = []
     part: list[ttp.Token] = []
     words = 0
@@ -124,9 +127,9 @@ def split_parts(tokens: tuple[ttp.Token, ...]) -> list[tuple[ttp.Token, ...]]:
             part, words = [], 0
         if isinstance(tok, ttp.Pause) and (not words or (words >= PART_WORDS and tok.long)
                                            or words >= 2 * PART_WORDS):
-            if words:
-                out.append(tuple(part))
-                part, words = [], 0
+            if words:  # this pause, timed, ends this part and begins the next
+                out.append(tuple(part) + (replace(tok, seconds=CUT_PAUSE[0]),))
+                part, words = [replace(tok, seconds=CUT_PAUSE[1])], 0
             continue
         if isinstance(tok, ttp.Word):
             if words >= 3 * PART_WORDS:

@@ -103,31 +103,46 @@ def commands(p: Prosody, rate_wpm: int, pitch: int) -> str:
 def timed_pauses(speech: Speech, tokens: tuple[Token, ...]) -> Speech:
     """The speech with each timed pause (an SSML break) exactly its length: the silence
     espeak-ng made from the end of the word before it to the start of the word after is
-    replaced by that many seconds of silence."""
-    breaks, words = [], 0
+    replaced by that many seconds of silence; one before the first word starts that word
+    that late, one after the last ends the speech that long after it (a long text's parts
+    begin and end with one)."""
+    breaks, words, lead = [], 0, None
     for tok in tokens:
         if isinstance(tok, Word):
             words += 1
-        elif isinstance(tok, Pause) and tok.seconds is not None and words:
-            breaks.append((words - 1, tok.seconds))
+        elif isinstance(tok, Pause) and tok.seconds is not None:
+            if words:
+                breaks.append((words - 1, tok.seconds))
+            else:
+                lead = tok.seconds
+    if not breaks and lead is None:
+        return speech
     timeline, samples, rate = list(speech.phonemes), speech.samples, speech.sample_rate
+    spoken = [k for k, seg in enumerate(timeline) if seg.word_index >= 0]
+    if not spoken:
+        return speech
     for before, seconds in reversed(breaks):
-        last = max(k for k, seg in enumerate(timeline) if seg.word_index == before)
+        last = max(k for k in spoken if timeline[k].word_index == before)
         after = next((k for k in range(last + 1, len(timeline))
                       if timeline[k].word_index >= 0), None)
-        if after is None:
-            continue
-        end, start = timeline[last].end, timeline[after].start
+        end = timeline[last].end
         resume = on_ms_grid(end + seconds)
+        start = timeline[after].start if after is not None else len(samples) / rate
         samples = np.concatenate([samples[:round(end * rate)],
                                   np.zeros(round(resume * rate) - round(end * rate), np.int16),
                                   samples[round(start * rate):]])
         shift = resume - start
         timeline = timeline[:last + 1] + ([Timed(SILENCE, end, resume)] if resume > end else []) \
-            + [replace(seg, start=seg.start + shift, end=seg.end + shift)
-               for seg in timeline[after:]]
-    if not breaks:
-        return speech
+            + ([replace(seg, start=seg.start + shift, end=seg.end + shift)
+                for seg in timeline[after:]] if after is not None else [])
+    if lead is not None:
+        first = next(k for k, seg in enumerate(timeline) if seg.word_index >= 0)
+        start, begin = timeline[first].start, on_ms_grid(lead)
+        samples = np.concatenate([np.zeros(round(begin * rate), np.int16),
+                                  samples[round(start * rate):]])
+        timeline = [Timed(SILENCE, 0.0, begin)] + [
+            replace(seg, start=seg.start + begin - start, end=seg.end + begin - start)
+            for seg in timeline[first:]]
     return Speech(samples, rate, on_grid(tuple(timeline), len(samples) / rate))
 
 

@@ -344,12 +344,11 @@ def decode_utterance(data: bytes, sample_rate: int, ipa: bool = False,
     timeline = tuple(timeline)
     if plan:  # None before format 2: no motion at all
         nods, saccades, sway = planning.plan(seed, timeline, samples / sample_rate,
-                                             *PLANS[plan - 1])
-    return Performance(seed, tokens, timeline,
-                       Gestures(start, tuple(changes), tuple(blinks), tuple(brows),
-                                tuple(nods), tuple(saccades), sway, gaze, TWEENS[tween],
-                                None if measured else tuple(loudness)), samples,
-                       sample_rate, timing="synthesis")
+                                             *PLANS[plan - 1], seamless=layout.seamless)
+    return Performance(seed, tokens, timeline, Gestures(
+        start, tuple(changes), tuple(blinks), tuple(brows), tuple(nods), tuple(saccades), sway,
+        gaze, TWEENS[tween], None if measured else tuple(loudness), layout.seamless),
+        samples, sample_rate, timing="synthesis")
 
 
 def _angle(dec: Decoder, m: Models) -> float:

@@ -18,10 +18,11 @@ MAGIC = b"SNHC"
 #: utterance's own audio travels before it in AUDIO packets (stream/audio.py).
 RECORDED = ""
 US_ENGLISH = "en-us"  # the voice whose phonemes are Table 1's
-FORMAT_VERSION = 3  # 2: head gestures, saccades, sway and gaze; 3: prosody, breaks, marks
+FORMAT_VERSION = 4  # 2: head gestures, saccades, sway and gaze; 3: prosody, breaks, marks;
+#                    4: the head, eyes and sway planned to end as they begin
 #: The older formats still read, with the layouts their utterances may be in, likelier first
 #: (format 3's: a header without a voice, 3a; with one but no expressions, 3b or 3a).
-OLDER = (1, 2)
+OLDER = (1, 2, 3)
 OLDER_LAYOUTS = {1: ("1",), 2: ("2c", "2b", "2a")}
 #: A voice as a stream names it (voices.canonical): kind:NAME, never a path, so a sender
 #: cannot make a receiver load a file of its choosing; the receiver looks NAME up among its
@@ -82,16 +83,18 @@ class Header:
         face_id, n = data[16:24], data[24]
         language, rest = data[25:25 + n], data[25 + n:]
         voice, library, layouts = b"", b"", OLDER_LAYOUTS.get(version, ("3a",))
-        if version == FORMAT_VERSION and rest:  # its voice, then its expressions
+        if version >= 3 and rest:  # its voice, then its expressions
             voice, rest = rest[1:1 + rest[0]], rest[1 + rest[0]:]
             if len(voice) != data[25 + n] or len(rest) == 1:
                 raise CodingError("malformed stream header")
             layouts = ("3b", "3a")  # 16 expressions came a little before the library
             if rest:
                 k = struct.unpack(">H", rest[:2])[0]
-                library, rest, layouts = rest[2:2 + k], rest[2 + k:], (CURRENT.name,)
+                library, rest, layouts = rest[2:2 + k], rest[2 + k:], ("3b",)
                 if len(library) != k:
                     raise CodingError("malformed stream header")
+        if version == FORMAT_VERSION:
+            layouts = (CURRENT.name,)
         if len(language) != n or rest or not language.isascii() or not voice.isascii():
             raise CodingError("malformed stream header")
         if not VOICE.fullmatch(voice.decode("ascii")):

@@ -54,6 +54,7 @@ class Layout:
     #                  3 also measured by the receiver
     between: bool = True  # pauses, prosody and marks between words (before: PAUSES)
     selects: int = MAX_EXPRESSIONS  # FAP 2's expression_select alphabet (7 before 16)
+    seamless: bool = False  # the receiver plans each utterance to end as it begins (4)
 
 
 LAYOUTS = {layout.name: layout for layout in (
@@ -63,8 +64,9 @@ LAYOUTS = {layout.name: layout for layout in (
     Layout("2c", between=False, selects=7),  # loudness measured by the receiver
     Layout("3a", selects=7),  # SSML: prosody, timed pauses, marks
     Layout("3b"),  # 16 expressions
+    Layout("4", seamless=True),  # utterances that end as they begin: a long text's parts
 )}
-CURRENT = LAYOUTS["3b"]
+CURRENT = LAYOUTS["4"]
 
 
 # ---- the models --------------------------------------------------------------------------
