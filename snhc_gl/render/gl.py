@@ -128,6 +128,14 @@ class GlRenderer:
             self._target = ctx.framebuffer(color_attachments=[self._layer])
             self._scene_tex = self._texture(scene)
             self._whole = self._quad(w, h)
+            # Only what the scene layer's still outer ring encloses ever changes: after the
+            # first frame the composite is redrawn there alone (scissored), the rest kept.
+            moving = self.placement.apply(np.concatenate([face.neutral, face.scene.vertices]))
+            (x0, y0), (x1, y1) = np.floor(moving.min(0)) - 2, np.ceil(moving.max(0)) + 2
+            x0, y0, x1, y1 = (int(np.clip(v, 0, m)) for v, m in ((x0, w), (y0, h), (x1, w),
+                                                                  (y1, h)))
+            self._moving = (x0, y0, max(x1 - x0, 1), max(y1 - y0, 1))
+            self._composed = False
         self._mouth_vbo = ctx.buffer(reserve=16 * 5 * 4, dynamic=True)
         self._rows_vbo = ctx.buffer(reserve=ROW_TRIANGLES * 3 * 5 * 4, dynamic=True)
         self._rows_vao = ctx.vertex_array(
@@ -217,6 +225,7 @@ class GlRenderer:
         self._face_layers(geometry)
         if self._person:  # the scene, then the person's layer over it
             self._fbo.use()
+            self._fbo.scissor = self._moving if self._composed else None
             self._prog["u_place"].value = (1.0, 1.0, 0.0, 0.0)
             self._scene_tex.use(0)
             self._whole.render()
@@ -226,6 +235,8 @@ class GlRenderer:
             self._layer.use(0)
             self._whole.render()
             self.ctx.disable(moderngl.BLEND)
+            self._fbo.scissor = None
+            self._composed = True
 
     def _face_layers(self, geometry: FrameGeometry) -> None:
         """The mouth interior (quads, then the photo's rows, then the feather along the
