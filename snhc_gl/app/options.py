@@ -96,6 +96,14 @@ def _seed(text: str) -> int:
 _seed.range = (0, limits.MAX_SEED, True)
 
 
+def _caption(text: str) -> str:
+    text = " ".join(str(text).split())
+    if not text or len(text) > 120:
+        raise SnhcError("--caption needs a name (and a title after |) of at most 120 "
+                        'characters, e.g. "Jane Doe | Reporter"')
+    return text
+
+
 def _place(text: str) -> tuple[float, float, float] | str:
     if text.strip().lower() in PLACES:
         return text.strip().lower()
@@ -167,6 +175,10 @@ OPTIONS = {o.name: o for o in (
            "a .webm output with alpha, RGBA --frames", False, flag=True),
     Option("fap_fps", "the .fap file's frame rate (default: --fps)", None,
            _number("fap_fps")),
+    Option("caption", 'a lower third over the video\'s first seconds: "Name | Title"', None,
+           _caption, metavar="TEXT", offered=("studio",)),
+    Option("burn_subtitles", "draw the spoken words over the video as subtitles (--subtitles "
+           "FILE writes them to a file)", False, flag=True, offered=("studio",)),
 )}
 
 #: The options of each kind of command, by group.
@@ -175,7 +187,7 @@ SPEECH = ("lang", "fps", "seed", "rate", "pitch", "voice", "expression", "expres
 FACE = ("face", "face_index")
 STYLE = ("on_twos", "exaggerate")
 DRAWING = ("size", "renderer") + STYLE
-SCENE = ("background", "place", "transparent", "fap_fps")
+SCENE = ("background", "place", "transparent", "fap_fps", "caption", "burn_subtitles")
 #: The options the studio's form offers (its page lays out what it knows and lists the
 #: rest), and those a typed `/NAME VALUE` line of the preview sets.
 STUDIO = tuple(n for n, o in OPTIONS.items() if "studio" in o.offered)
@@ -228,7 +240,7 @@ def request_of(values: Mapping[str, object], with_outputs: bool = True,
                               not v("no_brows"), v("tween"), v("head"), v("gaze"))
     look = Look(values.get("face"), v("face_index"), values.get("size"), v("renderer"),
                 values.get("background"), values.get("place"), v("transparent"),
-                v("on_twos"), v("exaggerate"))
+                v("on_twos"), v("exaggerate"), values.get("caption"), v("burn_subtitles"))
     parts = {"voice": voice, "gestures": gestures, "look": look}
     if with_outputs:
         keep = reads + tuple(Path(values[n]) for n in OPTIONS

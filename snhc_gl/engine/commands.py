@@ -63,7 +63,8 @@ def _play(perfs: Iterable[Performance], fps: float, stage: Stage, targets: Targe
     """Play performances one after another as one take: their audio written to a scratch
     WAV as each is prepared, their frames sampled as they are drawn; `tap`: the stream of
     the same performances, written with the other outputs."""
-    cues = bool(targets.exports())  # what the cue exports need: the text, the sound's name
+    # what the cue exports and burned subtitles need: the text, the sound's name
+    cues = bool(targets.exports()) or stage.subtitles
     if tap is not None:
         perfs = tap.through(perfs)
     with tempfile.TemporaryDirectory() as scratch:

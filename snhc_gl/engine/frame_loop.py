@@ -22,8 +22,10 @@ from ..animation.head import GAZE_FAPS, HEAD_FAPS
 from ..core.fap import N_FAPS, constrain
 from ..core.files import Outputs
 from ..face.model import Face
+from ..outputs import exporters
 from ..outputs.sinks import Take, Targets, sinks_for
 from ..render import FrameGeometry, Renderer
+from ..render.captions import Captions
 
 #: progress(frames done, frames in all, seconds of video done, seconds spent)
 Progress = Callable[[int, int, float, float], None]
@@ -37,6 +39,8 @@ class Stage:
     alpha: bool = False  # the frames' alpha is a matte (the head drawn onto nothing)
     on_twos: bool = False  # each pose held for two frames (a cartoon's habit)
     gain: float = 1.0  # the face's own FAPs (mouth, expression, lids, brows) scaled by it
+    caption: str | None = None  # a lower third drawn over the frames (render/captions.py)
+    subtitles: bool = False  # the spoken words burned in as subtitles
 
 
 def styled(frames: Iterable[animate.Frame], stage: Stage) -> Iterator[animate.Frame]:
@@ -52,6 +56,14 @@ def styled(frames: Iterable[animate.Frame], stage: Stage) -> Iterator[animate.Fr
             fr = replace(held, index=fr.index, time=fr.time)
         held = fr
         yield fr
+
+
+def captions_of(stage: Stage, take: Take) -> Captions | None:
+    """What the stage draws over its frames: a lower third, the take's subtitles."""
+    if not stage.caption and not stage.subtitles:
+        return None
+    cues = exporters.subtitles(take.cues) if stage.subtitles and take.cues else []
+    return Captions(stage.size, stage.caption, cues, take.duration)
 
 
 @dataclass(frozen=True)
@@ -84,9 +96,12 @@ def play(frames: Iterable[animate.Frame], stage: Stage, take: Take, targets: Tar
                 for sink in sinks:
                     sink.start(renderer.placement)
                 draws = any(sink.draws for sink in sinks)  # --wav, --trace alone: no pictures
+                captions = captions_of(stage, take) if draws else None
                 for fr in frames:
                     geometry = FrameGeometry.of(stage.face, fr.faps, fr.shape)
                     image = renderer.render_frame(geometry) if draws else None
+                    if captions is not None:
+                        captions.apply(image, fr.time)
                     points = renderer.placement.apply(geometry.vertices)
                     for sink in sinks:
                         sink.frame(fr, image, points)

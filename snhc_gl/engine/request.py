@@ -70,6 +70,8 @@ class Look:
     transparent: bool = False  # the head alone, matted, on nothing (alpha in the frames)
     on_twos: bool = False  # each pose held two frames
     gain: float = 1.0  # the face's FAPs exaggerated (or calmed) by this factor
+    caption: str | None = None  # a lower third, "Name | Title" (render/captions.py)
+    burn_subtitles: bool = False  # the spoken words drawn over the frames
 
 
 @dataclass(frozen=True)
@@ -175,7 +177,8 @@ def stage_of(look: Look) -> Stage:
     if not MIN_GAIN <= look.gain <= MAX_GAIN:
         raise SnhcError(f"--exaggerate {look.gain:g} is out of range; give "
                         f"{MIN_GAIN:g}-{MAX_GAIN:g}")
-    style = {"on_twos": look.on_twos, "gain": look.gain}
+    style = {"on_twos": look.on_twos, "gain": look.gain, "caption": look.caption,
+             "subtitles": look.burn_subtitles}
     face = load_face(look.face, look.face_index)
     if look.renderer not in RENDERERS:
         raise SnhcError(f"unknown renderer {look.renderer!r}; use one of {', '.join(RENDERERS)}")

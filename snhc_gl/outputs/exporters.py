@@ -136,7 +136,7 @@ MARKUP = re.compile(r"<[^>]*>|\[[^\]]*\]")  # SSML tags, inline tags: not shown 
 WORDS_A_CUE = 7
 
 
-def _subtitles(cues: Cues) -> list[tuple[float, float, str]]:
+def subtitles(cues: Cues) -> list[tuple[float, float, str]]:
     """(start, end, text) of each cue: about WORDS_A_CUE words, each as the text writes it
     with the punctuation after it (tags and SSML markup left out; the words one written
     word is spoken as, "7:30" as two, shown once), until the next cue or the last phoneme."""
@@ -164,7 +164,7 @@ def _stamp(t: float, comma: bool = False) -> str:
 def webvtt(cues: Cues) -> str:
     """WebVTT: &, < and > escaped in the text (so no "-->" ends a cue)."""
     out = ["WEBVTT", ""]
-    for start, end, text in _subtitles(cues):
+    for start, end, text in subtitles(cues):
         text = text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
         out += [f"{_stamp(start)} --> {_stamp(end)}", text, ""]
     return "\n".join(out)
@@ -173,7 +173,7 @@ def webvtt(cues: Cues) -> str:
 def srt(cues: Cues) -> str:
     """SubRip: numbered cues, times with a comma."""
     out = []
-    for k, (start, end, text) in enumerate(_subtitles(cues), 1):
+    for k, (start, end, text) in enumerate(subtitles(cues), 1):
         out += [str(k), f"{_stamp(start, True)} --> {_stamp(end, True)}",
                 text.replace("-->", "->"), ""]
     return "\n".join(out)
