@@ -137,3 +137,46 @@ def test_a_preset_never_enlarges_the_photo_and_says_so(caplog):
     caplog.clear()
     framing(face, (640, 360), (320, 180, 2.0))  # asked for by hand: done, with a warning
     assert "enlarged 2x" in caplog.text
+
+
+def test_the_person_is_lit_like_the_scene_unless_asked_not_to():
+    face = default_face()
+    cut = matte.cutout(np.asarray(load_photo(face.photo)), matte.matte_of(face))
+    warm = np.zeros((100, 100, 3), np.uint8)
+    warm[...] = (200, 140, 80)
+    lit = matte.lit_like(cut, warm)
+    person = cut[..., 3] > 128
+    before, after = (c[person][:, :3].astype(float).mean(0) for c in (cut, lit))
+    assert after[0] / after[2] > before[0] / before[2] * 1.05  # warmer, as the scene
+    assert abs(after.mean() - before.mean()) < 0.06 * before.mean()  # about as bright
+    assert np.all(np.abs(after / before - 1) <= matte.LIGHT_LIMIT + 0.01)
+    assert np.array_equal(lit[..., 3], cut[..., 3])
+
+
+def test_a_video_scene_plays_looped_behind_the_person(tmp_path):
+    import imageio_ffmpeg
+    clip = tmp_path / "scene.mp4"
+    writer = imageio_ffmpeg.write_frames(str(clip), (320, 180), fps=10, macro_block_size=1,
+                                         codec="libx264", output_params=["-qp", "0"])
+    writer.send(None)
+    for k in range(10):  # one second, its colour stepping frame by frame
+        writer.send(np.full((180, 320, 3), (20 * k + 30, 90, 200 - 15 * k), np.uint8).tobytes())
+    writer.close()
+    pipeline.say("Good evening, and welcome to the news at nine.", SayOptions(
+        look=Look(background=clip, place="right"), targets=Targets(frames=tmp_path / "f")))
+    shots = [np.asarray(Image.open(p))[5, 5].astype(int)
+             for p in sorted((tmp_path / "f").glob("*.png"))]
+    assert len(shots) > 45
+    red = [s[0] for s in shots]
+    assert len({r // 10 for r in red[:30]}) >= 8  # the clip's frames, one after another
+    assert abs(red[3] - red[33]) <= 3 and abs(red[3] - red[63 % len(red)]) <= 3  # looped
+
+
+def test_a_background_that_is_no_video_is_one_line(tmp_path, capsys):
+    from snhc_gl.app.cli import main
+    bad = tmp_path / "scene.mp4"
+    bad.write_text("#EXTM3U\nhttp://example.com/x.ts\n")  # a playlist, not a video
+    assert main(["say", "Hi.", "--background", str(bad), "-o", str(tmp_path / "o.mp4")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "no video ffmpeg can read" in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "o.mp4").exists()

@@ -177,6 +177,8 @@ OPTIONS = {o.name: o for o in (
            _number("fap_fps")),
     Option("caption", 'a lower third over the video\'s first seconds: "Name | Title"', None,
            _caption, metavar="TEXT", offered=("studio",)),
+    Option("no_light_match", "with --background: keep the person's own colours (by default "
+           "their balance is nudged toward the scene's)", False, flag=True),
     Option("burn_subtitles", "draw the spoken words over the video as subtitles (--subtitles "
            "FILE writes them to a file)", False, flag=True, offered=("studio",)),
 )}
@@ -187,7 +189,8 @@ SPEECH = ("lang", "fps", "seed", "rate", "pitch", "voice", "expression", "expres
 FACE = ("face", "face_index")
 STYLE = ("on_twos", "exaggerate")
 DRAWING = ("size", "renderer") + STYLE
-SCENE = ("background", "place", "transparent", "fap_fps", "caption", "burn_subtitles")
+SCENE = ("background", "place", "transparent", "fap_fps", "no_light_match", "caption",
+         "burn_subtitles")
 #: The options the studio's form offers (its page lays out what it knows and lists the
 #: rest), and those a typed `/NAME VALUE` line of the preview sets.
 STUDIO = tuple(n for n, o in OPTIONS.items() if "studio" in o.offered)
@@ -240,7 +243,8 @@ def request_of(values: Mapping[str, object], with_outputs: bool = True,
                               not v("no_brows"), v("tween"), v("head"), v("gaze"))
     look = Look(values.get("face"), v("face_index"), values.get("size"), v("renderer"),
                 values.get("background"), values.get("place"), v("transparent"),
-                v("on_twos"), v("exaggerate"), values.get("caption"), v("burn_subtitles"))
+                v("on_twos"), v("exaggerate"), values.get("caption"), v("burn_subtitles"),
+                not v("no_light_match"))
     parts = {"voice": voice, "gestures": gestures, "look": look}
     if with_outputs:
         keep = reads + tuple(Path(values[n]) for n in OPTIONS

@@ -41,6 +41,7 @@ class Stage:
     gain: float = 1.0  # the face's own FAPs (mouth, expression, lids, brows) scaled by it
     caption: str | None = None  # a lower third drawn over the frames (render/captions.py)
     subtitles: bool = False  # the spoken words burned in as subtitles
+    backdrop: object = None  # a video scene (render/backdrop.LoopedVideo): each frame's
 
 
 def styled(frames: Iterable[animate.Frame], stage: Stage) -> Iterator[animate.Frame]:
@@ -99,6 +100,8 @@ def play(frames: Iterable[animate.Frame], stage: Stage, take: Take, targets: Tar
                 captions = captions_of(stage, take) if draws else None
                 for fr in frames:
                     geometry = FrameGeometry.of(stage.face, fr.faps, fr.shape)
+                    if draws and stage.backdrop is not None:
+                        renderer.backdrop(stage.backdrop.at(fr.time))
                     image = renderer.render_frame(geometry) if draws else None
                     if captions is not None:
                         captions.apply(image, fr.time)
@@ -118,4 +121,6 @@ def play(frames: Iterable[animate.Frame], stage: Stage, take: Take, targets: Tar
             outputs.commit()
     finally:
         renderer.close()
+        if stage.backdrop is not None:
+            stage.backdrop.close()
     return Played(take.frame_count, take.duration, time.perf_counter() - started, stage.size)

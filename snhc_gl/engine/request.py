@@ -28,6 +28,7 @@ from ..face.pictures import load_photo
 from ..face.sources import load_face
 from ..outputs.sinks import OUTPUTS, Targets
 from ..outputs.video import container_of
+from ..render.backdrop import LoopedVideo, is_video
 from ..render.registry import RENDERERS, composer, matted
 from ..speech import languages, synth, voices
 from ..stream.header import RECORDED, Header
@@ -72,6 +73,7 @@ class Look:
     gain: float = 1.0  # the face's FAPs exaggerated (or calmed) by this factor
     caption: str | None = None  # a lower third, "Name | Title" (render/captions.py)
     burn_subtitles: bool = False  # the spoken words drawn over the frames
+    light_match: bool = True  # a composed person's colour balance nudged toward the scene's
 
 
 @dataclass(frozen=True)
@@ -195,12 +197,20 @@ def stage_of(look: Look) -> Stage:
         return Stage(face, size, lambda: RENDERERS[look.renderer](face, size), **style)
     if not Path(look.background).is_file():
         raise SnhcError(f"--background {look.background} does not exist or is not a file")
-    scene = np.asarray(load_photo(look.background))
+    clip = LoopedVideo(look.background) if is_video(look.background) else None
+    if clip is None:
+        scene = np.asarray(load_photo(look.background))
+    else:  # its frames come as it plays (the first lights the person)
+        scene = np.zeros((clip.size[1], clip.size[0], 3), np.uint8)
     if look.size is not None:
         raise SnhcError("--size and --background do not go together: the video has the "
                         "scene's size")
     if look.renderer != "gl":
         raise SnhcError("composing into a --background needs --renderer gl")
     size = (scene.shape[1] - scene.shape[1] % 2, scene.shape[0] - scene.shape[0] % 2)
-    return Stage(face, size, lambda: composer(face, scene[:size[1], :size[0]], look.place),
-                 **style)
+
+    def make():
+        still = scene if clip is None else clip.at(0.0)
+        return composer(face, np.ascontiguousarray(still[:size[1], :size[0]]), look.place,
+                        look.light_match)
+    return Stage(face, size, make, backdrop=clip, **style)

@@ -177,3 +177,22 @@ def cutout(rgb: np.ndarray, alpha: np.ndarray) -> np.ndarray:
     colour = np.where(a > 0.02, (img - (1 - a) * background) / np.maximum(a, 0.1), person)
     colour = np.where(a > 0.98, img, np.clip(colour, 0, 255))
     return np.dstack([np.rint(colour), np.rint(alpha * 255)]).astype(np.uint8)
+
+
+LIGHT_SHARE, LIGHT_LIMIT = 0.35, 0.12  # how far toward the scene's balance; at most +-12%
+
+
+def lit_like(cut: np.ndarray, scene: np.ndarray) -> np.ndarray:
+    """The cut-out (RGBA) with its colour balance nudged toward the scene's: each channel
+    scaled so that the person's mean colour moves LIGHT_SHARE of the way (in ratio) toward
+    the scene's mean, its brightness kept and no channel moved more than LIGHT_LIMIT."""
+    a = cut[..., 3] > 128
+    if not a.any():
+        return cut
+    person = cut[a][:, :3].astype(np.float64).mean(0) + 1.0
+    lit = np.asarray(scene[..., :3], np.float64).reshape(-1, 3).mean(0) + 1.0
+    person_tint, scene_tint = person / person.mean(), lit / lit.mean()
+    gain = np.clip((scene_tint / person_tint) ** LIGHT_SHARE, 1 - LIGHT_LIMIT, 1 + LIGHT_LIMIT)
+    out = cut.copy()
+    out[..., :3] = np.clip(np.rint(cut[..., :3] * gain), 0, 255).astype(np.uint8)
+    return out

@@ -23,7 +23,7 @@ from ..face.model import Face
 from ..face.pictures import load_photo
 from . import FrameGeometry, Placement, lip_curve
 from ..face.eyes import without_irises
-from ..face.matte import cutout
+from ..face.matte import cutout, lit_like
 from .eyes import eye_layer, hidden, iris_atlas
 from .mouth import ROW_TRIANGLES, interior_texture
 from .sprites import COLUMNS, TRIANGLES
@@ -67,12 +67,14 @@ class GlRenderer:
     def __init__(self, face: Face, out_size: tuple[int, int], photo: np.ndarray | None = None,
                  ctx: moderngl.Context | None = None, scene: np.ndarray | None = None,
                  placement: Placement | None = None, antialias: bool = True,
-                 layers: bool = True, matte: np.ndarray | None = None):
+                 layers: bool = True, matte: np.ndarray | None = None,
+                 light_match: bool = True):
         """`scene` (RGB or RGBA, out_size) composes the head into a still scene at
         `placement`: with `matte` (the person's alpha in the photo, face/matte.py) the
         person cut out (drawn whole into a layer of its own, moved as the opaque render
         moves it, then laid over the scene), else the face mesh alone fading out toward its
-        outer ring; `antialias` False
+        outer ring (`light_match`: the person's colour balance nudged toward the scene's);
+        `antialias` False
         leaves the mouth's opening hard-edged, `layers` False draws neither the scene layer
         nor the eye layer (the face mesh alone, eyes and all; for comparison)."""
         self.antialias = antialias
@@ -100,7 +102,11 @@ class GlRenderer:
             photo = np.asarray(load_photo(face.photo))
         self._layers = layers
         photo = without_irises(face, photo) if layers else photo
-        self._photo = self._texture(cutout(photo, matte) if self._person else photo)
+        if self._person:  # the person cut out, lit like the scene unless asked not to
+            cut = cutout(photo, matte)
+            opaque = scene.ndim == 3 and (scene.shape[2] == 3 or scene[..., 3].min() == 255)
+            photo = lit_like(cut, scene) if light_match and opaque else cut
+        self._photo = self._texture(photo)
         atlas, _ = iris_atlas(face)
         self._irises = self._texture(atlas)
         self._atlas_size = (atlas.shape[1], atlas.shape[0])
@@ -182,6 +188,15 @@ class GlRenderer:
             self._sprite_vao = ctx.vertex_array(
                 self._prog, [(self._sprite_vbo, "2f 2f 1f", "in_pos", "in_uv", "in_alpha")],
                 index_buffer=ctx.buffer(TRIANGLES.tobytes()))
+
+    def backdrop(self, rgb: np.ndarray) -> None:
+        """The scene is now this picture (a video's next frame): the whole composite is
+        drawn again."""
+        target = self._scene_tex if self._person else self._background
+        w, h = target.size
+        with self.ctx:
+            target.write(np.ascontiguousarray(rgb[:h, :w]).tobytes())
+        self._composed = False
 
     def _quad(self, w: float, h: float) -> moderngl.VertexArray:
         """A w x h rectangle from (0, 0), textured whole."""

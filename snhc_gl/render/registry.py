@@ -37,7 +37,7 @@ RENDERERS: dict[str, Callable] = {"gl": _gl, "cpu": _cpu("forward"),
                                   "cpu-inverse": _cpu("inverse")}
 
 
-def composer(face, scene: np.ndarray, place) -> Renderer:
+def composer(face, scene: np.ndarray, place, light_match: bool = True) -> Renderer:
     """A GL renderer that draws the person (face/matte.py; where there is no matte, the
     head) into `scene`, placed by a preset's name or the user's (x, y, scale) (framing.py;
     None: centre): the photo scaled by the scale, the head's centre (the outer ring's
@@ -52,7 +52,8 @@ def composer(face, scene: np.ndarray, place) -> Renderer:
     if not (lo[0] < w and lo[1] < h and hi[0] > 0 and hi[1] > 0):
         raise SnhcError(f"the head placed at {x:g},{y:g} (scale {scale:g}) is wholly outside "
                         f"the {w}x{h} scene; give X,Y inside it")
-    return GlRenderer(face, (w, h), scene=scene, placement=placement, matte=matte_of(face))
+    return GlRenderer(face, (w, h), scene=scene, placement=placement, matte=matte_of(face),
+                      light_match=light_match)
 
 
 def matted(face, size: tuple[int, int]) -> Renderer:
