@@ -29,6 +29,7 @@ def plain_and_captioned(tmp_path_factory):
     return frames(d / "plain"), frames(d / "captioned")
 
 
+@pytest.mark.long
 def test_the_lower_third_shows_for_its_seconds_then_goes(plain_and_captioned):
     plain, captioned = plain_and_captioned
     assert len(plain) == len(captioned) > CAPTION_SECONDS * 30 + 30
@@ -40,6 +41,7 @@ def test_the_lower_third_shows_for_its_seconds_then_goes(plain_and_captioned):
     assert np.array_equal(captioned[late][band], plain[late][band])
 
 
+@pytest.mark.long
 def test_the_subtitles_follow_the_speech(plain_and_captioned):
     plain, captioned = plain_and_captioned
     bottom = slice(int(0.85 * 376), 376)

@@ -22,6 +22,7 @@ PARTS = {"jaw": range(0, 17), "brows": range(17, 27), "nose": range(27, 36),
          "eyes": range(36, 48), "lips": range(48, 68)}
 
 
+@pytest.mark.long
 @pytest.mark.parametrize("photo", PHOTOS, ids=lambda p: p.stem)
 def test_its_68_points_lie_where_dlibs_do(photo):
     image = load_photo(photo)

@@ -69,6 +69,7 @@ def test_the_bundled_matte_is_what_the_segmenter_makes_now(faces):
     assert np.abs(shipped - made).mean() < 0.01  # scripts/make_matte.py is up to date
 
 
+@pytest.mark.long
 def test_transparent_frames_carry_the_person_and_its_shoulders(tmp_path):
     face = default_face()
     pipeline.say("Hi there.", SayOptions(look=Look(transparent=True), targets=Targets(
@@ -83,6 +84,7 @@ def test_transparent_frames_carry_the_person_and_its_shoulders(tmp_path):
     assert (below >= 0.9).mean() > 0.6
 
 
+@pytest.mark.long
 def test_composed_frames_are_the_person_over_the_scene(tmp_path):
     y, x = np.mgrid[0:360, 0:640]
     scene = np.stack([60 + x / 6, 80 + y / 4, 150 + 0 * x], -1).astype(np.uint8)
@@ -153,6 +155,7 @@ def test_the_person_is_lit_like_the_scene_unless_asked_not_to():
     assert np.array_equal(lit[..., 3], cut[..., 3])
 
 
+@pytest.mark.long
 def test_a_video_scene_plays_looped_behind_the_person(tmp_path):
     import imageio_ffmpeg
     clip = tmp_path / "scene.mp4"

@@ -8,6 +8,7 @@ and the mouth at rest, a boundary moved 2.5-4.5 times that median)."""
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from snhc_gl.animation import animate
 from snhc_gl.engine import performances
@@ -25,6 +26,7 @@ def long_text() -> str:
     return " ".join(" ".join(t.split()) for t in texts * 2)
 
 
+@pytest.mark.long
 def test_every_part_boundary_of_a_long_text_is_as_smooth_as_its_neighbours():
     face = default_face()
     motion, boundaries, seconds = [], [], 0.0

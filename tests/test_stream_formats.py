@@ -40,6 +40,7 @@ def digest_of(name: str, keys) -> str:
     return want["frames_sha256"][1 if keys == full else 0 if "eyelid_gap" in keys else 2]
 
 
+@pytest.mark.long
 @pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_a_stream_of_an_older_layout_decodes_as_its_release_drew_it(name, tmp_path):
     want = EXPECTED[name]
