@@ -11,8 +11,7 @@ from snhc_gl.engine import SayOptions
 from snhc_gl.engine.request import Look, Targets
 from snhc_gl.render.captions import CAPTION_SECONDS, Captions
 
-LONG = ("Good evening. The bridge opens on Monday, the mayor said, after years of delays and "
-        "a long argument about its cost, its colour and the name it should carry.")
+TEXT = "Good evening. The bridge opens on Monday, the mayor said, after years of delays."
 
 
 def frames(folder):
@@ -25,20 +24,26 @@ def plain_and_captioned(tmp_path_factory):
     for name, look in (("plain", Look(size=(320, 376))),
                        ("captioned", Look(size=(320, 376), caption="Grace Hopper | Admiral",
                                           burn_subtitles=True))):
-        pipeline.say(LONG, SayOptions(look=look, targets=Targets(frames=d / name)))
+        pipeline.say(TEXT, SayOptions(look=look, targets=Targets(frames=d / name)))
     return frames(d / "plain"), frames(d / "captioned")
 
 
 @pytest.mark.long
-def test_the_lower_third_shows_for_its_seconds_then_goes(plain_and_captioned):
+def test_the_lower_third_shows_in_a_short_clip(plain_and_captioned):
     plain, captioned = plain_and_captioned
-    assert len(plain) == len(captioned) > CAPTION_SECONDS * 30 + 30
+    assert len(plain) == len(captioned) < CAPTION_SECONDS * 30
     band = (slice(int(0.66 * 376), int(0.75 * 376)), slice(0, 100))  # above the subtitles
-    at = int(2 * 30)
-    changed = np.abs(captioned[at][band].astype(int) - plain[at][band]).mean()
-    assert changed > 20  # the dark band and its text
-    late = int((CAPTION_SECONDS + 1) * 30)
-    assert np.array_equal(captioned[late][band], plain[late][band])
+    for k in (0, len(plain) // 2, len(plain) - 1):  # a short clip's all through
+        assert np.abs(captioned[k][band].astype(int) - plain[k][band]).mean() > 20
+
+
+def test_the_lower_third_fades_in_and_goes_after_its_seconds():
+    long_clip = Captions((320, 200), "Jane Doe | Reporter", duration=20.0)
+    assert long_clip.strength(0.0) == 0.0 and long_clip.strength(0.15) == pytest.approx(0.5)
+    assert long_clip.strength(3.0) == 1.0 and long_clip.strength(CAPTION_SECONDS + 0.1) == 0.0
+    frame = np.zeros((200, 320, 4), np.uint8)
+    long_clip.apply(frame, CAPTION_SECONDS + 1)
+    assert not frame.any()
 
 
 @pytest.mark.long

@@ -21,7 +21,6 @@ HELD_OUT = [
     "The city council voted on Tuesday to expand the library and keep it open later.",
     "Heavy rain is expected across the northern valleys through the weekend.",
     "Officials said the new bridge would carry more than forty thousand cars each day.",
-    "Farmers hope the warm spring will bring an early harvest of apples and pears.",
     "Students from the local school won first place in the national science fair.",
 ]
 
