@@ -235,3 +235,25 @@ def test_on_twos_holds_every_pose_two_frames_and_exaggerate_scales_the_face(tmp_
         return max(f["points"]["2.3"][1] - f["points"]["2.2"][1] for f in frames)
     assert widest(runs["big"]) > 1.3 * widest(runs["still"])
     assert main(["say", "Hi.", "--exaggerate", "9", "--trace", str(tmp_path / "x.json")]) == 2
+
+
+def test_quality_picks_x264s_settings_from_its_table(tmp_path):
+    from snhc_gl.app.cli import main
+    sizes = {}
+    for q in ("draft", "normal", "best"):
+        out = tmp_path / f"{q}.mp4"
+        assert main(["say", "Hi there, my friend.", "-o", str(out), "--quality", q,
+                     "--size", "256x300"]) == 0
+        data = out.read_bytes()
+        sizes[q] = len(data)
+        crf = {"draft": b"crf=23.0", "normal": b"crf=18.0", "best": b"crf=16.0"}[q]
+        assert crf in data  # x264 writes its settings into the stream
+        assert len(frames_of_video(out)) == len(frames_of_video(tmp_path / "draft.mp4"))
+    assert sizes["draft"] > sizes["normal"]
+
+
+def frames_of_video(path):
+    r = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-v", "error", "-i", str(path),
+                        "-f", "rawvideo", "-pix_fmt", "rgb24", "-"], capture_output=True,
+                       check=True)
+    return np.frombuffer(r.stdout, np.uint8).reshape(-1, 300, 256, 3)

@@ -175,6 +175,9 @@ OPTIONS = {o.name: o for o in (
            "a .webm output with alpha, RGBA --frames", False, flag=True),
     Option("fap_fps", "the .fap file's frame rate (default: --fps)", None,
            _number("fap_fps")),
+    Option("quality", "the video encoder's trade: draft (about 2x as fast, 3-5x the file), "
+           "normal, best (+1.5 dB, 4x the encoding time); MP4, MOV, MKV", "normal",
+           choices=("draft", "normal", "best"), offered=("studio",)),
     Option("caption", 'a lower third over the video\'s first seconds: "Name | Title"', None,
            _caption, metavar="TEXT", offered=("studio",)),
     Option("no_light_match", "with --background: keep the person's own colours (by default "
@@ -190,7 +193,7 @@ FACE = ("face", "face_index")
 STYLE = ("on_twos", "exaggerate")
 DRAWING = ("size", "renderer") + STYLE
 SCENE = ("background", "place", "transparent", "fap_fps", "no_light_match", "caption",
-         "burn_subtitles")
+         "burn_subtitles", "quality")
 #: The options the studio's form offers (its page lays out what it knows and lists the
 #: rest), and those a typed `/NAME VALUE` line of the preview sets.
 STUDIO = tuple(n for n, o in OPTIONS.items() if "studio" in o.offered)
@@ -250,5 +253,6 @@ def request_of(values: Mapping[str, object], with_outputs: bool = True,
         keep = reads + tuple(Path(values[n]) for n in OPTIONS
                              if OPTIONS[n].file and values.get(n) not in (None, "-"))
         parts["targets"] = Targets(**{f: values.get(f) for f in OUTPUTS},
-                                   fap_fps=values.get("fap_fps"), keep=keep)
+                                   fap_fps=values.get("fap_fps"), quality=v("quality"),
+                                   keep=keep)
     return SayOptions(v("seed"), v("fps"), **parts, expressions=library)

@@ -111,6 +111,7 @@ class Targets:
     trace: Path | None = None
     fap: Path | None = None
     fap_fps: float | None = None  # the .fap file's frame rate (default: the video's)
+    quality: str = "normal"  # the video encoder's speed and quality (video.QUALITY)
     cues: Path | None = None  # Rhubarb cues: .tsv, .json or .dat
     speech_marks: Path | None = None  # Amazon Polly speech marks: .jsonl
     visemes: Path | None = None  # Oculus/OpenXR viseme weights per frame: .csv
@@ -128,9 +129,11 @@ class Targets:
 class VideoSink:
     draws = True
 
-    def __init__(self, outputs: Outputs, target: Path, size, take: Take, alpha: bool):
+    def __init__(self, outputs: Outputs, target: Path, size, take: Take, alpha: bool,
+                 quality: str = "normal"):
         self._writer = VideoWriter(outputs.file(target, target.suffix or ".mp4"),
-                                   container_of(target, alpha), size, take.fps, take.audio)
+                                   container_of(target, alpha, quality), size, take.fps,
+                                   take.audio)
 
     def start(self, placement: Placement) -> None:
         pass
@@ -283,7 +286,8 @@ def sinks_for(targets: Targets, outputs: Outputs, stage, take: Take):
     frames `stage` (frame_loop.Stage) draws."""
     face, size = stage.face, stage.size
     if targets.output is not None:
-        yield VideoSink(outputs, Path(targets.output), size, take, stage.alpha)
+        yield VideoSink(outputs, Path(targets.output), size, take, stage.alpha,
+                        targets.quality)
     if targets.frames is not None:
         yield FramesSink(outputs, Path(targets.frames), size, take, stage.alpha)
     if targets.trace is not None:

@@ -57,7 +57,13 @@ class Container:
     audio: tuple[str, ...] | None  # None: the format carries no sound (it is left out)
 
 
-_H264 = ("-c:v", "libx264", "-preset", "veryfast", "-crf", "18", "-pix_fmt", "yuv420p")
+#: x264's settings by --quality, chosen from bench/encoder_bench.py's table (README): draft
+#: encodes about 2x as fast as normal at the same PSNR against a lossless encode, its file
+#: 3-5x as large; best gains 1.5 dB for 4x the time and 1.7x the size.
+QUALITY = {"draft": ("-preset", "ultrafast", "-crf", "23"),
+           "normal": ("-preset", "veryfast", "-crf", "18"),
+           "best": ("-preset", "slow", "-crf", "16")}
+_H264 = ("-c:v", "libx264", *QUALITY["normal"], "-pix_fmt", "yuv420p")
 _AAC = ("-c:a", "aac", "-b:a", "96k")
 _VP9 = ("-c:v", "libvpx-vp9", "-crf", "32", "-b:v", "0", "-deadline", "realtime",
         "-cpu-used", "8", "-row-mt", "1")
@@ -87,10 +93,21 @@ PNG_FRAMES_ALPHA = Container("image2", _STRAIGHT + _PNG + ("-pix_fmt", "rgba"), 
 FRAME_NAME = "frame_%05d.png"
 
 
-def container_of(path: Path, alpha: bool = False) -> Container:
+def container_of(path: Path, alpha: bool = False, quality: str = "normal") -> Container:
     """The format `path`'s ending names (MP4 for none, or a device); SnhcError for one that
     snhc-gl does not write, rather than MP4 bytes under another format's name. `alpha`:
-    frames with a matte, which only WebM keeps."""
+    frames with a matte, which only WebM keeps; `quality` (QUALITY) sets x264's speed and
+    quality (VP9 and GIF are as they are)."""
+    chosen = _container(path, alpha)
+    if quality == "normal" or "libx264" not in chosen.video:
+        return chosen
+    video = list(chosen.video)
+    at = video.index("-preset")
+    video[at:at + 4] = QUALITY[quality]
+    return Container(chosen.muxer, tuple(video), chosen.audio)
+
+
+def _container(path: Path, alpha: bool) -> Container:
     suffix = Path(path).suffix.lower()
     if alpha:
         if suffix != ".webm":
