@@ -11,6 +11,7 @@ import pytest
 from snhc_gl.app.cli import main
 from snhc_gl.engine import Voice, prepare
 from snhc_gl.speech import voices
+from snhc_gl.ttp.score import edit_distance
 
 JOE = "piper:en_US-joe-medium"
 pytest.importorskip("piper")
@@ -107,15 +108,6 @@ def test_an_independent_recogniser_understands_the_default_voice(natural_default
         errors += edit_distance(said, heard)
         words += len(said)
     assert errors / words <= 0.35, (errors, words)
-
-
-def edit_distance(a: list[str], b: list[str]) -> int:
-    row = list(range(len(b) + 1))
-    for i, x in enumerate(a, 1):
-        prev, row[0] = row[0], i
-        for j, y in enumerate(b, 1):
-            prev, row[j] = row[j], min(row[j] + 1, row[j - 1] + 1, prev + (x != y))
-    return row[-1]
 
 
 @pytest.mark.long

@@ -128,17 +128,22 @@ def _quiet():
 def _landmarker():
     from mediapipe.tasks.python import vision
     from mediapipe.tasks.python.core.base_options import BaseOptions
-    options = vision.FaceLandmarkerOptions(
+    return opened(vision.FaceLandmarker, vision.FaceLandmarkerOptions(
         base_options=BaseOptions(model_asset_path=str(asset_path(MODEL))),
-        running_mode=vision.RunningMode.IMAGE, num_faces=MAX_FACES)
+        running_mode=vision.RunningMode.IMAGE, num_faces=MAX_FACES))
+
+
+def opened(task, options):
+    """A MediaPipe task made from its options (quietly), closed when the process ends (a
+    task needs an explicit close)."""
     with _quiet():
-        landmarker = vision.FaceLandmarker.create_from_options(options)
+        made = task.create_from_options(options)
 
     def close() -> None:
         with _quiet():
-            landmarker.close()
+            made.close()
     atexit.register(close)
-    return landmarker
+    return made
 
 
 def find_faces(image: Image.Image) -> list[DenseFace]:

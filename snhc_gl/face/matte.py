@@ -118,22 +118,13 @@ def _segment(rgb: np.ndarray) -> np.ndarray:
 
 @functools.cache
 def _segmenter():
-    import atexit
     from mediapipe.tasks.python import vision
     from mediapipe.tasks.python.core.base_options import BaseOptions
-    from .dense import _quiet
-    options = vision.ImageSegmenterOptions(
+    from .dense import opened
+    return opened(vision.ImageSegmenter, vision.ImageSegmenterOptions(
         base_options=BaseOptions(model_asset_path=str(asset_path(MODEL))),
         running_mode=vision.RunningMode.IMAGE, output_confidence_masks=True,
-        output_category_mask=False)
-    with _quiet():
-        segmenter = vision.ImageSegmenter.create_from_options(options)
-
-    def close() -> None:
-        with _quiet():
-            segmenter.close()
-    atexit.register(close)
-    return segmenter
+        output_category_mask=False))
 
 
 def _box(a: np.ndarray, r: int) -> np.ndarray:
