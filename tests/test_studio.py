@@ -194,7 +194,7 @@ def test_a_photo_is_fitted_and_renders_and_bad_uploads_are_one_line(server, brow
     page.set_input_files("#photo", str(FIXTURES / "astronaut.jpg"))
     page.click("#fit")
     page.wait_for_selector("#mesh:not([hidden])", timeout=60_000)
-    assert page.inner_text("#quality").startswith("fit: minimum angle")
+    assert page.inner_text("#fit-quality").startswith("fit: minimum angle")
     assert page.locator("#mesh").evaluate("i => i.naturalWidth") > 100
     from snhc_gl.face.fit import fit_photo
     warned = []

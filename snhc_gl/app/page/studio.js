@@ -58,7 +58,7 @@ $("hear").addEventListener("click", async () => {
 function more(fields) {
   const box = $("more");
   for (const f of fields) {
-    if ($(f.name)) continue;
+    if ($("clip").elements.namedItem(f.name)) continue;  // the form lays this one out
     const label = document.createElement("label");
     label.title = f.help;
     let input;
@@ -180,7 +180,7 @@ $("face-form").addEventListener("submit", async (event) => {
     const fitted = await json(await fetch("/api/faces",
       { method: "POST", body: new FormData($("face-form")) }));
     $("face").value = fitted.face;
-    $("quality").textContent = fitted.quality;
+    $("fit-quality").textContent = fitted.quality;
     $("warnings").replaceChildren(...fitted.warnings.map((w) => {
       const li = document.createElement("li"); li.textContent = w; return li;
     }));
