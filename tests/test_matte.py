@@ -183,3 +183,27 @@ def test_a_background_that_is_no_video_is_one_line(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert "no video ffmpeg can read" in err and len(err.splitlines()) == 1
     assert not (tmp_path / "o.mp4").exists()
+
+
+@pytest.mark.long
+def test_the_cut_out_nods_with_the_head_and_keeps_its_edge(tmp_path):
+    """Every frame of a lively head's nods: the top of the head's silhouette moves with
+    the head's pitch (the matte is carried by the mesh, not left behind), the person's
+    solid area stays within 2% (no cut) and its soft edge within 10% (no halo)."""
+    from snhc_gl.engine.request import GestureOptions
+    pipeline.say("Good evening. Here is the news: the bridge opens on Monday, after years of "
+                 "delays.", SayOptions(gestures=GestureOptions(head="lively"),
+                                       look=Look(size=(256, 300), transparent=True),
+                                       targets=Targets(frames=tmp_path / "f",
+                                                       trace=tmp_path / "t.json")))
+    pitch = np.array([f["head"][0] for f in json.loads((tmp_path / "t.json").read_text())
+                      ["frames"]])
+    tops, solid, soft = [], [], []
+    for p in sorted((tmp_path / "f").glob("*.png")):
+        a = np.asarray(Image.open(p))[..., 3] / 255
+        tops.append(float(np.argmax(a[:, 100:160].mean(1) >= 0.5)))  # across the cap
+        solid.append((a >= 0.9).sum())
+        soft.append(((a > 0.1) & (a < 0.9)).sum())
+    assert np.abs(pitch).max() > 2  # it nods
+    assert np.ptp(tops) >= 1 and np.corrcoef(tops, pitch)[0, 1] > 0.6
+    assert np.ptp(solid) / solid[0] < 0.02 and np.ptp(soft) / soft[0] < 0.10
