@@ -135,8 +135,10 @@ def test_a_typed_sentence_renders_plays_and_equals_say(server, browser, tmp_path
                            timeout=20_000)
     names = item.locator(".downloads a").all_inner_texts()
     assert {n.rpartition(".")[2] for n in names} >= {"mp4", "vtt", "snhc", "jsonl", "json"}
+    assert "good-morning-and-welcome-to-the.mp4" in names  # named after the text
     with page.expect_download() as download:
         item.locator(".downloads a", has_text=".mp4").click()
+    assert download.value.suggested_filename == "good-morning-and-welcome-to-the.mp4"
     studio_mp4 = tmp_path / "studio.mp4"
     download.value.save_as(studio_mp4)
     from snhc_gl.app.cli import main

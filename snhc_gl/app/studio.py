@@ -269,7 +269,8 @@ def make_app(state: Path, client, gate: Gate):
         name = request.path_params["name"]
         if clip is None or clip.visitor != visitor_of(request) or name not in clip.files:
             return error("no such file", 404)
-        return FileResponse(state / "clips" / clip.id / name, filename=name)
+        return FileResponse(state / "clips" / clip.id / name,
+                            filename=download_name(clip, name))
 
     routes = [Route("/", page), Route("/api/options", options),
               Route("/api/faces", add_face, methods=["POST"]),
@@ -344,7 +345,17 @@ def _sheets(model: Path, folder: Path, store: Store) -> None:
 def _shown(clip: Clip) -> dict:
     return {"id": clip.id, "text": clip.text[:200], "state": clip.state, "done": clip.done,
             "total": clip.total, "error": clip.error,
-            "files": {name: f"/files/{clip.id}/{name}" for name in clip.files}}
+            "files": {name: f"/files/{clip.id}/{name}" for name in clip.files},
+            "names": {name: download_name(clip, name) for name in clip.files}}
+
+
+def download_name(clip: Clip, name: str) -> str:
+    """What a clip's file is saved as: named after its text's first words
+    (bob-met-my-mom.mp4, bob-met-my-mom.marks.jsonl), not its job's id."""
+    words = re.findall(r"[a-z0-9]+", re.sub(r"<[^>]*>|\[[^\]]*\]", " ", clip.text.lower()))
+    slug = "-".join(words[:6])[:48].strip("-") or "clip"
+    rest = name[len(clip.id):] if name.startswith(clip.id) else "-" + name
+    return slug + rest
 
 
 def serve(host: str, port: int, state: Path, workers: int | None, scheduler: str | None,

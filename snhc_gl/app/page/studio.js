@@ -128,7 +128,8 @@ function show(clip) {
     for (const [name, url] of Object.entries(clip.files)) {
       if (name === "job.json") continue;
       const a = document.createElement("a");
-      Object.assign(a, { href: url, download: name, textContent: name });
+      const saved = (clip.names || {})[name] || name;
+      Object.assign(a, { href: url, download: saved, textContent: saved });
       links.append(a);
     }
   }
