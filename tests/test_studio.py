@@ -380,3 +380,22 @@ def test_the_voice_menu_is_grouped_and_a_voice_can_be_heard(server, browser):
                            ".status")
     assert status == 404
     page.close()
+
+
+def test_the_page_fits_a_phone_and_shows_the_intensity(server, browser):
+    phone = browser.new_page(viewport={"width": 390, "height": 844})
+    phone.goto(server.url)
+    ready(phone)
+    assert phone.evaluate("document.documentElement.scrollWidth") <= 390  # no sideways scroll
+    assert phone.inner_text("#intensity-shown") == "10"
+    phone.fill("#intensity", "13")
+    phone.dispatch_event("#intensity", "input")
+    assert phone.inner_text("#intensity-shown") == "13"
+    phone.close()
+    wide = browser.new_page(viewport={"width": 1280, "height": 900})
+    wide.goto(server.url)
+    ready(wide)
+    panel, clips = (wide.eval_on_selector(s, "e => e.getBoundingClientRect().width")
+                    for s in ("#clips-panel", "#clips"))
+    assert clips > 0.9 * panel - 40  # a clip's player as wide as the panel
+    wide.close()

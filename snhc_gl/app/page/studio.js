@@ -36,6 +36,10 @@ function voices(entries) {
   shown();
 }
 
+$("intensity").addEventListener("input", () => {
+  $("intensity-shown").value = $("intensity").value;
+});
+
 $("hear").addEventListener("click", async () => {
   const player = $("voice-sample");
   $("hear").disabled = true;
