@@ -372,3 +372,17 @@ def test_a_page_on_another_origin_can_neither_read_nor_write(server, tmp_path):
             evil.shutdown()
     assert {p.name for p in (server.state / "clips").iterdir()} == clips_before
     assert stored(server) == uploads_before
+
+
+def test_what_went_wrong_is_said_in_the_users_words(server):
+    import io
+    from PIL import Image
+    me = Http(server).visit()
+    status, body = me.post("/api/clips", {"text": "   "})
+    assert status == 400 and body["error"] == \
+        "there is nothing to say: type a sentence, or give a recording"
+    blank = io.BytesIO()
+    Image.new("RGB", (320, 240), (90, 120, 160)).save(blank, "PNG")
+    status, body = me.post("/api/faces", {}, {"photo": ("sky.png", blank.getvalue())})
+    assert status == 400 and body["error"].startswith("no face was found in that photo")
+    assert "feature points" not in body["error"] and "/" not in body["error"]

@@ -21,7 +21,8 @@ checked from their first bytes and bounded, stored under names the server makes 
 in its manifest (studio_store.py), which alone is ever counted, served or expired. The
 whole server is bounded as well as each visit: renders queued, seconds of video planned,
 fits at once, faces kept, progress streams, bytes stored. Errors are the CLI's one-line
-messages with no path in them.
+messages with no path in them, said in a page user's words where the CLI's are a
+programmer's (PLAIN: no job id, no remedy only a terminal has).
 """
 
 from __future__ import annotations
@@ -220,7 +221,7 @@ def make_app(state: Path, client, gate: Gate):
         except SnhcError as exc:
             return error(str(exc))
         if job.error:
-            return error(job.error.removeprefix("the request line 1: "))
+            return error(job.error)
         clip = Clip(job.id, visitor, row.get("text", ""), planned=planned)
         renders.start(clip, job)
         return JSONResponse({"clip": clip.id})
@@ -324,9 +325,23 @@ def _voices() -> list[str]:
     return [v.name or "espeak" for v in voice_listing()]
 
 
+#: The engine's words for what went wrong, as a page's user says them (what, then what to
+#: do; no job id, no terminal's remedy such as feature points given by hand).
+PLAIN = ((re.compile(r"^the request line \d+: "), ""),
+         (re.compile(r"the job [0-9a-f]+ has no text \(or audio\) to speak"),
+          "there is nothing to say: type a sentence, or give a recording"),
+         (re.compile(r"no face found in [^;]*; .*"),
+          "no face was found in that photo: give a photo of one face, looking at the camera, "
+          "in good light"),
+         (re.compile(r"the job [0-9a-f]{12}\b"), "the clip"))
+
+
 def plain(message: str) -> str:
-    """A message for the page: no path of the server's in it."""
-    return PATHS.sub("the file", message)
+    """A message for the page: in its user's words (PLAIN), no path of the server's."""
+    message = PATHS.sub("the file", message)
+    for pattern, said in PLAIN:
+        message = pattern.sub(said, message)
+    return message
 
 
 def _sheets(model: Path, folder: Path, store: Store) -> None:
