@@ -161,7 +161,9 @@ def test_a_studio_message_names_no_server_path():
     from snhc_gl.app.studio import plain
     said = plain("no face found in /home/me/.local/state/snhc-gl/studio/uploads/235015d3.jpg; "
                  "give its points, or /tmp/snhc-gl-batch-x1/face.json")
-    assert "/home" not in said and "/tmp" not in said and "no face found in the file" in said
+    assert "/home" not in said and "/tmp" not in said and said.startswith("no face was found")
+    said = plain("cannot read the face model /tmp/snhc-gl-batch-x1/face.json: no 'names'")
+    assert "/tmp" not in said and "cannot read the face model the file" in said
 
 
 @pytest.mark.cluster
