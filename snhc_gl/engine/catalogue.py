@@ -58,14 +58,14 @@ def voice_sample(name: str, code: str | None = None) -> tuple[bytes, str]:
     language (one that speaks any: `code`'s, else US English), and the sentence."""
     import io
     from ..outputs.video import write_wav_to
+    name = name or "espeak"
     check_voice(name)
-    info = next((v for v in voices.listing() if v.name == name or (v.name == "espeak"
-                                                                     and not name)), None)
+    info = next((v for v in voices.listing() if v.name == name), None)
     if info is not None and info.languages != "any":
         code = info.languages.split()[0]
     lang = find_language(code or DEFAULT_LANGUAGE)
     text = SAMPLE_TEXTS.get(lang.code.split("-")[0], SAMPLE_TEXTS["en"])
-    perf = prepare(text, voice=Voice(language=lang.code, name=name or "espeak"))
+    perf = prepare(text, voice=Voice(language=lang.code, name=name))
     out = io.BytesIO()
     write_wav_to(out, perf.audio, perf.sample_rate)
     return out.getvalue(), text

@@ -85,7 +85,7 @@ def _installed(name: str) -> bool:
     try:
         if kind == "piper":
             from . import piper_voice
-            return piper_voice.available() and _Piper().path(rest).is_file()
+            return piper_voice.available() and KINDS[kind].path(rest).is_file()
         KINDS[kind].check(rest, None)
     except SnhcError:
         return False
@@ -101,6 +101,7 @@ def espeak_variants() -> tuple[str, ...]:
     return tuple(sorted(p.name for p in _variants_folder().iterdir() if p.is_file()))
 
 
+@functools.cache
 def _espeak_sex(variant: str) -> str:
     """What a variant's file says of its speaker (`gender male`); espeak-ng's default is
     male."""
@@ -215,8 +216,6 @@ class _Flite:
 
 
 class _Piper:
-    licence = "the voice file's own (its MODEL_CARD); the engine piper-tts is GPL-3.0"
-
     def check(self, name: str, lang: Language) -> None:
         from . import piper_voice
         voice = piper_voice.load(self.path(name))
@@ -274,27 +273,27 @@ class _Piper:
         from . import piper_voice
         if not piper_voice.available():
             return []
-        found = {name: (path, source) for name, (path, source) in packaged_voices().items()}
-        if self.folder().is_dir():
-            found.update({p.stem: (p, str(self.folder()))
-                          for p in sorted(self.folder().glob("*.onnx"))})
+        found = {name: (path, package, f"{package} {version}")
+                 for name, (path, package, version) in packaged_voices().items()}
+        found.update({p.stem: (p, None, str(self.folder()))
+                      for p in sorted(self.folder().glob("*.onnx"))})
         out = []
-        for name, (path, source) in sorted(found.items()):
+        for name, (path, package, source) in sorted(found.items()):
             try:
                 v = piper_voice.load(path)
             except SnhcError:
                 continue
             speaker = name.split("-")[1] if name.count("-") >= 2 else ""
             out.append(VoiceInfo(f"piper:{name}", v.language, v.sample_rate,
-                                 _licence(path, source), PIPER_SEX.get(speaker, ""), True,
+                                 _licence(path, package), PIPER_SEX.get(speaker, ""), True,
                                  source=source))
         return out
 
 
 @functools.cache
-def packaged_voices() -> dict[str, tuple[Path, str]]:
-    """The Piper voices installed voice packages ship: NAME -> (its .onnx, "package
-    version")."""
+def packaged_voices() -> dict[str, tuple[Path, str, str]]:
+    """The Piper voices installed voice packages ship: NAME -> (its .onnx, the package,
+    its version)."""
     out = {}
     for dist in importlib.metadata.distributions():
         package = dist.metadata.get("Name") or ""
@@ -304,21 +303,18 @@ def packaged_voices() -> dict[str, tuple[Path, str]]:
             if f.name.endswith(".onnx.json"):
                 onnx = Path(str(dist.locate_file(f))).with_suffix("")
                 if onnx.is_file():
-                    out.setdefault(onnx.stem, (onnx, f"{package} {dist.version}"))
+                    out.setdefault(onnx.stem, (onnx, package, dist.version))
     return out
 
 
-def _licence(path: Path, source: str) -> str:
-    """A Piper voice's licence as far as its files say: its package's, and its MODEL_CARD's
-    dataset licence and base voice."""
+def _licence(path: Path, package: str | None) -> str:
+    """A Piper voice's licence as far as its files say: its package's (None: a file of the
+    voices folder), and its MODEL_CARD's dataset licence and base voice."""
     card = path.with_name("MODEL_CARD")
     said = []
-    if source and not source.startswith("/") and " " in source:
-        try:
-            lic = importlib.metadata.metadata(source.split()[0]).get("License-Expression")
-            said.append(f"package {lic}" if lic else "")
-        except importlib.metadata.PackageNotFoundError:
-            pass
+    if package is not None:
+        lic = importlib.metadata.metadata(package).get("License-Expression")
+        said.append(f"package {lic}" if lic else "")
     if card.is_file():
         text = card.read_text(errors="replace")
         lines = [line.strip("* ").strip() for line in text.splitlines()]
