@@ -41,7 +41,7 @@ class Stage:
     gain: float = 1.0  # the face's own FAPs (mouth, expression, lids, brows) scaled by it
     caption: str | None = None  # a lower third drawn over the frames (render/captions.py)
     subtitles: bool = False  # the spoken words burned in as subtitles
-    backdrop: object = None  # a video scene (render/backdrop.LoopedVideo): each frame's
+    backdrop: object = None  # a video scene (render/backdrop.LoopedVideo) behind each frame
 
 
 def styled(frames: Iterable[animate.Frame], stage: Stage) -> Iterator[animate.Frame]:

@@ -198,19 +198,17 @@ def stage_of(look: Look) -> Stage:
     if not Path(look.background).is_file():
         raise SnhcError(f"--background {look.background} does not exist or is not a file")
     clip = LoopedVideo(look.background) if is_video(look.background) else None
-    if clip is None:
-        scene = np.asarray(load_photo(look.background))
-    else:  # its frames come as it plays (the first lights the person)
-        scene = np.zeros((clip.size[1], clip.size[0], 3), np.uint8)
+    still = np.asarray(load_photo(look.background)) if clip is None else None
     if look.size is not None:
         raise SnhcError("--size and --background do not go together: the video has the "
                         "scene's size")
     if look.renderer != "gl":
         raise SnhcError("composing into a --background needs --renderer gl")
-    size = (scene.shape[1] - scene.shape[1] % 2, scene.shape[0] - scene.shape[0] % 2)
+    w, h = clip.size if clip is not None else (still.shape[1], still.shape[0])
+    size = (w - w % 2, h - h % 2)
 
-    def make():
-        still = scene if clip is None else clip.at(0.0)
-        return composer(face, np.ascontiguousarray(still[:size[1], :size[0]]), look.place,
+    def make():  # a video's frames come as it plays: its first lights the person
+        scene = still if clip is None else clip.at(0.0)
+        return composer(face, np.ascontiguousarray(scene[:size[1], :size[0]]), look.place,
                         look.light_match)
     return Stage(face, size, make, backdrop=clip, **style)

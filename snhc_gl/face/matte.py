@@ -28,6 +28,7 @@ from PIL import Image
 
 from ..core.paths import asset_path
 from .pictures import load_photo
+from .scene import ring_of
 
 MODEL = "selfie_segmentation.tflite"
 VERSION = 1  # of how a matte is made: a cached one of another version is made again
@@ -58,7 +59,8 @@ def matte_of(face) -> np.ndarray | None:
     if face.drawn:
         return None
     w, h = face.size
-    for path in (beside(face.photo), cache_path(face.photo)):
+    cached = cache_path(face.photo)
+    for path in (beside(face.photo), cached):
         if path.is_file():
             try:
                 image = Image.open(path)
@@ -69,13 +71,12 @@ def matte_of(face) -> np.ndarray | None:
     if not available():
         return None
     alpha = person(np.asarray(load_photo(face.photo)), face)
-    target = cache_path(face.photo)
     try:
-        target.parent.mkdir(parents=True, exist_ok=True)
-        part = target.with_name(f"{target.name}.{os.getpid()}.part")
+        cached.parent.mkdir(parents=True, exist_ok=True)
+        part = cached.with_name(f"{cached.name}.{os.getpid()}.part")
         try:
             Image.fromarray(np.rint(alpha * 255).astype(np.uint8), "L").save(part, "PNG")
-            os.replace(part, target)
+            os.replace(part, cached)
         finally:
             part.unlink(missing_ok=True)
     except OSError:
@@ -86,7 +87,7 @@ def matte_of(face) -> np.ndarray | None:
 def box_of(face) -> tuple[int, int, int, int]:
     """The head-and-shoulders box around the face (x0, y0, x1, y1 photo pixels): SIDES
     face widths each side of it, ABOVE face heights over it, down to the photo's bottom."""
-    ring = np.array([face.point(n) for n in face.names if n.startswith("ring.")])
+    ring = ring_of(face)
     (x0, y0), (x1, y1) = ring.min(0), ring.max(0)
     fw, fh = x1 - x0, y1 - y0
     cx = (x0 + x1) / 2

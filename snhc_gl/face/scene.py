@@ -91,6 +91,11 @@ class HeadPose:
         return turned + np.asarray(depth, float)[..., None] * self.shift
 
 
+def ring_of(face) -> np.ndarray:
+    """The face mesh's outer ring (its `ring.` vertices) at rest, in photo pixels."""
+    return np.array([face.point(n) for n in face.names if n.startswith("ring.")])
+
+
 def _ray_exit(polygon: np.ndarray, c: np.ndarray, u: np.ndarray) -> float:
     """How far along the ray c + t u it leaves the polygon (the largest crossing)."""
     best = 0.0

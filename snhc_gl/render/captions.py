@@ -115,8 +115,9 @@ class Captions:
         return 1.0 if self.whole else max(0.0, min(1.0, t / FADE, (CAPTION_SECONDS - t) / FADE))
 
     def apply(self, frame: np.ndarray, t: float) -> None:
-        if self.strength(t) > 0:
-            self.third.over(frame, self.strength(t))
+        strength = self.strength(t)
+        if strength > 0:
+            self.third.over(frame, strength)
         for start, end, layer in self.cues:
             if start <= t < end:
                 layer.over(frame)

@@ -28,6 +28,7 @@ import numpy as np
 
 from ..face import affine
 from ..face.model import Face
+from ..face.scene import ring_of
 from ..face.pictures import load_photo
 from . import FrameGeometry, Placement, lip_curve
 from ..face.eyes import without_irises
@@ -144,7 +145,7 @@ class CpuRenderer:
             self._triangles]  # photo pixels drawn from
         # The region the meshes and the mouth layer cover: inside the face's outer ring (its
         # mouth opening included) and the scene layer's triangles.
-        ring = p.apply(np.array([face.point(n) for n in face.names if n.startswith("ring.")]))
+        ring = p.apply(ring_of(face))
         at_rest = p.apply(np.concatenate([face.neutral, face.scene.vertices]))
         self._region = affine.polygon_mask(ring, (h, w)) | \
             (rasterise(at_rest[face.scene.triangles], (h, w)) >= 0)

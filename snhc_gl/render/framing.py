@@ -18,6 +18,8 @@ import logging
 
 import numpy as np
 
+from ..face.scene import ring_of
+
 log = logging.getLogger("snhc_gl")
 
 PRESETS = {"left": 0.3, "centre": 0.5, "right": 0.7, "full": None}
@@ -38,7 +40,7 @@ def framing(face, size: tuple[int, int], place) -> tuple[float, float, float]:
         return x, y, scale
     w, h = size
     pw, ph = face.size
-    ring = np.array([face.point(n) for n in face.names if n.startswith("ring.")])
+    ring = ring_of(face)
     cx, cy = ring.mean(axis=0)
     top, bottom = ring[:, 1].min(), ring[:, 1].max()
     head = (bottom - top) * (1 + HAIR)

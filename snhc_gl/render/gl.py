@@ -104,8 +104,7 @@ class GlRenderer:
         photo = without_irises(face, photo) if layers else photo
         if self._person:  # the person cut out, lit like the scene unless asked not to
             cut = cutout(photo, matte)
-            opaque = scene.ndim == 3 and (scene.shape[2] == 3 or scene[..., 3].min() == 255)
-            photo = lit_like(cut, scene) if light_match and opaque else cut
+            photo = lit_like(cut, scene) if light_match else cut
         self._photo = self._texture(photo)
         atlas, _ = iris_atlas(face)
         self._irises = self._texture(atlas)

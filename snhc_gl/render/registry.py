@@ -9,6 +9,7 @@ import numpy as np
 
 from ..core.errors import SnhcError
 from ..face.matte import matte_of
+from ..face.scene import ring_of
 from . import Placement, Renderer
 from .framing import framing
 
@@ -44,7 +45,7 @@ def composer(face, scene: np.ndarray, place, light_match: bool = True) -> Render
     centroid) at x, y."""
     from .gl import GlRenderer
     h, w = scene.shape[:2]
-    ring = np.array([face.point(n) for n in face.names if n.startswith("ring.")])
+    ring = ring_of(face)
     centre = ring.mean(axis=0)
     x, y, scale = framing(face, (w, h), "centre" if place is None else place)
     placement = Placement((w, h), scale, (x - centre[0] * scale, y - centre[1] * scale))
@@ -63,4 +64,5 @@ def matted(face, size: tuple[int, int]) -> Renderer:
     premultiplied by it."""
     from .gl import GlRenderer
     w, h = size
-    return GlRenderer(face, size, scene=np.zeros((h, w, 4), np.uint8), matte=matte_of(face))
+    return GlRenderer(face, size, scene=np.zeros((h, w, 4), np.uint8), matte=matte_of(face),
+                      light_match=False)  # (nothing to be lit like)
