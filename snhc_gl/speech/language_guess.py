@@ -13,6 +13,7 @@ import re
 import unicodedata
 from collections import Counter
 
+from ..core.errors import SnhcError
 from . import languages
 
 log = logging.getLogger("snhc_gl")
@@ -49,9 +50,10 @@ def _script(text: str) -> str | None:
     return script if n > sum(scripts.values()) / 2 else None
 
 
-def guess(text: str) -> str | None:
-    """The language a text is plainly in (an espeak-ng code), or None."""
-    script = _script(text)
+def guess(text: str, script: str | None = None) -> str | None:
+    """The language a text is plainly in (an espeak-ng code), or None (`script`: its
+    script, where the caller found it already)."""
+    script = script or _script(text)
     if script and script != "LATIN":
         code = SCRIPT_LANGUAGE.get(script)
         if code is None:
@@ -69,15 +71,16 @@ def guess(text: str) -> str | None:
 
 def warn_if_other(text: str, lang: languages.Language) -> None:
     """One warning if the text is plainly in another language than `lang`."""
-    code = guess(text)
+    script = _script(text)
+    code = guess(text, script)
     if code is None:
         return
     try:
         other = languages.find(code)
-    except Exception:  # a guess this snhc-gl cannot speak: nothing to suggest
+    except SnhcError:  # a guess this snhc-gl cannot speak: nothing to suggest
         return
-    if other.code.split("-")[0] == lang.code.split("-")[0] or _script(text) in lang.scripts \
-            and _script(text) != "LATIN":
+    if other.code.split("-")[0] == lang.code.split("-")[0] or script in lang.scripts \
+            and script != "LATIN":
         return
     log.warning("the text looks like %s, not %s; give --lang %s (snhc-gl languages lists "
                 "the codes)", other.name, lang.name, code)

@@ -60,6 +60,12 @@ def year(n: int) -> list[str]:
     2024 -> twenty twenty four."""
     if 2000 <= n <= 2009 or n % 1000 == 0 or n < 100:
         return cardinal(n)
+    return in_pairs(n)
+
+
+def in_pairs(n: int) -> list[str]:
+    """A number of three or four digits read as two: 1905 -> nineteen oh five; 1600 ->
+    sixteen hundred; 221 -> two twenty one."""
     hi, lo = divmod(n, 100)
     if lo == 0:
         return cardinal(hi) + ["hundred"]
@@ -110,12 +116,7 @@ def decade(text: str) -> list[str]:
 def house(n: int) -> list[str]:
     """A house number in pairs: 123 -> one twenty three; 1600 -> sixteen hundred;
     4059 -> forty fifty nine; 10 -> ten."""
-    if n < 100 or n >= 10000:
-        return cardinal(n)
-    hi, lo = divmod(n, 100)
-    if lo == 0:
-        return cardinal(hi) + ["hundred"]
-    return cardinal(hi) + (["oh"] + cardinal(lo) if lo < 10 else cardinal(lo))
+    return cardinal(n) if n < 100 or n >= 10000 else in_pairs(n)
 
 
 def roman(text: str) -> int | None:
