@@ -3,9 +3,10 @@ gestures (core/gestures.py): the head is the sum of its gestures (raised-cosine 
 the sway (three sines an axis, periods 5.3-14.7 s at phases and scales drawn from the
 performance's seed: quasi-periodic, never a visible loop) whose amplitude falls to 40% in
 pauses (the head returns toward centre) and fades in and out over the utterance's first and
-last second (EDGE_FADE: parts of a long text meet with the head centred); the FAP limits clamp it to MAX_HEAD degrees. A saccade takes
-main-sequence time, 25 ms + 2.4 ms a degree (Lee, Badler and Badler 2002). The eyeballs turn
-by the gaze less the head's turn, so eyes on the viewer stay on the viewer as the head moves.
+last second (EDGE_FADE: parts of a long text meet with the head centred); the FAP limits
+clamp it to MAX_HEAD degrees. A saccade takes main-sequence time, 25 ms + 2.4 ms a degree
+(Lee, Badler and Badler 2002). The eyeballs turn by the gaze less the head's turn, so eyes
+on the viewer stay on the viewer as the head moves.
 """
 
 from __future__ import annotations

@@ -318,7 +318,8 @@ def _licence(path: Path, package: str | None) -> str:
     if card.is_file():
         text = card.read_text(errors="replace")
         lines = [line.strip("* ").strip() for line in text.splitlines()]
-        said += [line.replace("License:", "dataset") for line in lines if line.startswith("License")]
+        said += [line.replace("License:", "dataset") for line in lines
+                 if line.startswith("License")]
         said += [line.rstrip(".").replace("Finetuned", "fine-tuned") for line in lines
                  if line.lower().startswith("finetuned from")]
     said.append("engine piper-tts GPL-3.0")
