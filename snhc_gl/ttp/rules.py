@@ -22,9 +22,11 @@ none (the schwa AX is never stressed).
 
 from __future__ import annotations
 
+import bisect
 import functools
 import gzip
 import math
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 
 from ..core.paths import asset_path
@@ -49,25 +51,48 @@ class _History:
     total: int = 0
 
 
+class RuleTable(Mapping[str, _History]):
+    """History (tokens joined by spaces; '' for none) -> what follows it, with counts.
+
+    A word's pronunciation asks for a few dozen of the 188,799 histories, so a history's
+    rules are read from the file's lines when first asked for: the lines sorted, a
+    history's are together and found by bisection (reading all of them took 1.4 s, most
+    of it the garbage collector's; this takes 0.15 s)."""
+
+    def __init__(self, text: str):
+        self._lines = sorted(line for line in text.splitlines() if line and line[0] != "#")
+        self._read: dict[str, _History | None] = {}
+
+    def __getitem__(self, history: str) -> _History:
+        found = self._read.get(history, ...)
+        if found is ...:
+            found = self._read[history] = self._parse(history)
+        if found is None:
+            raise KeyError(history)
+        return found
+
+    def _parse(self, history: str) -> _History | None:
+        prefix = f"{history} [" if history else "["
+        h = _History({})
+        at = bisect.bisect_left(self._lines, prefix)
+        while at < len(self._lines) and self._lines[at].startswith(prefix):
+            letter, out = self._lines[at][len(prefix):].split("] -> ")
+            sounds, count = out.rsplit(" ", 1)
+            h.counts[f"{letter}:{sounds.replace(' ', '+')}"] = int(count)
+            h.total += int(count)
+            at += 1
+        return h if h.counts else None
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(dict.fromkeys(line.split("[")[0].rstrip() for line in self._lines))
+
+    def __len__(self) -> int:
+        return sum(1 for _ in self)
+
+
 @functools.cache
-def rule_table() -> dict[str, _History]:
-    """History (tokens joined by spaces; '' for none) -> what follows it, with counts."""
-    text = gzip.decompress(asset_path("lts_rules.txt.gz").read_bytes()).decode("utf-8")
-    table: dict[str, _History] = {}
-    key, h = None, _History({})
-    for line in text.splitlines():  # a history's rules are together: one lookup for them
-        if not line or line[0] == "#":
-            continue
-        pattern, out = line.split(" -> ")
-        history, letter = pattern.split("[")
-        sounds, count = out.rsplit(" ", 1)
-        if history != key:
-            key = history
-            h = table.setdefault(history.rstrip(), _History({}))
-        n = int(count)
-        h.counts[f"{letter[:-1]}:{sounds.replace(' ', '+')}"] = n
-        h.total += n
-    return table
+def rule_table() -> RuleTable:
+    return RuleTable(gzip.decompress(asset_path("lts_rules.txt.gz").read_bytes()).decode())
 
 
 @functools.cache
