@@ -93,5 +93,12 @@ class Renderer(Protocol):
     def render_frame(self, geometry: FrameGeometry) -> np.ndarray:
         """(h, w, 4) uint8 RGBA, alpha 255; the array may be reused by the next call."""
 
+    def submit(self, geometry: FrameGeometry) -> None:
+        """render_frame in two halves: start drawing a frame (the GL renderer draws while
+        its caller makes the next frame's geometry) ..."""
+
+    def collect(self) -> np.ndarray:
+        """... and the picture submit() started, as render_frame returns it."""
+
     def close(self) -> None: ...
 

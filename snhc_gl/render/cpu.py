@@ -169,6 +169,12 @@ class CpuRenderer:
         self._src_rgb = self._photo[ys, xs]
 
     # ---- per frame ------------------------------------------------------------------------
+    def submit(self, geometry: FrameGeometry) -> None:
+        self._submitted = geometry  # drawn when collected: this renderer draws in turn
+
+    def collect(self) -> np.ndarray:
+        return self.render_frame(self._submitted)
+
     def render_frame(self, geometry: FrameGeometry) -> np.ndarray:
         frame = self._background.copy()
         dst = self.placement.apply(np.concatenate([geometry.vertices, geometry.scene,

@@ -13,6 +13,8 @@ faster than three).
 from __future__ import annotations
 
 import ctypes
+import functools
+from collections.abc import Callable
 
 import moderngl
 import numpy as np
@@ -49,6 +51,23 @@ def release_current_egl() -> None:
     if dpy:
         egl.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
         egl.eglMakeCurrent(dpy, None, None, None)
+
+
+@functools.cache
+def _gl_flush() -> Callable[[], None]:
+    """glFlush (which moderngl does not offer) through EGL; a no-op where EGL lacks it."""
+    try:
+        egl = ctypes.CDLL("libEGL.so.1")
+        egl.eglGetProcAddress.restype = ctypes.c_void_p
+        address = egl.eglGetProcAddress(b"glFlush")
+    except (OSError, AttributeError):
+        address = None
+    return ctypes.CFUNCTYPE(None)(address) if address else lambda: None
+
+
+def _flush() -> None:
+    """Hand the draws so far to the rasteriser now, not at the next read."""
+    _gl_flush()()
 
 
 def create_context() -> moderngl.Context:
@@ -213,11 +232,21 @@ class GlRenderer:
         return tex
 
     def render_frame(self, geometry: FrameGeometry) -> np.ndarray:
-        # Its own context made current for the frame (and the one before restored): a
-        # headless context is current on its thread from its creation, so a renderer made
-        # after this one would otherwise receive this one's draws.
+        self.submit(geometry)
+        return self.collect()
+
+    # Its own context made current for each step (and the one before restored): a headless
+    # context is current on its thread from its creation, so a renderer made after this one
+    # would otherwise receive this one's draws.
+    def submit(self, geometry: FrameGeometry) -> None:
+        """Start drawing a frame: llvmpipe rasterises it in threads of its own meanwhile."""
         with self.ctx:
             self.draw(geometry)
+            _flush()
+
+    def collect(self) -> np.ndarray:
+        """The frame submit() started, read back (waiting for it to be drawn)."""
+        with self.ctx:
             self._fbo.read_into(self._pixels, components=4, alignment=1)
         return self._pixels
 
