@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+import compileall
 import os
 import subprocess
 import sys
@@ -78,6 +79,9 @@ def encode_alone(size, raw: Path, out: Path) -> float:
 
 
 def main() -> None:
+    # `say` runs from this tree, as an installed package runs: its modules compiled once
+    # (where PYTHONDONTWRITEBYTECODE is set, each run would compile them again: 0.3 s)
+    compileall.compile_dir(ROOT / "snhc_gl", quiet=1)
     print(f"{'size':10s} {'say s':>6s} {'say RTF':>8s} {'render s':>9s} {'encode s':>9s} "
           f"{'say / encode':>12s}")
     with tempfile.TemporaryDirectory() as d:
