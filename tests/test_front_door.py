@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from conftest import SENTENCE
-from snhc_gl.app import batch, jobs, options, studio
+from snhc_gl.app import batch, jobs, options, studio_jobs
 from snhc_gl.app.preview import SPOKEN
 from snhc_gl.engine import SayOptions, library_of, performances
 from snhc_gl.stream.session import read_all
@@ -18,7 +18,7 @@ def test_a_studio_clip_is_spoken_once_and_every_file_comes_from_that_render(monk
     calls = []
     speak = performances.speak
     monkeypatch.setattr(performances, "speak", lambda *a, **k: calls.append(a) or speak(*a, **k))
-    row = studio._row({"text": SENTENCE, "expression": "joy", "intensity": "8",
+    row = studio_jobs.row_of({"text": SENTENCE, "expression": "joy", "intensity": "8",
                        "no_blinks": "true", "rate": "160"}, lambda face_id: None)
     job = jobs.job_of(row, Path("the request"))
     assert job.request.gestures.blinks is False and job.request.voice.rate_wpm == 160

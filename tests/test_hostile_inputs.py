@@ -158,7 +158,7 @@ def test_an_svg_whose_size_is_no_number_is_one_line(tmp_path):
 
 
 def test_a_studio_message_names_no_server_path():
-    from snhc_gl.app.studio import plain
+    from snhc_gl.app.studio_words import plain
     said = plain("no face found in /home/me/.local/state/snhc-gl/studio/uploads/235015d3.jpg; "
                  "give its points, or /tmp/snhc-gl-batch-x1/face.json")
     assert "/home" not in said and "/tmp" not in said and said.startswith("no face was found")

@@ -5,6 +5,7 @@ import http.client
 import importlib.util
 import json
 import os
+import re
 import shutil
 import signal
 import socket
@@ -44,8 +45,9 @@ class Server:
                str(self.port), "--state", str(state), "--workers", "1"]
         self.proc = subprocess.Popen(cmd + (["--token", token] if token else []),
                                      stderr=subprocess.PIPE, text=True)
-        self.banner = ""
+        self.banner, self.before = "", []  # what it printed before its banner
         while not self.banner.startswith("snhc-gl studio") and self.proc.poll() is None:
+            self.before.append(self.banner)
             self.banner = self.proc.stderr.readline()  # printed once it is listening
         deadline = time.time() + 60
         while time.time() < deadline:
@@ -79,7 +81,15 @@ def browser():
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory):
-    s = Server(tmp_path_factory.mktemp("studio"))
+    held = socket.socket()  # Dask's usual port taken, as another cluster would take it
+    try:
+        held.bind(("", 8787))
+    except OSError:
+        pass  # taken already
+    try:
+        s = Server(tmp_path_factory.mktemp("studio"))
+    finally:
+        held.close()
     yield s
     s.stop()
 
@@ -122,7 +132,8 @@ def test_a_typed_sentence_renders_plays_and_equals_say(server, browser, tmp_path
     assert page.locator("#lang option").count() > 100  # the real list of languages
     from snhc_gl.app.options import STUDIO
     listed = page.locator("#more [name]").evaluate_all("els => els.map(e => e.name)")
-    laid_out = {"lang", "voice", "rate", "pitch", "head", "gaze"}  # index.html's own fields
+    laid_out = {"lang", "voice", "rate", "pitch", "head", "gaze", "place", "caption",
+                "burn_subtitles"}  # index.html's own fields
     assert sorted(listed) == sorted(set(STUDIO) - laid_out)  # the rest, from the one table
     assert page.locator("#more #no_blinks").get_attribute("type") == "checkbox"
     got = render(page)
@@ -133,11 +144,15 @@ def test_a_typed_sentence_renders_plays_and_equals_say(server, browser, tmp_path
     video.evaluate("v => { v.muted = true; return v.play(); }")
     page.wait_for_function("() => document.querySelector('#clips video').currentTime > 0.3",
                            timeout=20_000)
-    names = item.locator(".downloads a").all_inner_texts()
-    assert {n.rpartition(".")[2] for n in names} >= {"mp4", "vtt", "snhc", "jsonl", "json"}
-    assert "good-morning-and-welcome-to-the.mp4" in names  # named after the text
+    # the video first; the rest under "for developers", each with a line on what it is for
+    assert item.locator("a.download").get_attribute("download") == \
+        "good-morning-and-welcome-to-the.mp4"  # named after the text
+    rows = item.locator(".developers li").all_text_contents()
+    assert {r.partition(":")[0].rpartition(".")[2] for r in rows} >= {"vtt", "snhc", "jsonl",
+                                                                        "json"}
+    assert all(len(r.partition(": ")[2]) > 15 for r in rows), rows
     with page.expect_download() as download:
-        item.locator(".downloads a", has_text=".mp4").click()
+        item.locator("a.download").click()
     assert download.value.suggested_filename == "good-morning-and-welcome-to-the.mp4"
     studio_mp4 = tmp_path / "studio.mp4"
     download.value.save_as(studio_mp4)
@@ -195,15 +210,17 @@ def test_a_photo_is_fitted_and_renders_and_bad_uploads_are_one_line(server, brow
     assert set((server.state / "uploads").iterdir()) == stored  # nothing kept of any
     page.set_input_files("#photo", str(FIXTURES / "astronaut.jpg"))
     page.click("#fit")
-    page.wait_for_selector("#mesh:not([hidden])", timeout=60_000)
-    assert page.inner_text("#fit-quality").startswith("fit: minimum angle")
+    page.wait_for_selector("#fit-result:not([hidden])", timeout=60_000)
+    assert page.inner_text("#fit-quality").startswith("Face found.")  # a sentence, and
+    assert page.locator("#fit-detail").text_content().startswith("fit: minimum angle")
+    assert page.locator("#chosen-label").inner_text() == "Your photo 1"  # the one now used
     assert page.locator("#mesh").evaluate("i => i.naturalWidth") > 100
     from snhc_gl.face.fit import fit_photo
     warned = []
     fit_photo(FIXTURES / "astronaut.jpg", warn=warned.append)  # what `fit` warns of it
     shown = page.inner_text("#warnings")
-    assert warned and all(w.replace(str(FIXTURES / "astronaut.jpg"), "")[:40] in shown
-                          for w in warned), (warned, shown)
+    assert warned and all(w.replace(str(FIXTURES / "astronaut.jpg"), "")[:40].lower()
+                          in shown.lower() for w in warned), (warned, shown)
     cookie = "; ".join(f"{c['name']}={c['value']}" for c in page.context.cookies())
     face, answers = page.input_value("#face"), []
 
@@ -249,17 +266,18 @@ def test_a_bundled_character_is_chosen_in_the_page_and_equals_say(server, browse
     page = browser.new_page()
     page.goto(server.url)
     ready(page)
-    page.select_option("#character", "otto")
+    page.check("#gallery input[value=otto]")
+    assert page.locator("#chosen-label").inner_text() == "Otto (drawn)"
     assert render(page, "Hi, I am Otto.")["state"] == "done"
     with page.expect_download() as download:
-        page.locator("#clips .clip").first.locator(".downloads a", has_text=".mp4").click()
+        page.locator("#clips .clip").first.locator("a.download").click()
     download.value.save_as(tmp_path / "studio.mp4")
     from snhc_gl.app.cli import main
     assert main(["say", "Hi, I am Otto.", "--face", "character:otto", "-o",
                  str(tmp_path / "say.mp4")]) == 0
     a, b = frames_of(tmp_path / "studio.mp4"), frames_of(tmp_path / "say.mp4")
     assert len(a) == len(b) and all(np.array_equal(x, y) for x, y in zip(a, b))
-    page.locator("#character").evaluate("s => s.add(new Option('nobody', 'nobody', true, true))")
+    page.locator("#character").evaluate("e => { e.value = 'nobody'; }")
     page.click("#render")
     page.wait_for_function("() => document.querySelector('#clip-error').textContent", timeout=20_000)
     assert "no bundled character 'nobody'" in page.locator("#clip-error").inner_text()
@@ -300,11 +318,12 @@ def test_a_bad_request_is_the_clis_one_line_in_the_page(server, browser):
     page = browser.new_page()
     page.goto(server.url)
     ready(page)
+    page.click("#advanced summary")  # the rate is among "More settings"
     page.locator("#rate").evaluate("e => e.removeAttribute('min')")  # past the page's own check
     page.fill("#rate", "5")
     page.click("#render")
     page.wait_for_selector("#clips .clip[data-state=failed]", timeout=60_000)
-    assert "the speaking rate 5 is out of range; give 80-450" in \
+    assert "The speaking rate 5 is out of range; give 80-450" in \
         page.locator("#clips .clip .error").first.inner_text()
 
 
@@ -399,3 +418,123 @@ def test_the_page_fits_a_phone_and_shows_the_intensity(server, browser):
                     for s in ("#clips-panel", "#clips"))
     assert clips > 0.9 * panel - 40  # a clip's player as wide as the panel
     wide.close()
+
+
+def test_the_studio_starts_in_silence(server):
+    # a cluster's HTTP server on a free loopback port: no "Port 8787 is already in use"
+    assert "".join(server.before).strip() == "", server.before
+
+
+JOB_ID = re.compile(r"\b[0-9a-f]{12}\b")
+
+
+def plain_line(page, where: str) -> str:
+    """The message shown at `where`, checked to be in a page user's words."""
+    page.wait_for_function(f"() => document.querySelector('{where} p')", timeout=60_000)
+    said = page.locator(f"{where} > p").first.inner_text()
+    assert "/" not in said and not JOB_ID.search(said) and "request line" not in said, said
+    assert said[0].isupper(), said
+    return said
+
+
+def test_bad_input_is_said_in_plain_words(server, browser, tmp_path):
+    from snhc_gl.core.limits import MAX_STUDIO_TEXT
+    page = browser.new_page()
+    page.goto(server.url)
+    ready(page)
+    page.fill("#text", "")
+    page.click("#render")
+    assert "nothing to say" in plain_line(page, "#clip-error")
+    page.fill("#text", "x" * (MAX_STUDIO_TEXT + 1))
+    page.click("#render")
+    assert "split it" in plain_line(page, "#clip-error")
+    page.fill("#text", "<speak>Hello <emphasis>there</speak>")
+    page.click("#render")
+    page.wait_for_function("() => document.querySelector('#clip-error p') || "
+                           "document.querySelector('#clips .clip[data-state=failed]')",
+                           timeout=60_000)
+    where = "#clip-error" if page.locator("#clip-error p").count() else "#clips .clip .error"
+    assert "SSML" in plain_line(page, where)
+
+
+def test_a_photo_with_no_face_found_is_placed_by_clicking_and_speaks(server, browser,
+                                                                     tmp_path):
+    pytest.importorskip("dlib")
+    from PIL import Image, ImageFilter
+    from snhc_gl.app.studio_pictures import CLICKS
+    from snhc_gl.face.fit import fit_photo
+    sharp = fit_photo(FIXTURES / "astronaut.jpg").face  # where its points are
+    soft = tmp_path / "soft.jpg"  # too soft for the landmark models to find a face
+    Image.open(FIXTURES / "astronaut.jpg").filter(ImageFilter.GaussianBlur(14)).save(soft)
+    page = browser.new_page(viewport={"width": 1280, "height": 1000})
+    page.goto(server.url)
+    ready(page)
+    page.set_input_files("#photo", str(soft))
+    page.click("#fit")
+    assert "no face was found" in plain_line(page, "#face-error").lower()
+    page.wait_for_selector("#points-panel:not([hidden])")
+    img = page.locator("#points-img")
+    page.wait_for_function("() => document.querySelector('#points-img').naturalWidth > 0")
+    natural = img.evaluate("i => [i.naturalWidth, i.naturalHeight]")
+    for k, (name, asked) in enumerate(CLICKS):
+        assert asked in page.inner_text("#points-step") and f"{k + 1} of 6" in \
+            page.inner_text("#points-step")
+        box = img.bounding_box()  # (the page may scroll as it goes)
+        x, y = sharp.point(name)
+        page.mouse.click(box["x"] + x * box["width"] / natural[0],
+                         box["y"] + y * box["height"] / natural[1])
+    assert page.locator("#points-photo .dot").count() == 6
+    page.click("#points-fit")
+    page.wait_for_selector("#fit-result:not([hidden])", timeout=60_000)
+    assert page.inner_text("#fit-quality").startswith("Face placed from your points.")
+    got = render(page, "A face found by hand.")
+    assert got["state"] == "done"
+    trace_url = got["item"].locator(".downloads a", has_text=".json").first.get_attribute("href")
+    trace = page.request.get(server.url + trace_url.lstrip("/")).json()
+    assert trace["size"] != [512, 600]  # the photo's frame, not the bundled face's
+
+
+AXE = Path(__file__).parent / "vendor" / "axe-core" / "axe.min.js"
+AXE_SHA256 = "e9e5863c33a874f09bc01acd9234b7e3c871479f5eef8802fa582544465e6d01"
+
+
+@pytest.mark.parametrize("width", [1280, 390])
+def test_the_page_has_no_serious_accessibility_violation(server, browser, width):
+    import hashlib
+    assert hashlib.sha256(AXE.read_bytes()).hexdigest() == AXE_SHA256  # the vendored copy
+    page = browser.new_page(viewport={"width": width, "height": 900})
+    page.goto(server.url)
+    ready(page)
+    page.wait_for_selector("#gallery input")
+    page.add_script_tag(content=AXE.read_text())
+    page.click("#advanced summary")  # its fields too
+    found = page.evaluate("async () => (await axe.run(document)).violations.map("
+                          "v => [v.id, v.impact, v.nodes.length])")
+    serious = [v for v in found if v[1] in ("serious", "critical")]
+    assert not serious, serious
+    assert page.evaluate("document.documentElement.scrollWidth") <= width
+    page.close()
+
+
+def test_the_script_tools_write_the_markup_and_count_the_clip(server, browser):
+    page = browser.new_page()
+    page.goto(server.url)
+    ready(page)
+    page.fill("#text", "Good evening & welcome.")
+    page.dispatch_event("#text", "input")
+    assert page.inner_text("#script-count") == "3 words, about 2 seconds"
+    page.locator("#text").evaluate("t => { t.selectionStart = 5; t.selectionEnd = 12; }")
+    page.click("#add-emphasis")
+    assert page.input_value("#text") == \
+        "<speak>Good <emphasis>evening</emphasis> &amp; welcome.</speak>"
+    page.locator("#text").evaluate("t => { t.selectionStart = t.selectionEnd = 40; }")
+    page.click("#add-pause")
+    assert '</emphasis> <break time="500ms"/>  &amp;' in page.input_value("#text")
+    assert page.inner_text("#script-count") == "3 words, about 2 seconds"
+    page.select_option("#tag-expression", "joy")
+    page.locator("#text").evaluate("t => { t.selectionStart = t.selectionEnd = 7; }")
+    page.click("#add-expression")
+    assert page.input_value("#text").startswith("<speak>[joy] Good <emphasis>")
+    got = render(page, page.input_value("#text"))
+    assert got["state"] == "done"
+    page.close()

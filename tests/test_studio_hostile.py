@@ -226,7 +226,7 @@ def test_fits_run_on_the_engine_a_few_at_once(server):
     statuses = sorted(status for status, _ in answers)
     assert 1 <= statuses.count(200) <= studio.MAX_FITS and statuses.count(503) >= 2, answers
     assert all("busy fitting" in body["error"] for status, body in answers if status == 503)
-    assert len(stored(server) - before) == 3 * statuses.count(200)  # photo, model, mesh each
+    assert len(stored(server) - before) == 4 * statuses.count(200)  # photo, model, mesh, thumb
 
 
 # ---- 5: the user's files --------------------------------------------------------------------
@@ -300,7 +300,7 @@ def test_a_voice_is_only_one_of_the_studios_never_a_path(server):
 def test_a_studio_clip_is_synthesised_once_for_all_its_files(monkeypatch):
     from snhc_gl.app import batch, jobs
     from snhc_gl.speech import espeak
-    row = studio._row({"text": "One render for every file.", "expression": "joy"},
+    row = studio_jobs.row_of({"text": "One render for every file.", "expression": "joy"},
                       lambda face_id: None)
     job = jobs.job_of(row, Path("the request"))
     said = []

@@ -240,6 +240,11 @@ def cluster(workers: int | None, address: str | None, dashboard: bool):
         with dask.config.set({"temporary-directory": scratch}), \
                 LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                              processes=True, dashboard_address=":0" if dashboard else None,
+                             # no dashboard: the scheduler's own HTTP server (health, metrics)
+                             # still starts, by default on 8787 with a warning where that is
+                             # taken; a free loopback port instead, in silence
+                             scheduler_kwargs=None if dashboard else {
+                                 "dashboard": False, "dashboard_address": "127.0.0.1:0"},
                              silence_logs=logging.ERROR, local_directory=scratch) as cluster, \
                 Client(cluster) as client:
             client.register_plugin(OneCoreEach())

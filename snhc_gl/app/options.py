@@ -170,7 +170,8 @@ OPTIONS = {o.name: o for o in (
            file=True),
     Option("place", "with --background: left, right, centre (the default) or full, framing "
            "head and shoulders as a newsroom does; or X,Y,SCALE, where the centre of the head "
-           "goes in the scene and how much the photo is scaled", None, _place),
+           "goes in the scene and how much the photo is scaled", None, _place,
+           offered=("studio",)),
     Option("transparent", "the head alone on a transparent background, for editors and OBS: "
            "a .webm output with alpha, RGBA --frames", False, flag=True),
     Option("fap_fps", "the .fap file's frame rate (default: --fps)", None,

@@ -6,10 +6,14 @@ JavaScript, nothing fetched from elsewhere); it talks to this server's JSON API:
   gaze styles, the bundled drawn characters, and every option the form offers
   (options.STUDIO, as options.described says them: the page lays out those it knows and
   lists the rest); GET /api/voices/sample?name=NAME: a short WAV of a voice;
-* POST /api/faces (a photo): fitted on the batch engine, kept for the visit; its mesh drawn
-  over it;
-* POST /api/clips (the request as a jobs line's fields, a recording and an expressions file
-  optional): a render job on the batch engine (studio_jobs.py); GET /api/clips: this
+* POST /api/faces (a photo; where no face is found in it, the six points the page has the
+  visitor click, studio_pictures.CLICKS): fitted on the batch engine, kept for the visit;
+  its mesh drawn over it, its thumbnail, and what the page says of the fit; GET
+  /api/gallery: the faces to choose from (the bundled face, the characters, the visit's
+  photos), GET /api/thumbs/NAME: a bundled one's thumbnail;
+* POST /api/clips (the request as a jobs line's fields; a recording, an expressions file
+  and a background picture, cut to the clip's shape, optional): a render job on the batch
+  engine (studio_jobs.py); GET /api/clips: this
   visit's; GET /api/clips/ID/events: its progress as server-sent events; GET
   /files/ID/NAME: its files (MP4, trace, cues, speech marks, subtitles, the .snhc stream:
   all written by the one render, from one performance).
@@ -22,38 +26,38 @@ in its manifest (studio_store.py), which alone is ever counted, served or expire
 whole server is bounded as well as each visit: renders queued, seconds of video planned,
 fits at once, faces kept, progress streams, bytes stored. Errors are the CLI's one-line
 messages with no path in them, said in a page user's words where the CLI's are a
-programmer's (PLAIN: no job id, no remedy only a terminal has).
+programmer's (studio_words.PLAIN: no job id, no remedy only a terminal has), the engine's
+own line beside it for the page's details fold and in the server's log.
 """
 
 from __future__ import annotations
 
 import asyncio
 import json
-import re
+import logging
 import secrets
 import time
 from pathlib import Path
 
 from ..core.errors import SnhcError
-from ..engine import (CHARACTER_PREFIX as PREFIX, GAZE_STYLES, Face, HEAD_STYLES, characters,
-                      expression_names, language_table, limits, voice_listing, write_sheets)
+from ..engine import (GAZE_STYLES, Face, HEAD_STYLES, characters, expression_names,
+                      language_table, limits, write_sheets)
 from .options import STUDIO, described
-from . import studio_jobs, studio_voices
+from . import studio_jobs, studio_pictures as pictures, studio_voices
 from .studio_gate import (MAX_CONNECTIONS, SAFE_METHODS, Gate, Refused, loopback,
                           slow_protocol)
 from .studio_jobs import Clip, Renders
 from .studio_store import AUDIO_MAGIC, IMAGE_MAGIC, JSON_MAGIC, Store, suffix_of, upload_of
+from .studio_words import detail, download_name, plain, shown
 
+log = logging.getLogger("snhc_gl")
 PAGE = Path(__file__).parent / "page"
 MAX_FACES = 8  # photos a visitor keeps fitted
 MAX_ALL_FACES = 64  # photos the studio keeps fitted, all visits together
 MAX_FITS = 2  # photos being fitted at once, all visits together
 MAX_SHEETS = 1  # faces' contact sheets being drawn at once
 MAX_STREAMS = 32  # progress streams open at once, all visits together
-MAX_TEXT = limits.MAX_STUDIO_TEXT  # characters of a clip's text
-FIELDS = STUDIO  # the request's options the form may give
-FORM = {"max_files": 3, "max_fields": 32, "max_part_size": 2 * MAX_TEXT}
-PATHS = re.compile(r"(?<![\w.])(?:~|/)[^\s'\"()]*[/.][^\s'\"(),;]*")  # a path in a message
+FORM = {"max_files": 4, "max_fields": 32, "max_part_size": 2 * limits.MAX_STUDIO_TEXT}
 
 
 def make_app(state: Path, client, gate: Gate):
@@ -89,8 +93,13 @@ def make_app(state: Path, client, gate: Gate):
     def visitor_of(request: Request) -> str:
         return request.scope["snhc_visitor"]
 
-    def error(message: str, status: int = 400) -> JSONResponse:
-        return JSONResponse({"error": plain(message)}, status)
+    def error(message: str, status: int = 400, **more) -> JSONResponse:
+        """The message in the page's words, the engine's own (no path) for its details."""
+        said, technical = plain(message), detail(message)
+        if status < 500 and technical != said:
+            log.info("studio: %s", message)
+        return JSONResponse({"error": said, "detail": "" if technical == said else technical,
+                             **more}, status)
 
     async def guard(scope, receive, send, app):
         request = Request(scope, receive)
@@ -128,7 +137,7 @@ def make_app(state: Path, client, gate: Gate):
             "expressions": list(expression_names()), "head": list(HEAD_STYLES),
             "gaze": list(GAZE_STYLES), "voices": studio_voices.menu(),
             "characters": characters(),
-            "fields": described(FIELDS)})
+            "fields": described(STUDIO)})
 
     async def add_face(request: Request) -> Response:
         visitor = visitor_of(request)
@@ -141,6 +150,8 @@ def make_app(state: Path, client, gate: Gate):
                                   whole=True)
             data = await upload_of(form, "photo", IMAGE_MAGIC, "a photo (PNG, JPEG, GIF, "
                                    "WebP or BMP)")
+            points = pictures.clicked_points(str(form["points"])) if form.get("points") \
+                else None
         except SnhcError as exc:
             return error(str(exc))
         if len(faces) >= MAX_ALL_FACES or busy["fits"] >= MAX_FITS:
@@ -149,33 +160,62 @@ def make_app(state: Path, client, gate: Gate):
         try:
             store.room(3 * len(data))
             photo = store.new("uploads", suffix_of(data))
-            made = (photo, photo.with_suffix(".face.json"), photo.with_suffix(".mesh.png"))
+            made = (photo, photo.with_suffix(".face.json"), photo.with_suffix(".mesh.png"),
+                    photo.with_suffix(".thumb.jpg"))
             try:
-                fitted = await asyncio.to_thread(renders.fit, data, index, photo.name)
-                for path, what in zip(made, (data, fitted["model"], fitted["mesh"])):
+                fitted = await asyncio.to_thread(renders.fit, data, index, photo.name, points)
+                for path, what in zip(made, (data, fitted["model"], fitted["mesh"],
+                                             pictures.thumbnail(data))):
                     store.write(path, what)
             except BaseException:
                 for path in made:  # a photo that was refused is not kept
                     store.remove(path)
                 raise
-        except SnhcError as exc:
-            return error(str(exc))
+        except SnhcError as exc:  # no face found: the page offers placing points by clicking
+            return error(str(exc), **({"points": pictures.CLICKS}
+                                      if str(exc).startswith("no face found") else {}))
         finally:
             busy["fits"] -= 1
-        faces[photo.stem] = {"visitor": visitor, "model": made[1], "mesh": made[2]}
+        mine = sum(f["visitor"] == visitor for f in faces.values())
+        faces[photo.stem] = {"visitor": visitor, "model": made[1], "mesh": made[2],
+                             "thumb": made[3], "label": f"Your photo {mine + 1}"}
         return JSONResponse({"face": photo.stem, "quality": fitted["quality"],
+                             "sentence": pictures.sentence(fitted, points is not None),
                              "warnings": [plain(w) for w in fitted["warnings"]],
-                             "mesh": f"/uploads/{photo.stem}.mesh.png"})
+                             "label": faces[photo.stem]["label"],
+                             "mesh": f"/uploads/{photo.stem}.mesh.png",
+                             "thumb": f"/uploads/{photo.stem}.thumb.jpg"})
 
     def face_of(visitor: str, face_id: str) -> dict | None:
         """The visit's face of that id (None: no such face, or another visit's)."""
         face = faces.get(face_id)
         return face if face is not None and face["visitor"] == visitor else None
 
-    async def mesh(request: Request) -> Response:
-        face = face_of(visitor_of(request),
-                       request.path_params["name"].removesuffix(".mesh.png"))
-        return error("no such face", 404) if face is None else FileResponse(face["mesh"])
+    async def picture(request: Request) -> Response:
+        """A visit's face's mesh drawing (ID.mesh.png) or thumbnail (ID.thumb.jpg)."""
+        face_id, _, kind = request.path_params["name"].partition(".")
+        face = face_of(visitor_of(request), face_id)
+        kinds = {"mesh.png": "mesh", "thumb.jpg": "thumb"}
+        if face is None or kind not in kinds:
+            return error("no such face", 404)
+        return FileResponse(face[kinds[kind]])
+
+    async def gallery(request: Request) -> Response:
+        """The faces to choose from: the bundled ones, then this visit's photos."""
+        visitor = visitor_of(request)
+        return JSONResponse(pictures.gallery() + [
+            {"id": face_id, "label": f["label"], "kind": "photo",
+             "thumb": f"/uploads/{face_id}.thumb.jpg"}
+            for face_id, f in faces.items() if f["visitor"] == visitor])
+
+    async def thumb(request: Request) -> Response:
+        try:
+            data = await asyncio.to_thread(pictures.bundled_thumbnail,
+                                           request.path_params["name"])
+        except KeyError:
+            return error("no such face", 404)
+        return Response(data, media_type="image/jpeg",
+                        headers={"Cache-Control": "private, max-age=3600"})
 
     async def sheets(request: Request) -> Response:
         """The face's contact sheets (visemes, expressions, a blink), made when first asked
@@ -204,13 +244,21 @@ def make_app(state: Path, client, gate: Gate):
                          "finish first", 429)
         try:
             form = await request.form(**FORM)
-            row = _row(form, lambda face_id: face_of(visitor, face_id))
+            row = studio_jobs.row_of(form, lambda face_id: face_of(visitor, face_id))
             files = {}
             for key, magic, what in (("audio", AUDIO_MAGIC, "a recording (WAV, MP3, OGG, "
                                       "FLAC, M4A)"),
-                                     ("expressions", JSON_MAGIC, "an expressions file (JSON)")):
+                                     ("expressions", JSON_MAGIC, "an expressions file (JSON)"),
+                                     ("background", IMAGE_MAGIC, "a background picture (PNG, "
+                                      "JPEG, GIF, WebP or BMP)")):
                 if getattr(form.get(key), "filename", ""):
                     files[key] = await upload_of(form, key, magic, what)
+            aspect = str(form.get("aspect", ""))
+            if "background" in files:  # the scene cut to the aspect: the video has its size
+                files["background"] = await asyncio.to_thread(
+                    pictures.framed, files["background"], aspect)
+            elif aspect:  # the photo letterboxed into a frame of that shape
+                row["size"] = "x".join(map(str, pictures.frame_size(aspect)))
             planned = studio_jobs.planned_seconds(row.get("text", ""), row.get("rate"),
                                                   len(files.get("audio", b"")))
             renders.admit(planned)
@@ -222,12 +270,16 @@ def make_app(state: Path, client, gate: Gate):
             return error(str(exc))
         if job.error:
             return error(job.error)
-        clip = Clip(job.id, visitor, row.get("text", ""), planned=planned)
+        chosen = face_of(visitor, str(form.get("face", "")))
+        clip = Clip(job.id, visitor, row.get("text", ""), planned=planned,
+                    face=str(form.get("character", "")).capitalize() or (
+                        chosen["label"] if chosen else "The bundled face"),
+                    voice=row.get("voice", "the default voice"))
         renders.start(clip, job)
         return JSONResponse({"clip": clip.id})
 
     async def list_clips(request: Request) -> Response:
-        return JSONResponse([_shown(c) for c in renders.of(visitor_of(request))])
+        return JSONResponse([shown(c) for c in renders.of(visitor_of(request))])
 
     async def events(request: Request) -> Response:
         clip = renders.clips.get(request.path_params["clip"])
@@ -239,7 +291,7 @@ def make_app(state: Path, client, gate: Gate):
         async def stream():
             last = None
             while True:
-                now = json.dumps(_shown(clip))
+                now = json.dumps(shown(clip))
                 if now != last:
                     yield f"data: {now}\n\n"
                     last = now
@@ -261,7 +313,7 @@ def make_app(state: Path, client, gate: Gate):
         try:
             data = await samples.wav(request.query_params.get("name", "")[:100])
         except SnhcError as exc:
-            return error(plain(str(exc)), 404)
+            return error(str(exc), 404)
         return Response(data, media_type="audio/wav",
                         headers={"Cache-Control": "private, max-age=3600"})
 
@@ -275,7 +327,8 @@ def make_app(state: Path, client, gate: Gate):
 
     routes = [Route("/", page), Route("/api/options", options),
               Route("/api/faces", add_face, methods=["POST"]),
-              Route("/uploads/{name}", mesh), Route("/api/faces/{face}/sheets", sheets),
+              Route("/uploads/{name}", picture), Route("/api/gallery", gallery),
+              Route("/api/thumbs/{name}", thumb), Route("/api/faces/{face}/sheets", sheets),
               Route("/api/faces/{face}/sheets/{kind}", sheets),
               Route("/api/clips", add_clip, methods=["POST"]),
               Route("/api/clips", list_clips), Route("/api/clips/{clip}/events", events),
@@ -293,57 +346,6 @@ def make_app(state: Path, client, gate: Gate):
     return app
 
 
-def _row(form, face_of) -> dict:
-    """A clip's request as a jobs line's fields, from the page's form (`face_of`: the visit's
-    face of an id, or None); SnhcError for a face, character or voice that is not this
-    visit's or this studio's."""
-    row = {k: str(form[k]) for k in FIELDS if form.get(k) not in (None, "")}
-    row["expression"] = f"{form.get('expression', 'neutral')}:{form.get('intensity', 10)}"
-    row.update(id=secrets.token_hex(6), trace=True, cues="json", speech_marks=True,
-               subtitles=True, stream=True)  # all from the one render
-    text = str(form.get("text", "")).strip()
-    if len(text) > MAX_TEXT:
-        raise SnhcError(f"the text has {len(text):,} characters; the studio speaks at most "
-                        f"{MAX_TEXT:,} in one clip (split it)")
-    if text:
-        row["text"] = text
-    if row.get("voice") and row["voice"] not in _voices():
-        raise SnhcError(f"the voice {row['voice'][:40]!r} is not one of this studio's voices")
-    if form.get("face"):
-        face = face_of(str(form["face"]))
-        if face is None:
-            raise SnhcError("that face is not this visit's; upload it again")
-        row["face"] = str(face["model"])
-    if form.get("character"):  # a bundled drawn character, instead of the face
-        if str(form["character"]) not in characters():
-            raise SnhcError(f"there is no bundled character {str(form['character'])[:40]!r}")
-        row["face"] = PREFIX + str(form["character"])
-    return row
-
-
-def _voices() -> list[str]:
-    return [v.name or "espeak" for v in voice_listing()]
-
-
-#: The engine's words for what went wrong, as a page's user says them (what, then what to
-#: do; no job id, no terminal's remedy such as feature points given by hand).
-PLAIN = ((re.compile(r"^the request line \d+: "), ""),
-         (re.compile(r"the job [0-9a-f]+ has no text \(or audio\) to speak"),
-          "there is nothing to say: type a sentence, or give a recording"),
-         (re.compile(r"no face found in [^;]*; .*"),
-          "no face was found in that photo: give a photo of one face, looking at the camera, "
-          "in good light"),
-         (re.compile(r"the job [0-9a-f]{12}\b"), "the clip"))
-
-
-def plain(message: str) -> str:
-    """A message for the page: in its user's words (PLAIN), no path of the server's."""
-    message = PATHS.sub("the file", message)
-    for pattern, said in PLAIN:
-        message = pattern.sub(said, message)
-    return message
-
-
 def _sheets(model: Path, folder: Path, store: Store) -> None:
     """The face's sheets drawn in a folder of their own, then renamed into place whole."""
     import shutil
@@ -355,22 +357,6 @@ def _sheets(model: Path, folder: Path, store: Store) -> None:
     finally:
         shutil.rmtree(made, ignore_errors=True)  # renamed: nothing is left there
     store.record(folder)
-
-
-def _shown(clip: Clip) -> dict:
-    return {"id": clip.id, "text": clip.text[:200], "state": clip.state, "done": clip.done,
-            "total": clip.total, "error": clip.error,
-            "files": {name: f"/files/{clip.id}/{name}" for name in clip.files},
-            "names": {name: download_name(clip, name) for name in clip.files}}
-
-
-def download_name(clip: Clip, name: str) -> str:
-    """What a clip's file is saved as: named after its text's first words
-    (bob-met-my-mom.mp4, bob-met-my-mom.marks.jsonl), not its job's id."""
-    words = re.findall(r"[a-z0-9]+", re.sub(r"<[^>]*>|\[[^\]]*\]", " ", clip.text.lower()))
-    slug = "-".join(words[:6])[:48].strip("-") or "clip"
-    rest = name[len(clip.id):] if name.startswith(clip.id) else "-" + name
-    return slug + rest
 
 
 def serve(host: str, port: int, state: Path, workers: int | None, scheduler: str | None,

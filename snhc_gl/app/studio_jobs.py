@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import logging
 import re
+import secrets
 import tempfile
 import threading
 import time
@@ -28,8 +29,10 @@ from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 from ..core.errors import SnhcError
-from ..engine import draw_fit, fit_face, limits, write_bytes
+from ..engine import (CHARACTER_PREFIX, characters, draw_fit, fit_face, limits, voice_listing,
+                      write_bytes)
 from . import batch, jobs
+from .options import STUDIO
 from .studio_gate import Refused
 
 log = logging.getLogger("snhc_gl")
@@ -54,6 +57,8 @@ class Clip:
     files: list[str] = field(default_factory=list)
     created: float = field(default_factory=time.time)
     planned: float = 0.0  # seconds of video, estimated when it was queued
+    face: str = ""  # who speaks, as the page names them
+    voice: str = ""
 
 
 def planned_seconds(text: str, rate_wpm, recording_bytes: int = 0) -> float:
@@ -70,6 +75,34 @@ def planned_seconds(text: str, rate_wpm, recording_bytes: int = 0) -> float:
     breaks = sum(min(float(v) / (1000 if unit.lower() == "ms" else 1), 10.0)
                  for v, unit in BREAK.findall(text) if v.count(".") <= 1)
     return words * 60 / rate + breaks + 0.5 * len(re.findall(r"[.!?;:]", text)) + 1.0
+
+
+def row_of(form, face_of) -> dict:
+    """A clip's request as a jobs line's fields, from the page's form (`face_of`: the visit's
+    face of an id, or None); SnhcError for a face, character or voice that is not this
+    visit's or this studio's."""
+    row = {k: str(form[k]) for k in STUDIO if form.get(k) not in (None, "")}
+    row["expression"] = f"{form.get('expression', 'neutral')}:{form.get('intensity', 10)}"
+    row.update(id=secrets.token_hex(6), trace=True, cues="json", speech_marks=True,
+               subtitles=True, stream=True)  # all from the one render
+    text = str(form.get("text", "")).strip()
+    if len(text) > limits.MAX_STUDIO_TEXT:
+        raise SnhcError(f"the text has {len(text):,} characters; the studio speaks at most "
+                        f"{limits.MAX_STUDIO_TEXT:,} in one clip: split it into shorter clips")
+    if text:
+        row["text"] = text
+    if row.get("voice") and row["voice"] not in [v.name or "espeak" for v in voice_listing()]:
+        raise SnhcError(f"the voice {row['voice'][:40]!r} is not one of this studio's voices")
+    if form.get("face"):
+        face = face_of(str(form["face"]))
+        if face is None:
+            raise SnhcError("that face is not this visit's; upload it again")
+        row["face"] = str(face["model"])
+    if form.get("character"):  # a bundled drawn character, instead of the face
+        if str(form["character"]) not in characters():
+            raise SnhcError(f"there is no bundled character {str(form['character'])[:40]!r}")
+        row["face"] = CHARACTER_PREFIX + str(form["character"])
+    return row
 
 
 def render_with_progress(key: str, text, request, outputs, files) -> dict:
@@ -90,23 +123,30 @@ def render_with_progress(key: str, text, request, outputs, files) -> dict:
     return batch.render_job(text, request, outputs, files, progress)
 
 
-def fit_on_worker(data: bytes, index: int, name: str) -> dict:
+def fit_on_worker(data: bytes, index: int, name: str, points: dict | None = None) -> dict:
     """On a worker: a photo's bytes fitted (as `snhc-gl fit`: its warnings, a turned head
-    or several faces, kept), the face's model (naming the photo `name`) and its mesh drawing
-    back as bytes; or the error line."""
+    or several faces, kept; `points`: feature points by hand, as `fit --points` takes
+    them), the face's model (naming the photo `name`) and its mesh drawing back as bytes,
+    with the fit's quality (its summary, and what the page says of it); or the error
+    line."""
     with tempfile.TemporaryDirectory(prefix="snhc-gl-fit-", dir=batch.scratch_folder()) as here:
         photo = Path(here) / name
         photo.write_bytes(data)
+        given = None
+        if points is not None:
+            given = Path(here) / "points.json"
+            given.write_text(json.dumps(points))
         warnings: list[str] = []
         try:
-            fitted = fit_face(photo, None, index, warn=warnings.append)
+            fitted = fit_face(photo, given, index, warn=warnings.append)
         except SnhcError as exc:
             return {"error": str(exc).replace(str(photo), "the photo")}
         fitted.face.save(photo.with_suffix(".face.json"))
         draw_fit(fitted.face, photo.with_suffix(".mesh.png"), fitted.quality)
+        q = fitted.quality
         return {"model": photo.with_suffix(".face.json").read_bytes(),
                 "mesh": photo.with_suffix(".mesh.png").read_bytes(),
-                "quality": fitted.quality.summary(),
+                "quality": q.summary(), "pose": [q.yaw, q.tilt], "mouth": q.mouth,
                 "warnings": [w.replace(str(photo), "the photo") for w in warnings]}
 
 
@@ -162,11 +202,11 @@ class Renders:
             for key in [k for k, c in self.clips.items() if gone(c)]:
                 del self.clips[key]
 
-    def fit(self, data: bytes, index: int, name: str) -> dict:
+    def fit(self, data: bytes, index: int, name: str, points: dict | None = None) -> dict:
         """A photo fitted on the cluster (fit_on_worker), before any render waiting there (a
         visitor waits for it); SnhcError with the fit's message."""
         try:
-            result = self.client.submit(fit_on_worker, data, index, name, pure=False,
+            result = self.client.submit(fit_on_worker, data, index, name, points, pure=False,
                                         priority=FIT_PRIORITY).result()
         except Exception as exc:  # noqa: BLE001 - the worker was lost
             raise SnhcError(f"the fit failed on its worker ({type(exc).__name__}); try "
