@@ -70,3 +70,17 @@ def test_a_caption_too_long_is_one_line():
     from snhc_gl.app.options import OPTIONS
     with pytest.raises(SnhcError, match="at most 120"):
         OPTIONS["caption"].read("x" * 200)
+
+
+def test_the_lower_third_keeps_off_a_face_framed_low():
+    from snhc_gl.render.captions import lower_third
+    size = (1000, 900)
+    plain = lower_third(size, "Jane Doe | Reporter", above_subtitles=True)
+    assert plain.y == int(0.64 * 900)
+    face = (200.0, 450.0, 380.0, 620.0)  # over the band's place
+    moved = lower_third(size, "Jane Doe | Reporter", above_subtitles=True, face=face)
+    assert moved.y >= 620 and moved.y + moved.alpha.shape[0] <= 0.86 * 900  # below the chin
+    low = (200.0, 520.0, 380.0, 760.0)  # no room below it above the subtitles: to the top
+    assert lower_third(size, "Jane Doe | Reporter", True, low).y == 45
+    aside = (700.0, 450.0, 900.0, 640.0)  # a head framed right leaves the band where it is
+    assert lower_third(size, "Jane Doe | Reporter", True, aside).y == plain.y

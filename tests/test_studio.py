@@ -538,3 +538,29 @@ def test_the_script_tools_write_the_markup_and_count_the_clip(server, browser):
     got = render(page, page.input_value("#text"))
     assert got["state"] == "done"
     page.close()
+
+
+def test_a_newsroom_clip_has_its_scene_shape_framing_and_caption(server, browser, tmp_path):
+    from PIL import Image
+    scene = tmp_path / "desk.png"
+    Image.new("RGB", (1000, 900), (40, 90, 160)).save(scene)
+    page = browser.new_page()
+    page.goto(server.url)
+    ready(page)
+    page.set_input_files("#background", str(scene))
+    page.select_option("#aspect", "16:9")
+    page.select_option("#place", "left")
+    page.fill("#caption", "Grace Hopper | Rear Admiral")
+    page.check("#burn_subtitles")
+    got = render(page, "Good evening, here is the news.")
+    assert got["state"] == "done", page.inner_text("#clips .clip .error")
+    links = [a.get_attribute("href") for a in got["item"].locator(".downloads a").all()]
+    trace = next(t for t in (page.request.get(server.url + h.lstrip("/")).json()
+                             for h in links if h.endswith(".json")) if "frames" in t)
+    assert trace["size"] == [1000, 562]  # the picture cut to 16:9 about its centre
+    video = got["item"].locator("a.download").get_attribute("href")
+    (tmp_path / "news.mp4").write_bytes(page.request.get(server.url + video.lstrip("/")).body())
+    frame = frames_of(tmp_path / "news.mp4")[45]
+    assert frame.shape == (562, 1000, 3)
+    right = frame[:, 700:].reshape(-1, 3).astype(int)  # the head is framed on the left
+    assert np.abs(right - [40, 90, 160]).max(axis=1).mean() < 40

@@ -59,12 +59,17 @@ def styled(frames: Iterable[animate.Frame], stage: Stage) -> Iterator[animate.Fr
         yield fr
 
 
-def captions_of(stage: Stage, take: Take) -> Captions | None:
-    """What the stage draws over its frames: a lower third, the take's subtitles."""
+def captions_of(stage: Stage, take: Take, placement) -> Captions | None:
+    """What the stage draws over its frames: a lower third (kept off the face, its feature
+    points as `placement` puts them), the take's subtitles."""
     if not stage.caption and not stage.subtitles:
         return None
     cues = exporters.subtitles(take.cues) if stage.subtitles and take.cues else []
-    return Captions(stage.size, stage.caption, cues, take.duration)
+    face = stage.face  # its MPEG-4 feature points, named by number (not the ring's or lids')
+    points = placement.apply(face.neutral[[i for i, n in enumerate(face.names)
+                                           if n[0].isdigit()]])
+    return Captions(stage.size, stage.caption, cues, take.duration,
+                    (*points.min(axis=0), *points.max(axis=0)))
 
 
 Posed = tuple[animate.Frame, FrameGeometry, "np.ndarray | None"]
@@ -123,7 +128,7 @@ def play(frames: Iterable[animate.Frame], stage: Stage, take: Take, targets: Tar
                 for sink in sinks:
                     sink.start(renderer.placement)
                 draws = any(sink.draws for sink in sinks)  # --wav, --trace alone: no pictures
-                captions = captions_of(stage, take) if draws else None
+                captions = captions_of(stage, take, renderer.placement) if draws else None
                 for fr, geometry, image in (drawn if draws else posed)(frames, stage, renderer):
                     if captions is not None:
                         captions.apply(image, fr.time)

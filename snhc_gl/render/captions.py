@@ -66,7 +66,11 @@ class Layer:
         frame[y0:y1, x0:x1] = np.rint(region).astype(np.uint8)
 
 
-def lower_third(size: tuple[int, int], caption: str, above_subtitles: bool = False) -> Layer:
+def lower_third(size: tuple[int, int], caption: str, above_subtitles: bool = False,
+                face: tuple[float, float, float, float] | None = None) -> Layer:
+    """The caption's band at the lower left; where that would cover `face` (x0, y0, x1, y1
+    in output pixels: a head framed low, as a photo not scaled up is), just below the chin
+    if it fits above the subtitles, else at the top of the frame."""
     w, h = size
     name, _, title = (part.strip() for part in caption.partition("|"))
     band_h = int(0.13 * h)
@@ -74,7 +78,12 @@ def lower_third(size: tuple[int, int], caption: str, above_subtitles: bool = Fal
     big, small = font(max(12, int(0.055 * h)), True), font(max(10, int(0.034 * h)))
     width = int(max(big.getlength(name), small.getlength(title) if title else 0)) + \
         int(0.08 * w)
-    image = Image.new("RGBA", (min(w, width + int(0.05 * w)), band_h), (0, 0, 0, 0))
+    band_w = min(w, width + int(0.05 * w))
+    if face is not None and face[0] < band_w and face[1] < top + band_h and face[3] > top:
+        below = int(face[3] + 0.02 * h)
+        top = below if below + band_h <= (0.86 if above_subtitles else 1.0) * h \
+            else int(0.05 * h)
+    image = Image.new("RGBA", (band_w, band_h), (0, 0, 0, 0))
     d = ImageDraw.Draw(image)
     d.rectangle([0, 0, image.width, band_h], fill=(12, 22, 48, 215))
     d.rectangle([int(0.05 * w) - int(0.012 * h), int(0.14 * band_h), int(0.05 * w) - 2,
@@ -103,8 +112,10 @@ class Captions:
     """The lower third and the subtitles of one video of `size`."""
 
     def __init__(self, size: tuple[int, int], caption: str | None = None,
-                 cues: list[tuple[float, float, str]] = (), duration: float = 0.0):
-        self.third = lower_third(size, caption, bool(cues)) if caption else None
+                 cues: list[tuple[float, float, str]] = (), duration: float = 0.0,
+                 face: tuple[float, float, float, float] | None = None):
+        """`face`: where the face is in the frame (lower_third keeps off it)."""
+        self.third = lower_third(size, caption, bool(cues), face) if caption else None
         self.whole = 0 < duration <= CAPTION_SECONDS  # a short clip: shown all through
         self.cues = [(start, end, subtitle(size, text)) for start, end, text in cues]
 
