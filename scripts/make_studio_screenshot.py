@@ -1,5 +1,6 @@
-"""docs/studio.png: the studio's page after a clip was rendered with a fitted face (a real
-server and Debian's chromium, as tests/test_studio.py drives them).
+"""docs/studio.png and docs/studio_phone.png: the studio's page after a clip was rendered
+with a fitted face, at a desktop's width (1280 px) and a phone's (390 px) (a real server and
+Debian's chromium, as tests/test_studio.py drives them).
 
     python scripts/make_studio_screenshot.py
 """
@@ -22,21 +23,25 @@ def main() -> None:
         server = Server(Path(state))
         try:
             browser = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
-            page = browser.new_page(viewport={"width": 1280, "height": 1000})
-            page.goto(server.url)
-            ready(page)
-            page.set_input_files("#photo", str(FIXTURES / "astronaut.jpg"))
-            page.click("#fit")
-            page.wait_for_selector("#mesh:not([hidden])", timeout=60_000)
-            page.select_option("#expression", "joy")
-            render(page, "Hello from the studio. Type, choose, render.")
-            page.locator("#clips video").evaluate("v => { v.currentTime = 1.0; }")
-            page.wait_for_timeout(800)
-            page.screenshot(path=str(ROOT / "docs" / "studio.png"), full_page=True)
+            for width, name in ((1280, "studio.png"), (390, "studio_phone.png")):
+                page = browser.new_page(viewport={"width": width, "height": 1000})
+                page.goto(server.url)
+                ready(page)
+                page.set_input_files("#photo", str(FIXTURES / "astronaut.jpg"))
+                page.click("#fit")
+                page.wait_for_selector("#fit-result:not([hidden])", timeout=60_000)
+                page.select_option("#expression", "joy")
+                page.fill("#caption", "Eileen Collins | Astronaut")
+                render(page, "Hello from the studio. Type, choose, render.")
+                page.locator("#clips video").first.evaluate("v => { v.currentTime = 1.0; }")
+                page.locator("#clips .developers summary").first.click()
+                page.wait_for_timeout(800)
+                page.screenshot(path=str(ROOT / "docs" / name), full_page=True)
+                page.close()
             browser.close()
         finally:
             server.stop()
-    print("wrote docs/studio.png")
+    print("wrote docs/studio.png and docs/studio_phone.png")
 
 
 if __name__ == "__main__":
