@@ -1,11 +1,14 @@
 """Shared fixtures and helpers: one real `say` run whose MP4, frames and trace several tests
 read; the test sentence; the CLI in a process of its own and its one-line errors; the PSNR
-of two pictures; the loudness match of two recordings; the mouth's opening over frames."""
+of two pictures; the loudness match of two recordings; the mouth's opening over frames; a
+Dask scheduler and workers started as processes."""
 
+import contextlib
 import json
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -77,3 +80,38 @@ def mouth_opening(frames, face=None):
     face = face or default_face()
     top, low = face.index["2.2"], face.index["2.3"]
     return np.array([face.deform(f.faps)[low, 1] - face.deform(f.faps)[top, 1] for f in frames])
+
+
+@contextlib.contextmanager
+def dask_cluster(folder: Path, workers: int):
+    """A Dask scheduler and `workers` workers, each its own process with its own scratch
+    folder under `folder`: (the scheduler's address, the processes, the scratch folders)."""
+    def start(*args, env=None):
+        return subprocess.Popen([sys.executable, "-m", *args], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL, env=env)
+    info = folder / "scheduler.json"
+    procs = [start("distributed.cli.dask_scheduler", "--scheduler-file", str(info),
+                   "--port", "0", "--host", "127.0.0.1", "--no-dashboard")]
+    try:
+        deadline = time.time() + 60
+        while not info.exists():
+            assert time.time() < deadline and procs[0].poll() is None, "no scheduler"
+            time.sleep(0.1)
+        address = json.loads(info.read_text())["address"]
+        scratch = []
+        for k in range(workers):
+            own = folder / f"worker{k}"
+            own.mkdir()
+            scratch.append(own)
+            env = {**os.environ, "TMPDIR": str(own), "HOME": str(own)}
+            procs.append(start("distributed.cli.dask_worker", address, "--nthreads", "1",
+                               "--no-nanny", "--no-dashboard", "--local-directory", str(own),
+                               env=env))
+        from distributed import Client
+        with Client(address, timeout=60) as c:
+            c.wait_for_workers(workers, timeout=60)
+        yield address, procs, scratch
+    finally:
+        for p in procs:
+            p.kill()
+            p.wait()

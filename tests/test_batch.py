@@ -16,6 +16,7 @@ import pytest
 
 pytest.importorskip("distributed")
 
+from conftest import dask_cluster  # noqa: E402
 from snhc_gl.app import batch  # noqa: E402
 from snhc_gl.app.cli import main  # noqa: E402
 from snhc_gl.app.jobs import read_jobs  # noqa: E402
@@ -137,38 +138,11 @@ def test_a_csv_with_a_header_row_is_read_as_jobs(tmp_path):
     assert jobs[1].request.voice.language == "fr-fr"  # espeak-ng's code for it
 
 
-def _start(*args, env=None):
-    return subprocess.Popen([sys.executable, "-m", *args], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, env=env)
-
-
 @pytest.fixture
 def cluster(tmp_path):
     """A scheduler and two workers, each its own process with its own scratch folder."""
-    info = tmp_path / "scheduler.json"
-    procs = [_start("distributed.cli.dask_scheduler", "--scheduler-file", str(info),
-                    "--port", "0", "--host", "127.0.0.1", "--no-dashboard")]
-    deadline = time.time() + 60
-    while not info.exists():
-        assert time.time() < deadline and procs[0].poll() is None, "no scheduler"
-        time.sleep(0.1)
-    address = json.loads(info.read_text())["address"]
-    scratch = []
-    for k in range(2):
-        own = tmp_path / f"worker{k}"
-        own.mkdir()
-        scratch.append(own)
-        env = {**os.environ, "TMPDIR": str(own), "HOME": str(own)}
-        procs.append(_start("distributed.cli.dask_worker", address, "--nthreads", "1",
-                            "--no-nanny", "--no-dashboard", "--local-directory", str(own),
-                            env=env))
-    from distributed import Client
-    with Client(address, timeout=60) as c:
-        c.wait_for_workers(2, timeout=60)
-    yield address, procs, scratch
-    for p in procs:
-        p.kill()
-        p.wait()
+    with dask_cluster(tmp_path, 2) as got:
+        yield got
 
 
 def test_a_scheduler_and_two_workers_render_without_the_clients_files(cluster, folder,

@@ -18,6 +18,7 @@ from pathlib import Path
 import imageio_ffmpeg
 import numpy as np
 import pytest
+from conftest import dask_cluster
 
 playwright = pytest.importorskip("playwright.sync_api")
 pytest.importorskip("starlette")
@@ -38,11 +39,15 @@ def free_port(host: str) -> int:
 
 
 class Server:
+    """`snhc-gl serve` in a process of its own, rendering on the Dask scheduler at
+    `scheduler` (None: a local cluster of its own, as a user's would be)."""
+
     def __init__(self, state: Path, host: str = "127.0.0.1", token: str | None = None,
-                 port: int | None = None):
+                 port: int | None = None, scheduler: str | None = None):
         self.host, self.port, self.state = host, port or free_port(host), state
         cmd = [sys.executable, "-m", "snhc_gl.app.cli", "serve", "--host", host, "--port",
-               str(self.port), "--state", str(state), "--workers", "1"]
+               str(self.port), "--state", str(state),
+               *(["--scheduler", scheduler] if scheduler else ["--workers", "1"])]
         self.proc = subprocess.Popen(cmd + (["--token", token] if token else []),
                                      stderr=subprocess.PIPE, text=True)
         self.banner, self.before = "", []  # what it printed before its banner
@@ -80,16 +85,16 @@ def browser():
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
-    held = socket.socket()  # Dask's usual port taken, as another cluster would take it
-    try:
-        held.bind(("", 8787))
-    except OSError:
-        pass  # taken already
-    try:
-        s = Server(tmp_path_factory.mktemp("studio"))
-    finally:
-        held.close()
+def engine(tmp_path_factory):
+    """The batch engine every studio of this file renders on: a scheduler and a worker,
+    started once (each its own process)."""
+    with dask_cluster(tmp_path_factory.mktemp("engine"), 1) as (address, _, _):
+        yield address
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory, engine):
+    s = Server(tmp_path_factory.mktemp("studio"), scheduler=engine)
     yield s
     s.stop()
 
@@ -133,7 +138,7 @@ def test_a_typed_sentence_renders_plays_and_equals_say(server, browser, tmp_path
     from snhc_gl.app.options import STUDIO
     listed = page.locator("#more [name]").evaluate_all("els => els.map(e => e.name)")
     laid_out = {"lang", "voice", "rate", "pitch", "head", "gaze", "place", "caption",
-                "burn_subtitles"}  # index.html's own fields
+                "burn_subtitles", "transparent"}  # index.html's own fields
     assert sorted(listed) == sorted(set(STUDIO) - laid_out)  # the rest, from the one table
     assert page.locator("#more #no_blinks").get_attribute("type") == "checkbox"
     got = render(page)
@@ -327,8 +332,8 @@ def test_a_bad_request_is_the_clis_one_line_in_the_page(server, browser):
         page.locator("#clips .clip .error").first.inner_text()
 
 
-def test_another_address_needs_the_token(tmp_path, browser):
-    s = Server(tmp_path / "state", host="127.0.0.2", token="s3cret-token")
+def test_another_address_needs_the_token(tmp_path, browser, engine):
+    s = Server(tmp_path / "state", host="127.0.0.2", token="s3cret-token", scheduler=engine)
     try:
         page = browser.new_context().new_page()
         assert page.goto(s.url).status == 401
@@ -342,34 +347,21 @@ def test_another_address_needs_the_token(tmp_path, browser):
         assert bearer.status == 200
     finally:
         s.stop()
-    made = Server(tmp_path / "state2", host="127.0.0.2")
+    held = socket.socket()  # Dask's usual port taken, as another cluster would take it
+    try:
+        held.bind(("", 8787))
+    except OSError:
+        pass  # taken already
+    try:  # with a local cluster of its own, as a user starts it
+        made = Server(tmp_path / "state2", host="127.0.0.2")
+    finally:
+        held.close()
     try:
         assert "?token=" in made.banner and "required" in made.banner
+        # its cluster's HTTP server on a free loopback port: no "Port 8787 is already in use"
+        assert "".join(made.before).strip() == "", made.before
     finally:
         made.stop()
-
-
-def test_a_server_killed_mid_render_reports_the_clip_failed(tmp_path, browser):
-    s = Server(tmp_path / "state")
-    page = browser.new_page()
-    page.goto(s.url)
-    ready(page)
-    page.fill("#text", " ".join(["This is a long sentence to be killed in the middle."] * 8))
-    page.click("#render")
-    page.wait_for_function("() => document.querySelector('#clips .clip progress')"
-                           " && document.querySelector('#clips .clip progress').value > 0",
-                           timeout=120_000)
-    s.stop(signal.SIGKILL)
-    again = Server(tmp_path / "state", port=s.port)  # the visit's cookie is the port's
-    try:
-        page.goto(again.url)
-        page.wait_for_selector("#clips .clip[data-state=failed]")
-        assert "stopped during this render" in page.inner_text("#clips")
-        clip = json.loads(next((tmp_path / "state" / "clips").glob("*/job.json")).read_text())
-        assert clip["files"] == [] and not any(
-            p.suffix == ".mp4" for p in (tmp_path / "state" / "clips").rglob("*"))
-    finally:
-        again.stop()
 
 
 def test_the_voice_menu_is_grouped_and_a_voice_can_be_heard(server, browser):
@@ -420,11 +412,6 @@ def test_the_page_fits_a_phone_and_shows_the_intensity(server, browser):
     wide.close()
 
 
-def test_the_studio_starts_in_silence(server):
-    # a cluster's HTTP server on a free loopback port: no "Port 8787 is already in use"
-    assert "".join(server.before).strip() == "", server.before
-
-
 JOB_ID = re.compile(r"\b[0-9a-f]{12}\b")
 
 
@@ -437,9 +424,10 @@ def plain_line(page, where: str) -> str:
     return said
 
 
-def test_bad_input_is_said_in_plain_words(server, browser, tmp_path):
+@pytest.mark.parametrize("width", [1280, 390])
+def test_bad_input_is_said_in_plain_words(server, browser, width, tmp_path):
     from snhc_gl.core.limits import MAX_STUDIO_TEXT
-    page = browser.new_page()
+    page = browser.new_page(viewport={"width": width, "height": 900})
     page.goto(server.url)
     ready(page)
     page.fill("#text", "")
@@ -455,17 +443,27 @@ def test_bad_input_is_said_in_plain_words(server, browser, tmp_path):
                            timeout=60_000)
     where = "#clip-error" if page.locator("#clip-error p").count() else "#clips .clip .error"
     assert "SSML" in plain_line(page, where)
+    pytest.importorskip("dlib")
+    page.set_input_files("#photo", str(soft_photo(tmp_path)))
+    page.click("#fit")
+    assert "no face was found" in plain_line(page, "#face-error").lower()
+
+
+def soft_photo(folder: Path) -> Path:
+    """The astronaut too soft for the landmark models to find a face in."""
+    from PIL import Image, ImageFilter
+    soft = folder / "soft.jpg"
+    Image.open(FIXTURES / "astronaut.jpg").filter(ImageFilter.GaussianBlur(14)).save(soft)
+    return soft
 
 
 def test_a_photo_with_no_face_found_is_placed_by_clicking_and_speaks(server, browser,
                                                                      tmp_path):
     pytest.importorskip("dlib")
-    from PIL import Image, ImageFilter
     from snhc_gl.app.studio_pictures import CLICKS
     from snhc_gl.face.fit import fit_photo
     sharp = fit_photo(FIXTURES / "astronaut.jpg").face  # where its points are
-    soft = tmp_path / "soft.jpg"  # too soft for the landmark models to find a face
-    Image.open(FIXTURES / "astronaut.jpg").filter(ImageFilter.GaussianBlur(14)).save(soft)
+    soft = soft_photo(tmp_path)
     page = browser.new_page(viewport={"width": 1280, "height": 1000})
     page.goto(server.url)
     ready(page)
@@ -476,13 +474,21 @@ def test_a_photo_with_no_face_found_is_placed_by_clicking_and_speaks(server, bro
     img = page.locator("#points-img")
     page.wait_for_function("() => document.querySelector('#points-img').naturalWidth > 0")
     natural = img.evaluate("i => [i.naturalWidth, i.naturalHeight]")
-    for k, (name, asked) in enumerate(CLICKS):
+    for k, (name, asked) in enumerate(CLICKS[:-1]):  # clicked
         assert asked in page.inner_text("#points-step") and f"{k + 1} of 6" in \
             page.inner_text("#points-step")
         box = img.bounding_box()  # (the page may scroll as it goes)
         x, y = sharp.point(name)
         page.mouse.click(box["x"] + x * box["width"] / natural[0],
                          box["y"] + y * box["height"] / natural[1])
+    assert "the bottom of the chin (6 of 6)" in page.inner_text("#points-step")
+    img.focus()  # the last by keyboard: the cross from the middle, 1% a key press
+    x, y = sharp.point(CLICKS[-1][0])
+    for key, n in (("ArrowRight", x / natural[0] - 0.5), ("ArrowDown", y / natural[1] - 0.5)):
+        for _ in range(abs(round(n * 100))):
+            page.keyboard.press(key if n > 0 else {"ArrowRight": "ArrowLeft",
+                                                   "ArrowDown": "ArrowUp"}[key])
+    page.keyboard.press("Enter")
     assert page.locator("#points-photo .dot").count() == 6
     page.click("#points-fit")
     page.wait_for_selector("#fit-result:not([hidden])", timeout=60_000)
@@ -564,3 +570,36 @@ def test_a_newsroom_clip_has_its_scene_shape_framing_and_caption(server, browser
     assert frame.shape == (562, 1000, 3)
     right = frame[:, 700:].reshape(-1, 3).astype(int)  # the head is framed on the left
     assert np.abs(right - [40, 90, 160]).max(axis=1).mean() < 40
+    page.set_input_files("#background", [])  # the person alone, for a video editor
+    page.check("#transparent")
+    got = render(page, "And now, the weather.")
+    assert got["state"] == "done", page.inner_text("#clips .clip .error")
+    link = got["item"].locator("a.download")
+    assert link.get_attribute("download") == "and-now-the-weather.webm"
+    webm = page.request.get(server.url + link.get_attribute("href").lstrip("/")).body()
+    assert webm[:4] == b"\x1a\x45\xdf\xa3"  # Matroska/WebM (EBML)
+    assert "transparent background" in link.get_attribute("title")
+
+
+# Last in the file: the render the killed server leaves behind keeps the one worker busy.
+def test_a_server_killed_mid_render_reports_the_clip_failed(tmp_path, browser, engine):
+    s = Server(tmp_path / "state", scheduler=engine)
+    page = browser.new_page()
+    page.goto(s.url)
+    ready(page)
+    page.fill("#text", " ".join(["This is a long sentence to be killed in the middle."] * 8))
+    page.click("#render")
+    page.wait_for_function("() => document.querySelector('#clips .clip progress')"
+                           " && document.querySelector('#clips .clip progress').value > 0",
+                           timeout=120_000)
+    s.stop(signal.SIGKILL)
+    again = Server(tmp_path / "state", port=s.port, scheduler=engine)  # the cookie's port
+    try:
+        page.goto(again.url)
+        page.wait_for_selector("#clips .clip[data-state=failed]")
+        assert "stopped during this render" in page.inner_text("#clips")
+        clip = json.loads(next((tmp_path / "state" / "clips").glob("*/job.json")).read_text())
+        assert clip["files"] == [] and not any(
+            p.suffix == ".mp4" for p in (tmp_path / "state" / "clips").rglob("*"))
+    finally:
+        again.stop()

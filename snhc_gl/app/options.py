@@ -173,7 +173,7 @@ OPTIONS = {o.name: o for o in (
            "goes in the scene and how much the photo is scaled", None, _place,
            offered=("studio",)),
     Option("transparent", "the head alone on a transparent background, for editors and OBS: "
-           "a .webm output with alpha, RGBA --frames", False, flag=True),
+           "a .webm output with alpha, RGBA --frames", False, flag=True, offered=("studio",)),
     Option("fap_fps", "the .fap file's frame rate (default: --fps)", None,
            _number("fap_fps")),
     Option("quality", "the video encoder's trade: draft (about 2x as fast, 3-5x the file), "

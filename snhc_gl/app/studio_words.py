@@ -35,6 +35,8 @@ def detail(message: str) -> str:
 #: What each of a clip's files is for, by its ending (the first that fits), said in one line
 #: under the page's "for developers".
 FILES_SAID = ((".mp4", "the video, with its sound"),
+              (".webm", "the video, with its sound, the person on a transparent background "
+                        "(VP9 with alpha), for video editors and OBS"),
               (".cues.json", "the mouth shapes and their times, for an animation tool (Rhubarb's "
                              "cue form)"),
               (".marks.jsonl", "each word's and sentence's time, as speech marks (Amazon Polly's "

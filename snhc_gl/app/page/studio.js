@@ -237,7 +237,7 @@ function show(clip) {
     item.dataset.shown = "1";
     bar.hidden = true;
     const video = item.querySelector("video");
-    const mp4 = Object.keys(clip.files).find((n) => n.endsWith(".mp4"));
+    const mp4 = Object.keys(clip.files).find((n) => /\.(mp4|webm)$/.test(n));  // the video
     const names = clip.names || {};
     video.src = clip.files[mp4];
     const vtt = Object.keys(clip.files).find((n) => n.endsWith(".vtt"));
@@ -249,7 +249,8 @@ function show(clip) {
     }
     video.hidden = false;
     Object.assign(item.querySelector(".download"),
-                  { href: clip.files[mp4], download: names[mp4] || mp4, hidden: false });
+                  { href: clip.files[mp4], download: names[mp4] || mp4, hidden: false,
+                    title: (clip.about || {})[mp4] || "" });
     const links = item.querySelector(".downloads");
     for (const [name, url] of Object.entries(clip.files)) {
       if (name === "job.json" || name === mp4) continue;
@@ -374,6 +375,31 @@ $("points-img").addEventListener("click", (event) => {
                    (event.clientY - box.top) * img.naturalHeight / box.height]);
   marks();
 });
+// The keyboard's way: a cross moved with the arrow keys, a point placed with Enter.
+const cross = { x: 0.5, y: 0.5 };  // as fractions of the photo
+function showCross() {
+  Object.assign($("points-cursor").style, { left: `${100 * cross.x}%`, top: `${100 * cross.y}%` });
+  $("points-cursor").hidden = false;
+}
+$("points-img").addEventListener("keydown", (event) => {
+  const step = event.shiftKey ? 0.05 : 0.01;
+  const moves = { ArrowLeft: [-step, 0], ArrowRight: [step, 0], ArrowUp: [0, -step],
+                  ArrowDown: [0, step] };
+  if (moves[event.key]) {
+    cross.x = Math.min(1, Math.max(0, cross.x + moves[event.key][0]));
+    cross.y = Math.min(1, Math.max(0, cross.y + moves[event.key][1]));
+    showCross();
+  } else if (event.key === "Enter" || event.key === " ") {
+    if (clicks.got.length >= clicks.wanted.length) return;
+    const img = $("points-img");
+    clicks.got.push([cross.x * img.naturalWidth, cross.y * img.naturalHeight]);
+    marks();
+  } else {
+    return;
+  }
+  event.preventDefault();
+});
+$("points-img").addEventListener("focus", showCross);
 $("points-img").addEventListener("load", marks);
 $("points-undo").addEventListener("click", () => { clicks.got.pop(); marks(); });
 $("points-fit").addEventListener("click", () => fit(Object.fromEntries(
