@@ -564,6 +564,7 @@ def test_a_newsroom_clip_has_its_scene_shape_framing_and_caption(server, browser
     trace = next(t for t in (page.request.get(server.url + h.lstrip("/")).json()
                              for h in links if h.endswith(".json")) if "frames" in t)
     assert trace["size"] == [1000, 562]  # the picture cut to 16:9 about its centre
+    assert got["item"].locator("video track").evaluate("t => t.default") is False  # not twice
     video = got["item"].locator("a.download").get_attribute("href")
     (tmp_path / "news.mp4").write_bytes(page.request.get(server.url + video.lstrip("/")).body())
     frame = frames_of(tmp_path / "news.mp4")[45]

@@ -274,7 +274,8 @@ def make_app(state: Path, client, gate: Gate):
         clip = Clip(job.id, visitor, row.get("text", ""), planned=planned,
                     face=str(form.get("character", "")).capitalize() or (
                         chosen["label"] if chosen else "The bundled face"),
-                    voice=row.get("voice", "the default voice"))
+                    voice=row.get("voice", "the default voice"),
+                    burned=bool(job.request.look.burn_subtitles))
         renders.start(clip, job)
         return JSONResponse({"clip": clip.id})
 

@@ -59,6 +59,7 @@ class Clip:
     planned: float = 0.0  # seconds of video, estimated when it was queued
     face: str = ""  # who speaks, as the page names them
     voice: str = ""
+    burned: bool = False  # its subtitles are in the picture (the player shows none over them)
 
 
 def planned_seconds(text: str, rate_wpm, recording_bytes: int = 0) -> float:

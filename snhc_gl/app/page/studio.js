@@ -244,7 +244,7 @@ function show(clip) {
     if (vtt) {
       const track = document.createElement("track");
       Object.assign(track, { kind: "subtitles", srclang: "en", label: "words",
-                             src: clip.files[vtt], default: true });
+                             src: clip.files[vtt], default: !clip.burned });  // not twice
       video.append(track);
     }
     video.hidden = false;
