@@ -169,8 +169,10 @@ function insert(before, after = "") {
     const shift = (i) => ssml(value.slice(0, i)).length - "</speak>".length;
     [start, end, value] = [shift(start), shift(end), wrapped];
   }
-  const inner = Math.min(Math.max(start, 7), value.length - 8);  // inside <speak>...</speak>
-  const last = Math.min(Math.max(end, inner), value.length - 8);
+  const open = value.indexOf(">") + 1;
+  const close = value.includes("</speak>") ? value.lastIndexOf("</speak>") : value.length;
+  const inner = Math.min(Math.max(start, open), close);  // inside <speak ...>...</speak>
+  const last = Math.min(Math.max(end, inner), close);
   box.value = value.slice(0, inner) + before + value.slice(inner, last) + after + value.slice(last);
   box.focus();
   box.selectionStart = box.selectionEnd = last + before.length + after.length;
