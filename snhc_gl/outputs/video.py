@@ -183,10 +183,10 @@ class VideoWriter:
         if self._proc.wait() != 0:
             raise self._failed(err)
 
-    def _drain(self) -> None:
+    def _drain(self, wait: float | None = None) -> None:
         if self._feeder.is_alive():
             self._full.put(None)
-            self._feeder.join()
+            self._feeder.join(wait)
 
     def _failed(self, err: bytes | None = None) -> SnhcError:
         """Why ffmpeg stopped (a full disk, say), from the last line it printed."""
@@ -200,4 +200,8 @@ class VideoWriter:
         if self._proc.poll() is None:
             self._proc.kill()
         self._proc.wait()
-        self._drain()  # the feeder's write fails at once on the dead pipe
+        # The feeder's write fails at once on the dead pipe; it is waited for a moment only:
+        # a stop signal's exception, raised wherever the main thread was, can strike inside
+        # a queue's put and leave the feeder never woken (seen once in 23 stopped runs), and
+        # the feeder (a daemon) must not hold the run's end for it.
+        self._drain(wait=1.0)
