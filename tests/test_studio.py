@@ -282,6 +282,14 @@ def test_a_bundled_character_is_chosen_in_the_page_and_equals_say(server, browse
                  str(tmp_path / "say.mp4")]) == 0
     a, b = frames_of(tmp_path / "studio.mp4"), frames_of(tmp_path / "say.mp4")
     assert len(a) == len(b) and all(np.array_equal(x, y) for x, y in zip(a, b))
+    clip = page.locator("#clips .clip").first
+    assert clip.locator(".who").inner_text() == "Otto (drawn) · the default voice"
+    page.check("#gallery input[value=bundled]")
+    page.fill("#text", "Something else.")
+    clip.locator(".again").click()  # its text and face back in the form
+    assert page.input_value("#text") == "Hi, I am Otto."
+    assert page.locator("#gallery input[value=otto]").is_checked()
+    assert page.input_value("#character") == "otto"
     page.locator("#character").evaluate("e => { e.value = 'nobody'; }")
     page.click("#render")
     page.wait_for_function("() => document.querySelector('#clip-error').textContent", timeout=20_000)

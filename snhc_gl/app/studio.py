@@ -270,11 +270,13 @@ def make_app(state: Path, client, gate: Gate):
             return error(str(exc))
         if job.error:
             return error(job.error)
-        chosen = face_of(visitor, str(form.get("face", "")))
+        character, photo = str(form.get("character", "")), str(form.get("face", ""))
+        chosen = face_of(visitor, photo)
         clip = Clip(job.id, visitor, row.get("text", ""), planned=planned,
-                    face=str(form.get("character", "")).capitalize() or (
-                        chosen["label"] if chosen else "The bundled face"),
-                    voice=row.get("voice", "the default voice"),
+                    face=pictures.character_label(character) if character else (
+                        chosen["label"] if chosen else pictures.BUNDLED_LABEL),
+                    who=character or (photo if chosen else pictures.BUNDLED),
+                    voice=row.get("voice", ""),
                     burned=bool(job.request.look.burn_subtitles))
         renders.start(clip, job)
         return JSONResponse({"clip": clip.id})

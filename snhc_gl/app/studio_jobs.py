@@ -58,7 +58,8 @@ class Clip:
     created: float = field(default_factory=time.time)
     planned: float = 0.0  # seconds of video, estimated when it was queued
     face: str = ""  # who speaks, as the page names them
-    voice: str = ""
+    who: str = ""  # ... and as its gallery does (the bundled face, a character, a photo's id)
+    voice: str = ""  # the voice's name ("": the default)
     burned: bool = False  # its subtitles are in the picture (the player shows none over them)
 
 

@@ -28,7 +28,7 @@ THUMB_HEIGHT = 96  # pixels
 #: letterboxed into a frame of this size).
 ASPECTS = {"16:9": (1280, 720), "9:16": (720, 1280), "1:1": (720, 720)}
 MAX_SCENE = 1920  # pixels along a background's longer side (a larger one is scaled down)
-BUNDLED = "bundled"  # the gallery's name for the bundled face
+BUNDLED, BUNDLED_LABEL = "bundled", "The bundled face"  # the gallery's id and name for it
 
 
 def clicked_points(raw: str) -> dict[str, list[float]]:
@@ -111,10 +111,14 @@ def framed(picture: bytes, aspect: str) -> bytes:
 
 def gallery() -> list[dict]:
     """The faces every visit may choose: the bundled face, then the bundled characters."""
-    return [{"id": BUNDLED, "label": "The bundled face", "kind": "bundled",
+    return [{"id": BUNDLED, "label": BUNDLED_LABEL, "kind": "bundled",
              "thumb": f"/api/thumbs/{BUNDLED}"}] + \
-        [{"id": name, "label": name.capitalize() + " (drawn)", "kind": "character",
+        [{"id": name, "label": character_label(name), "kind": "character",
           "thumb": f"/api/thumbs/{name}"} for name in characters()]
+
+
+def character_label(name: str) -> str:
+    return name.capitalize() + " (drawn)"
 
 
 @functools.cache

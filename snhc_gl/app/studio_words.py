@@ -57,8 +57,8 @@ def shown(clip) -> dict:
     """A clip as the page lists it: its words, state, face and voice, and its files (each
     with the name it is saved as and what it is for)."""
     return {"id": clip.id, "text": clip.text[:200], "state": clip.state, "done": clip.done,
-            "total": clip.total, "error": clip.error, "face": clip.face, "voice": clip.voice,
-            "burned": clip.burned,
+            "total": clip.total, "error": clip.error, "face": clip.face, "who": clip.who,
+            "voice": clip.voice, "burned": clip.burned,
             "files": {name: f"/files/{clip.id}/{name}" for name in clip.files},
             "names": {name: download_name(clip, name) for name in clip.files},
             "about": {name: said_of(name) for name in clip.files}}

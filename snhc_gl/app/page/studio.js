@@ -217,7 +217,7 @@ function show(clip) {
   }
   item.querySelector(".said").textContent = clip.text || "(a recording)";
   item.querySelector(".who").textContent =
-    [clip.face, clip.voice].filter(Boolean).join(" · ");
+    [clip.face, clip.voice || "the default voice"].filter(Boolean).join(" · ");
   const bar = item.querySelector("progress");
   bar.max = Math.max(clip.total, 1);
   bar.value = clip.state === "done" ? bar.max : clip.done;
@@ -228,8 +228,13 @@ function show(clip) {
   if (clip.state === "done" || clip.state === "failed") {
     const again = item.querySelector(".again");
     again.hidden = false;
-    again.onclick = () => {
+    again.onclick = () => {  // its text, face and voice back in the form
       $("text").value = clip.text;
+      const face = [...document.querySelectorAll("#gallery input")].find((i) => i.value === clip.who);
+      if (face) { face.checked = true; face.dispatchEvent(new Event("change")); }
+      if ([...$("voice").options].some((o) => o.value === (clip.voice || ""))) {
+        $("voice").value = clip.voice || "";
+      }
       count();
       $("text").focus();
       $("text").scrollIntoView({ block: "center" });
@@ -305,7 +310,8 @@ $("clip").addEventListener("submit", async (event) => {
     const made = await json(await fetch("/api/clips", { method: "POST", body: form }));
     follow(show({ id: made.clip, text: form.get("text"), state: "queued", done: 0,
                   total: 0, error: "", files: {}, face: $("chosen-label").textContent,
-                  voice: $("voice").selectedOptions[0]?.textContent || "" }));
+                  who: form.get("character") || form.get("face") || "bundled",
+                  voice: form.get("voice") || "" }));
   } catch (error) {
     say($("clip-error"), error);
   }
