@@ -19,7 +19,7 @@ def test_a_studio_clip_is_spoken_once_and_every_file_comes_from_that_render(monk
     speak = performances.speak
     monkeypatch.setattr(performances, "speak", lambda *a, **k: calls.append(a) or speak(*a, **k))
     row = studio_jobs.row_of({"text": SENTENCE, "expression": "joy", "intensity": "8",
-                       "no_blinks": "true", "rate": "160"}, lambda face_id: None)
+                              "no_blinks": "true", "rate": "160"}, lambda face_id: None)
     job = jobs.job_of(row, Path("the request"))
     assert job.request.gestures.blinks is False and job.request.voice.rate_wpm == 160
     got = batch.render_job(job.text, job.request, job.outputs, {})
@@ -37,6 +37,9 @@ def test_a_studio_clip_is_spoken_once_and_every_file_comes_from_that_render(monk
     marks = [json.loads(line) for line in files[f"{job.id}.marks.jsonl"].splitlines()]
     words = [m["value"] for m in marks if m["type"] == "word"]
     assert words == [w.strip(",?") for w in SENTENCE.split()]
+    cues = [line for line in files[f"{job.id}.vtt"].decode().splitlines()[1:]
+            if line and "-->" not in line]
+    assert " ".join(cues) == SENTENCE  # the subtitles, as the text writes it
     starts = {p["word"]: p["start"] for p in reversed(trace["phonemes"]) if p["word"]}
     assert [m["time"] for m in marks if m["type"] == "word"][0] == round(1000 * starts["Bob"])
     cues = files[f"{job.id}.vtt"].decode().split("\n\n")[1:]

@@ -11,7 +11,6 @@ import os
 import socket
 import threading
 import time
-from pathlib import Path
 
 import pytest
 
@@ -293,25 +292,6 @@ def test_a_voice_is_only_one_of_the_studios_never_a_path(server):
     answers = {me.post("/api/clips", {"text": "hi", "voice": v})[1]["error"]
                .replace(v, "V") for v in ("piper:/etc/passwd", "piper:/nonexistent/x.onnx")}
     assert len(answers) == 1 and "not one of this studio's voices" in answers.pop()
-
-
-# ---- 9: what the clip's files say ------------------------------------------------------------
-
-def test_a_studio_clip_is_synthesised_once_for_all_its_files(monkeypatch):
-    from snhc_gl.app import batch, jobs
-    from snhc_gl.speech import espeak
-    row = studio_jobs.row_of({"text": "One render for every file.", "expression": "joy"},
-                      lambda face_id: None)
-    job = jobs.job_of(row, Path("the request"))
-    said = []
-    real = espeak.synthesize
-    monkeypatch.setattr(espeak, "synthesize", lambda *a, **k: said.append(a) or real(*a, **k))
-    got = batch.render_job(job.text, job.request, job.outputs, {})
-    assert len(said) == 1  # the video, trace, marks, cues, subtitles and stream: one voice
-    assert {name.rpartition(".")[2] for name in got["files"]} == {
-        "mp4", "json", "jsonl", "vtt", "snhc"}
-    vtt = next(data for name, data in got["files"].items() if name.endswith(".vtt")).decode()
-    assert "One render for every file." in vtt
 
 
 # ---- a real page on another origin, and a rebinding host name ---------------------------------
