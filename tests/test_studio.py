@@ -173,22 +173,6 @@ def test_a_typed_sentence_renders_plays_and_equals_say(server, browser, tmp_path
               f"{got['first_progress']:.2f} s after the click")
 
 
-def test_a_page_reload_finds_the_visits_clips(server, browser):
-    context = browser.new_context()
-    page = context.new_page()
-    page.goto(server.url)
-    ready(page)
-    render(page, "One clip to find again.")
-    page.reload()
-    page.wait_for_selector("#clips .clip[data-state=done]")
-    assert "One clip to find again." in page.locator("#clips").inner_text()
-    other = browser.new_context().new_page()  # another visit sees none of them
-    other.goto(server.url)
-    ready(other)
-    assert other.locator("#clips .clip").count() == 0
-    context.close()
-
-
 def test_a_photo_is_fitted_and_renders_and_bad_uploads_are_one_line(server, browser, tmp_path):
     pytest.importorskip("dlib")
     page = browser.new_page()
@@ -252,7 +236,7 @@ def test_a_photo_is_fitted_and_renders_and_bad_uploads_are_one_line(server, brow
     assert trace["size"] != [512, 600]  # the astronaut's frame, not the bundled face's
 
 
-def test_two_visitors_render_at_once(server, browser):
+def test_two_visitors_render_at_once_and_a_reload_finds_its_own_clips(server, browser):
     pages = []
     for _ in range(2):
         page = browser.new_context().new_page()
@@ -265,6 +249,11 @@ def test_two_visitors_render_at_once(server, browser):
     for page in pages:
         page.wait_for_selector("#clips .clip[data-state=done]", timeout=180_000)
         assert page.locator("#clips .clip").count() == 1
+    for k, page in enumerate(pages):  # a cookie names the visit: each finds its own alone
+        page.reload()
+        page.wait_for_selector("#clips .clip[data-state=done]")
+        assert page.locator("#clips .clip").count() == 1
+        assert page.locator("#clips .said").inner_text() == f"Visitor number {k + 1} speaks."
 
 
 def test_a_bundled_character_is_chosen_in_the_page_and_equals_say(server, browser, tmp_path):
