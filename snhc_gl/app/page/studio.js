@@ -371,7 +371,7 @@ function marks() {
   }
   const n = clicks.got.length, all = clicks.wanted.length;
   $("points-step").textContent = n < all ?
-    `No face was found, so show where it is: click ${clicks.wanted[n][1]} (${n + 1} of ${all}).` :
+    `Or show where the face is: click ${clicks.wanted[n][1]} (${n + 1} of ${all}).` :
     "All six placed. Fit with these points, or undo one to move it.";
   $("points-fit").disabled = n < all;
 }
