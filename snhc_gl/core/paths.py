@@ -4,6 +4,7 @@ is the package `snhc_gl.assets`; in a plain source checkout it is beside `snhc_g
 from __future__ import annotations
 
 import functools
+import os
 from importlib import resources
 from pathlib import Path
 
@@ -23,6 +24,13 @@ def asset_path(name: str) -> Path:
         raise FileNotFoundError(f"snhc-gl asset {name!r} is missing from {path.parent}; "
                                 "reinstall the package")
     return path
+
+
+def cache_folder(kind: str) -> Path:
+    """Where snhc-gl keeps what it made once and may make again (fitted faces, mattes,
+    patched voices): $XDG_CACHE_HOME/snhc-gl/KIND (~/.cache by default)."""
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "snhc-gl" / kind
 
 
 def shader_source(name: str) -> str:

@@ -20,13 +20,14 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import os
+import io
 from pathlib import Path
 
 import numpy as np
 from PIL import Image
 
-from ..core.paths import asset_path
+from ..core.files import write_bytes
+from ..core.paths import asset_path, cache_folder
 from .pictures import load_photo
 from .scene import ring_of
 
@@ -47,9 +48,8 @@ def beside(photo: Path) -> Path:
 
 
 def cache_path(photo: Path) -> Path:
-    from .sources import cache_dir
     digest = hashlib.sha256(Path(photo).read_bytes()).hexdigest()[:20]
-    return cache_dir().parent / "mattes" / f"{digest}-v{VERSION}.png"
+    return cache_folder("mattes") / f"{digest}-v{VERSION}.png"
 
 
 @functools.cache
@@ -71,14 +71,11 @@ def matte_of(face) -> np.ndarray | None:
     if not available():
         return None
     alpha = person(np.asarray(load_photo(face.photo)), face)
+    png = io.BytesIO()
+    Image.fromarray(np.rint(alpha * 255).astype(np.uint8), "L").save(png, "PNG")
     try:
         cached.parent.mkdir(parents=True, exist_ok=True)
-        part = cached.with_name(f"{cached.name}.{os.getpid()}.part")
-        try:
-            Image.fromarray(np.rint(alpha * 255).astype(np.uint8), "L").save(part, "PNG")
-            os.replace(part, cached)
-        finally:
-            part.unlink(missing_ok=True)
+        write_bytes(cached, png.getvalue())
     except OSError:
         pass  # no cache is no error
     return alpha

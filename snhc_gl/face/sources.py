@@ -6,21 +6,15 @@ and the fitting code's version (in $XDG_CACHE_HOME/snhc-gl/faces)."""
 from __future__ import annotations
 
 import logging
-import os
 from pathlib import Path
-
 
 from ..core.errors import SnhcError
 from ..core.limits import json_of
+from ..core.paths import cache_folder
 from .character import is_character, load_character
 from .model import Face, default_face
 
 log = logging.getLogger("snhc_gl")
-
-
-def cache_dir() -> Path:
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "snhc-gl" / "faces"
 
 
 def fit_face(photo: Path, points: Path | None = None, face_index: int = 0,
@@ -69,7 +63,7 @@ def load_face(path: Path | None, face_index: int = 0) -> Face:
     import hashlib
     digest = hashlib.sha256(path.read_bytes()).hexdigest()[:20]
     from .fit import FIT_VERSION  # a fit by older fitting code is not reused
-    cached = cache_dir() / f"{digest}-{face_index}-v{FIT_VERSION}.face.json"
+    cached = cache_folder("faces") / f"{digest}-{face_index}-v{FIT_VERSION}.face.json"
     if cached.is_file():
         try:  # the entry is keyed by these bytes: it draws this photo, not the one first fitted
             return Face.load(cached, photo=path)

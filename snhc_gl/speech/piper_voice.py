@@ -21,7 +21,6 @@ import functools
 import hashlib
 import importlib.util
 import logging
-import os
 import unicodedata
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -30,7 +29,9 @@ import numpy as np
 
 from ..core import ipa
 from ..core.errors import SnhcError
+from ..core.files import write_bytes
 from ..core.limits import SAMPLE_RATES, json_of, number
+from ..core.paths import cache_folder
 from ..core.performance import Timed, on_grid
 from ..core.phonetics import SILENCE, TABLE1_IPA, ipa_symbol, is_vowel
 from ..core.tokens import Pause, Sound, Token, Word, with_sounds
@@ -83,21 +84,16 @@ def load(path: Path) -> Loaded:
     return Loaded(voice, languages.find(code).code, rate)
 
 
-def cache_folder() -> Path:
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "snhc-gl" / "piper"
-
-
 def _with_alignments(path: Path) -> Path:
     """The voice file with its per-phoneme sample counts as an output (piper's
-    add_alignment_output), patched once and kept in cache_folder() under a name of its
+    add_alignment_output), patched once and kept in cache_folder("piper") under a name of its
     contents' hash (patching takes about 1.4 s a load, hashing 0.1 s; loading the patched
     file 0.7 s); `path` itself where it cannot be (Piper then patches it in memory)."""
     digest = hashlib.sha256()
     with open(path, "rb") as f:
         for block in iter(lambda: f.read(1 << 20), b""):
             digest.update(block)
-    cached = cache_folder() / f"{path.stem}-{digest.hexdigest()[:16]}.onnx"
+    cached = cache_folder("piper") / f"{path.stem}-{digest.hexdigest()[:16]}.onnx"
     if cached.is_file():
         return cached
     try:
@@ -106,12 +102,7 @@ def _with_alignments(path: Path) -> Path:
         model = onnx.load(str(path))
         add_alignment_output(model)
         cached.parent.mkdir(parents=True, exist_ok=True)
-        part = cached.with_name(f"{cached.name}.{os.getpid()}.part")
-        try:
-            part.write_bytes(model.SerializeToString())
-            os.replace(part, cached)
-        finally:
-            part.unlink(missing_ok=True)
+        write_bytes(cached, model.SerializeToString())
         return cached
     except Exception:  # no onnx, no such output, not a model, a cache not writable
         return path
