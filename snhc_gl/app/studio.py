@@ -182,9 +182,7 @@ def make_app(state: Path, client, gate: Gate):
         return JSONResponse({"face": photo.stem, "quality": fitted["quality"],
                              "sentence": pictures.sentence(fitted, points is not None),
                              "warnings": [plain(w) for w in fitted["warnings"]],
-                             "label": faces[photo.stem]["label"],
-                             "mesh": f"/uploads/{photo.stem}.mesh.png",
-                             "thumb": f"/uploads/{photo.stem}.thumb.jpg"})
+                             "mesh": f"/uploads/{photo.stem}.mesh.png"})  # (gallery: the rest)
 
     def face_of(visitor: str, face_id: str) -> dict | None:
         """The visit's face of that id (None: no such face, or another visit's)."""

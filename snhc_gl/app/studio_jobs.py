@@ -29,9 +29,8 @@ from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 from ..core.errors import SnhcError
-from ..engine import (CHARACTER_PREFIX, characters, draw_fit, fit_face, limits, voice_listing,
-                      write_bytes)
-from . import batch, jobs
+from ..engine import CHARACTER_PREFIX, characters, draw_fit, fit_face, limits, write_bytes
+from . import batch, jobs, studio_voices
 from .options import STUDIO
 from .studio_gate import Refused
 
@@ -93,7 +92,7 @@ def row_of(form, face_of) -> dict:
                         f"{limits.MAX_STUDIO_TEXT:,} in one clip: split it into shorter clips")
     if text:
         row["text"] = text
-    if row.get("voice") and row["voice"] not in [v.name or "espeak" for v in voice_listing()]:
+    if row.get("voice") and row["voice"] not in studio_voices.names():
         raise SnhcError(f"the voice {row['voice'][:40]!r} is not one of this studio's voices")
     if form.get("face"):
         face = face_of(str(form["face"]))

@@ -35,6 +35,12 @@ def menu() -> list[dict]:
     return entries
 
 
+def names() -> set[str]:
+    """The voices the studio offers (its menu's names): a request naming another is
+    refused."""
+    return {e["name"] for e in menu()}
+
+
 def _language_name(codes: str) -> str:
     try:
         return find_language(codes.split()[0]).name
@@ -50,11 +56,11 @@ class Samples:
         self._making = asyncio.Lock()
 
     async def wav(self, name: str) -> bytes:
-        if name not in {e["name"] for e in menu()}:
+        if name not in names():
             raise SnhcError("that voice is not one of this studio's voices")
         async with self._making:
             if name not in self._kept:
-                data, _ = await asyncio.to_thread(voice_sample, name or "espeak")
+                data, _ = await asyncio.to_thread(voice_sample, name)  # "": the default
                 self._kept[name] = data
                 while len(self._kept) > KEPT:
                     self._kept.popitem(last=False)

@@ -70,7 +70,7 @@ $("hear").addEventListener("click", async () => {
   $("voice-error").textContent = "";
   try {
     const answer = await fetch("/api/voices/sample?name=" + encodeURIComponent($("voice").value));
-    if (!answer.ok) throw new Error((await answer.json()).error || "no sample");
+    if (!answer.ok) await json(answer);  // throws the server's message
     player.src = URL.createObjectURL(await answer.blob());
     player.hidden = false;
     await player.play().catch(() => {});  // (a browser may refuse to play unasked)
@@ -135,7 +135,6 @@ async function gallery(chosen) {
     label.className = "face-choice";
     const input = Object.assign(document.createElement("input"),
       { type: "radio", name: "who", value: f.id });
-    input.dataset.kind = f.kind;
     const img = Object.assign(document.createElement("img"), { src: f.thumb, alt: "" });
     const name = document.createElement("span");
     name.textContent = f.label;
@@ -376,12 +375,17 @@ function marks() {
   $("points-fit").disabled = n < all;
 }
 
-$("points-img").addEventListener("click", (event) => {
-  if (clicks.got.length >= clicks.wanted.length) return;
-  const img = $("points-img"), box = img.getBoundingClientRect();
-  clicks.got.push([(event.clientX - box.left) * img.naturalWidth / box.width,
-                   (event.clientY - box.top) * img.naturalHeight / box.height]);
+function addPoint(x, y) {  // photo pixels; none past the places asked for (false)
+  if (clicks.got.length >= clicks.wanted.length) return false;
+  clicks.got.push([x, y]);
   marks();
+  return true;
+}
+
+$("points-img").addEventListener("click", (event) => {
+  const img = $("points-img"), box = img.getBoundingClientRect();
+  addPoint((event.clientX - box.left) * img.naturalWidth / box.width,
+           (event.clientY - box.top) * img.naturalHeight / box.height);
 });
 // The keyboard's way: a cross moved with the arrow keys, a point placed with Enter.
 const cross = { x: 0.5, y: 0.5 };  // as fractions of the photo
@@ -398,10 +402,8 @@ $("points-img").addEventListener("keydown", (event) => {
     cross.y = Math.min(1, Math.max(0, cross.y + moves[event.key][1]));
     showCross();
   } else if (event.key === "Enter" || event.key === " ") {
-    if (clicks.got.length >= clicks.wanted.length) return;
     const img = $("points-img");
-    clicks.got.push([cross.x * img.naturalWidth, cross.y * img.naturalHeight]);
-    marks();
+    if (!addPoint(cross.x * img.naturalWidth, cross.y * img.naturalHeight)) return;
   } else {
     return;
   }
