@@ -38,13 +38,21 @@ _QUAD_INDEX = np.array([0, 1, 2, 0, 2, 3], np.int32)
 FEATHER, FEATHER_ALPHA = 0.5, 0.5
 
 
+@functools.cache
+def _egl() -> ctypes.CDLL | None:
+    """libEGL, through which the headless context was made (None where it is not)."""
+    try:
+        return ctypes.CDLL("libEGL.so.1")
+    except OSError:
+        return None
+
+
 def release_current_egl() -> None:
     """Leave no EGL context current on this thread. With libglvnd a thread has one current
     GL context across EGL and GLX, so a window's GLX context (the preview) cannot become
     current while a headless EGL one still is."""
-    try:
-        egl = ctypes.CDLL("libEGL.so.1")
-    except OSError:
+    egl = _egl()
+    if egl is None:
         return
     egl.eglGetCurrentDisplay.restype = ctypes.c_void_p
     dpy = egl.eglGetCurrentDisplay()
@@ -56,12 +64,12 @@ def release_current_egl() -> None:
 @functools.cache
 def _gl_flush() -> Callable[[], None]:
     """glFlush (which moderngl does not offer) through EGL; a no-op where EGL lacks it."""
+    egl, address = _egl(), None
     try:
-        egl = ctypes.CDLL("libEGL.so.1")
         egl.eglGetProcAddress.restype = ctypes.c_void_p
         address = egl.eglGetProcAddress(b"glFlush")
-    except (OSError, AttributeError):
-        address = None
+    except AttributeError:  # no libEGL, or one without it
+        pass
     return ctypes.CFUNCTYPE(None)(address) if address else lambda: None
 
 
