@@ -103,9 +103,9 @@ def container_of(path: Path, alpha: bool = False, quality: str = "normal") -> Co
     chosen = _container(path, alpha)
     if quality == "normal" or "libx264" not in chosen.video:
         return chosen
-    video = list(chosen.video)
-    at = video.index("-preset")
-    video[at:at + 4] = QUALITY[quality]
+    video, normal = list(chosen.video), list(QUALITY["normal"])
+    at = video.index(normal[0])  # the H.264 formats carry normal's settings: swapped whole
+    video[at:at + len(normal)] = QUALITY[quality]
     return Container(chosen.muxer, tuple(video), chosen.audio)
 
 
