@@ -121,6 +121,13 @@ def render(page, text: str = SENTENCE, timeout: float = 120_000) -> dict:
             "state": item.get_attribute("data-state")}
 
 
+def trace_of(page, server, item) -> dict:
+    """A listed clip's trace: the one of its .json files with frames in it."""
+    links = [a.get_attribute("href") for a in item.locator(".downloads a").all()]
+    return next(t for t in (page.request.get(server.url + h.lstrip("/")).json()
+                            for h in links if h.endswith(".json")) if "frames" in t)
+
+
 def frames_of(path: Path) -> list[np.ndarray]:
     reader = imageio_ffmpeg.read_frames(str(path))
     meta = next(reader)
@@ -231,8 +238,7 @@ def test_a_photo_is_fitted_and_renders_and_bad_uploads_are_one_line(server, brow
                            "i => i.naturalWidth > 100)", timeout=90_000)
     got = render(page, "Hello from space.")
     assert got["state"] == "done"
-    trace_url = got["item"].locator(".downloads a", has_text=".json").first.get_attribute("href")
-    trace = page.request.get(server.url + trace_url.lstrip("/")).json()
+    trace = trace_of(page, server, got["item"])
     assert trace["size"] != [512, 600]  # the astronaut's frame, not the bundled face's
 
 
@@ -297,10 +303,8 @@ def test_an_expressions_file_joins_the_list_and_draws_its_expressions(server, br
     page.select_option("#expression", "smug")
     assert render(page, "Well, hello there.")["state"] == "done"
     item = page.locator("#clips .clip").first
+    frames = trace_of(page, server, item)["frames"]
     links = [a.get_attribute("href") for a in item.locator(".downloads a").all()]
-    traces = [page.request.get(server.url + href.lstrip("/")).json() for href in links
-              if href.endswith(".json")]
-    frames = next(t for t in traces if "frames" in t)["frames"]
     assert {f["expression_select"] for f in frames} == {10}  # smug, the library's 10th
     talk = next(href for href in links if href.endswith(".snhc"))  # the stream has it too
     from snhc_gl.stream import session
@@ -492,8 +496,7 @@ def test_a_photo_with_no_face_found_is_placed_by_clicking_and_speaks(server, bro
     assert page.inner_text("#fit-quality").startswith("Face placed from your points.")
     got = render(page, "A face found by hand.")
     assert got["state"] == "done"
-    trace_url = got["item"].locator(".downloads a", has_text=".json").first.get_attribute("href")
-    trace = page.request.get(server.url + trace_url.lstrip("/")).json()
+    trace = trace_of(page, server, got["item"])
     assert trace["size"] != [512, 600]  # the photo's frame, not the bundled face's
 
 
@@ -557,9 +560,7 @@ def test_a_newsroom_clip_has_its_scene_shape_framing_and_caption(server, browser
     page.check("#burn_subtitles")
     got = render(page, "Good evening, here is the news.")
     assert got["state"] == "done", page.inner_text("#clips .clip .error")
-    links = [a.get_attribute("href") for a in got["item"].locator(".downloads a").all()]
-    trace = next(t for t in (page.request.get(server.url + h.lstrip("/")).json()
-                             for h in links if h.endswith(".json")) if "frames" in t)
+    trace = trace_of(page, server, got["item"])
     assert trace["size"] == [1000, 562]  # the picture cut to 16:9 about its centre
     assert got["item"].locator("video track").evaluate("t => t.default") is False  # not twice
     video = got["item"].locator("a.download").get_attribute("href")
