@@ -135,6 +135,31 @@ def frames_of(path: Path) -> list[np.ndarray]:
     return [np.frombuffer(f, np.uint8).reshape(h, w, 3) for f in reader]
 
 
+def assert_same_clip(page, server, item, tmp_path, text: str, *say_args) -> None:
+    """The studio's clip `item` is what `snhc-gl say TEXT SAY_ARGS` makes: the same frames
+    drawn (the traces equal, pose by pose) and the same pictures: equal, or (once in CI, in
+    about ten runs, the decoded pictures differed by 1-2 levels in every frame, from
+    x264's rate control) each frame within 45 dB of the other; the message says which."""
+    with page.expect_download() as download:
+        item.locator("a.download").click()
+    download.value.save_as(tmp_path / "studio.mp4")
+    from snhc_gl.app.cli import main
+    assert main(["say", text, *say_args, "-o", str(tmp_path / "say.mp4"),
+                 "--trace", str(tmp_path / "say.json")]) == 0
+    drawn = json.loads((tmp_path / "say.json").read_text())["frames"]
+    assert trace_of(page, server, item)["frames"] == drawn
+    a, b = frames_of(tmp_path / "studio.mp4"), frames_of(tmp_path / "say.mp4")
+    assert len(a) == len(b) == len(drawn)
+    worst = min((psnr(x, y) for x, y in zip(a, b)), default=np.inf)
+    differ = sum(not np.array_equal(x, y) for x, y in zip(a, b))
+    assert worst >= 45, f"{differ} of {len(a)} frames differ, the worst at {worst:.1f} dB"
+
+
+def psnr(a: np.ndarray, b: np.ndarray) -> float:
+    mse = np.mean((a.astype(np.float64) - b) ** 2)
+    return np.inf if mse == 0 else 10 * np.log10(255 ** 2 / mse)
+
+
 def test_a_typed_sentence_renders_plays_and_equals_say(server, browser, tmp_path, capsys):
     page = browser.new_page()
     t = time.perf_counter()
@@ -166,12 +191,7 @@ def test_a_typed_sentence_renders_plays_and_equals_say(server, browser, tmp_path
     with page.expect_download() as download:
         item.locator("a.download").click()
     assert download.value.suggested_filename == "good-morning-and-welcome-to-the.mp4"
-    studio_mp4 = tmp_path / "studio.mp4"
-    download.value.save_as(studio_mp4)
-    from snhc_gl.app.cli import main
-    assert main(["say", SENTENCE, "-o", str(tmp_path / "say.mp4")]) == 0
-    a, b = frames_of(studio_mp4), frames_of(tmp_path / "say.mp4")
-    assert len(a) == len(b) and all(np.array_equal(x, y) for x, y in zip(a, b))
+    assert_same_clip(page, server, item, tmp_path, SENTENCE)
     vtt = page.request.get(server.url + item.locator(".downloads a", has_text="vtt")
                            .get_attribute("href").lstrip("/")).text()
     assert vtt.startswith("WEBVTT") and "Good morning, and welcome to the studio." in vtt
@@ -269,14 +289,8 @@ def test_a_bundled_character_is_chosen_in_the_page_and_equals_say(server, browse
     page.check("#gallery input[value=otto]")
     assert page.locator("#chosen-label").inner_text() == "Otto (drawn)"
     assert render(page, "Hi, I am Otto.")["state"] == "done"
-    with page.expect_download() as download:
-        page.locator("#clips .clip").first.locator("a.download").click()
-    download.value.save_as(tmp_path / "studio.mp4")
-    from snhc_gl.app.cli import main
-    assert main(["say", "Hi, I am Otto.", "--face", "character:otto", "-o",
-                 str(tmp_path / "say.mp4")]) == 0
-    a, b = frames_of(tmp_path / "studio.mp4"), frames_of(tmp_path / "say.mp4")
-    assert len(a) == len(b) and all(np.array_equal(x, y) for x, y in zip(a, b))
+    assert_same_clip(page, server, page.locator("#clips .clip").first, tmp_path,
+                     "Hi, I am Otto.", "--face", "character:otto")
     clip = page.locator("#clips .clip").first
     assert clip.locator(".who").inner_text() == "Otto (drawn) · the default voice"
     page.check("#gallery input[value=bundled]")

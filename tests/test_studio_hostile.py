@@ -282,7 +282,7 @@ def test_a_damaged_clip_record_is_skipped_and_the_studio_starts(tmp_path, caplog
 def test_a_face_number_that_is_no_number_is_one_line(server, index, message):
     me, before = Http(server).visit(), stored(server)
     photo = {"photo": ("a.jpg", (FIXTURES / "astronaut.jpg").read_bytes())}
-    status, body = me.post("/api/faces", {"index": index}, photo)
+    status, body = me.post("/api/faces", {"index": index}, photo, timeout=180)
     assert status == 400 and message in body["error"] and len(body["error"]) < 200
     assert stored(server) == before
 
@@ -363,6 +363,7 @@ def test_what_went_wrong_is_said_in_the_users_words(server):
         "there is nothing to say: type a sentence, or give a recording"
     blank = io.BytesIO()
     Image.new("RGB", (320, 240), (90, 120, 160)).save(blank, "PNG")
-    status, body = me.post("/api/faces", {}, {"photo": ("sky.png", blank.getvalue())})
+    status, body = me.post("/api/faces", {}, {"photo": ("sky.png", blank.getvalue())},
+                           timeout=180)  # a fit, on a busy machine, with the engine's start
     assert status == 400 and body["error"].startswith("no face was found in that photo")
     assert "feature points" not in body["error"] and "/" not in body["error"]
