@@ -76,3 +76,21 @@ def test_the_cavity_is_darkest_at_the_back_and_lit_toward_the_lips():
     back, lit = grey[inner & dark].mean(), grey[rim & dark].mean()
     assert (inner & dark).sum() > 50 and (rim & dark).sum() > 50
     assert back < 25 and lit > back + 12, (back, lit)
+
+
+@pytest.mark.parametrize("shape", [(256, 256, 4), (64, 256, 4), (256, 32, 4)])
+def test_the_mouths_mipmaps_made_here_are_the_ones_gl_makes(shape):
+    from snhc_gl.render.gl import create_context, mip_levels
+    picture = np.random.default_rng(sum(shape)).integers(0, 256, shape, np.uint8)
+    ctx = create_context()
+    try:
+        tex = ctx.texture(shape[1::-1], 4, picture.tobytes())
+        tex.build_mipmaps()
+        levels = mip_levels(picture)
+        assert len(levels) == 9 and levels[-1].shape == (1, 1, 4)
+        for i, level in enumerate(levels):
+            gl = np.frombuffer(tex.read(level=i), np.uint8).reshape(level.shape)
+            assert np.array_equal(gl, level), f"level {i}"
+    finally:
+        ctx.release()
+    assert mip_levels(np.zeros((6, 8, 4), np.uint8)) is None  # a side of 3: GL's own

@@ -62,20 +62,42 @@ def release_current_egl() -> None:
 
 
 @functools.cache
-def _gl_flush() -> Callable[[], None]:
-    """glFlush (which moderngl does not offer) through EGL; a no-op where EGL lacks it."""
+def _gl(name: str, *argtypes) -> Callable | None:
+    """A GL function moderngl does not offer, through EGL (None where EGL lacks it)."""
     egl, address = _egl(), None
     try:
         egl.eglGetProcAddress.restype = ctypes.c_void_p
-        address = egl.eglGetProcAddress(b"glFlush")
+        address = egl.eglGetProcAddress(name.encode())
     except AttributeError:  # no libEGL, or one without it
         pass
-    return ctypes.CFUNCTYPE(None)(address) if address else lambda: None
+    return ctypes.CFUNCTYPE(None, *argtypes)(address) if address else None
 
 
 def _flush() -> None:
-    """Hand the draws so far to the rasteriser now, not at the next read."""
-    _gl_flush()()
+    """Hand the draws so far to the rasteriser now, not at the next read (glFlush)."""
+    if flush := _gl("glFlush"):
+        flush()
+
+
+# glTexImage2D(target, level, internal format, width, height, border, format, type, pixels)
+_TEX_IMAGE = ("glTexImage2D", ctypes.c_uint, *[ctypes.c_int] * 5, ctypes.c_uint, ctypes.c_uint,
+              ctypes.c_void_p)
+GL_TEXTURE_2D, GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE = 0x0DE1, 0x8058, 0x1908, 0x1401
+
+
+def mip_levels(rgba: np.ndarray) -> list[np.ndarray] | None:
+    """A picture's mipmap chain down to 1x1 as llvmpipe makes it (each texel the rounded
+    mean of its pair across, then of the two pairs down), or None where a level does not
+    halve exactly (a side not a power of two)."""
+    levels = [np.ascontiguousarray(rgba, np.uint8)]
+    while max(levels[-1].shape[:2]) > 1:
+        q = levels[-1].astype(np.uint16)
+        if any(n % 2 and n > 1 for n in q.shape[:2]):
+            return None
+        q = q if q.shape[1] == 1 else (q[:, 0::2] + q[:, 1::2] + 1) // 2
+        q = q if q.shape[0] == 1 else (q[0::2] + q[1::2] + 1) // 2
+        levels.append(q.astype(np.uint8))
+    return levels
 
 
 def create_context() -> moderngl.Context:
@@ -142,9 +164,7 @@ class GlRenderer:
                                     dynamic=True)
         self._eyes_vao = ctx.vertex_array(
             self._prog, [(self._eyes_vbo, "2f 2f 1f", "in_pos", "in_uv", "in_alpha")])
-        self._mouth = self._texture(interior_texture(face))
-        self._mouth.build_mipmaps()  # the teeth are drawn a few pixels tall
-        self._mouth.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+        self._mouth = self._mipmapped(interior_texture(face))  # teeth a few pixels tall
 
         pw, ph = face.size
         if self._scene:  # the background is the scene, in output pixels
@@ -207,9 +227,7 @@ class GlRenderer:
         self._feather_vao = ctx.vertex_array(self._prog, attributes,
                                              index_buffer=ctx.buffer(strip.tobytes()))
         if face.mouths is not None:  # a drawn character's mouths: one quad from their atlas
-            self._sprites = self._texture(face.mouths.atlas)
-            self._sprites.build_mipmaps()
-            self._sprites.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+            self._sprites = self._mipmapped(face.mouths.atlas)
             self._sprite_vbo = ctx.buffer(reserve=2 * COLUMNS * 5 * 4, dynamic=True)
             self._sprite_vao = ctx.vertex_array(
                 self._prog, [(self._sprite_vbo, "2f 2f 1f", "in_pos", "in_uv", "in_alpha")],
@@ -239,6 +257,22 @@ class GlRenderer:
         tex.repeat_x = tex.repeat_y = False
         return tex
 
+    def _mipmapped(self, rgba: np.ndarray) -> moderngl.Texture:
+        """An RGBA texture with its mipmaps, made here (mip_levels, each level given by
+        glTexImage2D) where every level halves exactly: the same texels as llvmpipe's
+        glGenerateMipmap, without the 80 ms its shaders take to compile in each process;
+        else made by GL."""
+        tex, levels, image = self._texture(rgba), mip_levels(rgba), _gl(*_TEX_IMAGE)
+        if levels is None or rgba.shape[2] != 4 or image is None:
+            tex.build_mipmaps()
+        else:
+            tex.use(0)  # (made while the renderer's context is current, as all of it is)
+            for i, level in enumerate(levels[1:], 1):
+                image(GL_TEXTURE_2D, i, GL_RGBA8, level.shape[1], level.shape[0], 0, GL_RGBA,
+                      GL_UNSIGNED_BYTE, level.ctypes.data)
+        tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
+        return tex
+
     def render_frame(self, geometry: FrameGeometry) -> np.ndarray:
         self.submit(geometry)
         return self.collect()
@@ -263,11 +297,9 @@ class GlRenderer:
         self._target.use()
         if not self._background_drawn or self._scene:
             # Outside the scene layer's still outer ring nothing ever moves, and inside it
-            # the face's and the scene's triangles and the mouth layer cover every pixel
-            # each frame: the
-            # background is drawn once and kept in the framebuffer (the person's layer: the
-            # photo cut out). (A head matted by its ring blends into the scene, so there the
-            # scene is drawn again every frame.)
+            # the face's, the scene's and the mouth's triangles cover every pixel each frame:
+            # the background is drawn once and kept (in the person's layer: the photo cut
+            # out). A head matted by its ring blends into the scene: that is drawn each time.
             self._target.clear(0.0, 0.0, 0.0, 0.0)
             self._prog["u_place"].value = self._bg_place
             self._background.use(0)
