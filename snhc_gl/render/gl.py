@@ -29,6 +29,7 @@ from ..face.matte import cutout, lit_like
 from .eyes import eye_layer, hidden, iris_atlas
 from .mouth import ROW_TRIANGLES, interior_texture
 from .sprites import COLUMNS, TRIANGLES
+from .texels import halves, mip_levels
 
 _QUAD_INDEX = np.array([0, 1, 2, 0, 2, 3], np.int32)
 # The mouth opening's edge, anti-aliased: a pixel centred on the edge is half lip, one half a
@@ -83,21 +84,6 @@ def _flush() -> None:
 _TEX_IMAGE = ("glTexImage2D", ctypes.c_uint, *[ctypes.c_int] * 5, ctypes.c_uint, ctypes.c_uint,
               ctypes.c_void_p)
 GL_TEXTURE_2D, GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE = 0x0DE1, 0x8058, 0x1908, 0x1401
-
-
-def mip_levels(rgba: np.ndarray) -> list[np.ndarray] | None:
-    """A picture's mipmap chain down to 1x1 as llvmpipe makes it (each texel the rounded
-    mean of its pair across, then of the two pairs down), or None where a level does not
-    halve exactly (a side not a power of two)."""
-    levels = [np.ascontiguousarray(rgba, np.uint8)]
-    while max(levels[-1].shape[:2]) > 1:
-        q = levels[-1].astype(np.uint16)
-        if any(n % 2 and n > 1 for n in q.shape[:2]):
-            return None
-        q = q if q.shape[1] == 1 else (q[:, 0::2] + q[:, 1::2] + 1) // 2
-        q = q if q.shape[0] == 1 else (q[0::2] + q[1::2] + 1) // 2
-        levels.append(q.astype(np.uint8))
-    return levels
 
 
 def create_context() -> moderngl.Context:
@@ -258,16 +244,16 @@ class GlRenderer:
         return tex
 
     def _mipmapped(self, rgba: np.ndarray) -> moderngl.Texture:
-        """An RGBA texture with its mipmaps, made here (mip_levels, each level given by
-        glTexImage2D) where every level halves exactly: the same texels as llvmpipe's
+        """An RGBA texture with its mipmaps, made here (texels.mip_levels, each level given
+        by glTexImage2D) where every level halves exactly: the same texels as llvmpipe's
         glGenerateMipmap, without the 80 ms its shaders take to compile in each process;
         else made by GL."""
-        tex, levels, image = self._texture(rgba), mip_levels(rgba), _gl(*_TEX_IMAGE)
-        if levels is None or rgba.shape[2] != 4 or image is None:
+        tex, image = self._texture(rgba), _gl(*_TEX_IMAGE)
+        if not halves(rgba.shape) or rgba.shape[2] != 4 or image is None:
             tex.build_mipmaps()
         else:
             tex.use(0)  # (made while the renderer's context is current, as all of it is)
-            for i, level in enumerate(levels[1:], 1):
+            for i, level in enumerate(mip_levels(rgba)[1:], 1):
                 image(GL_TEXTURE_2D, i, GL_RGBA8, level.shape[1], level.shape[0], 0, GL_RGBA,
                       GL_UNSIGNED_BYTE, level.ctypes.data)
         tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
