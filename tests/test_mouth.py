@@ -97,3 +97,32 @@ def test_the_mouths_mipmaps_made_here_are_the_ones_gl_makes(shape):
     assert halves(shape) and not halves((6, 8, 4))  # a level 3 high: GL's own there
     assert [m.shape[:2] for m in mip_levels(np.zeros((6, 8, 4)))] == [(6, 8), (3, 4), (1, 2),
                                                                       (1, 1)]
+
+
+
+def parting(face, jaw: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """`face` drawn at its photo's size with the jaw dropped `jaw` units and with it shut
+    (luminance of each, head, eyes and all else still), and the pixels inside the lips'
+    opening when dropped."""
+    from snhc_gl.render import FrameGeometry, lip_curve
+    from snhc_gl.face.affine import polygon_mask
+    from snhc_gl.render.gl import GlRenderer
+    r = GlRenderer(face, face.size)
+    try:
+        lum = []
+        for value in (0, jaw):
+            faps = np.zeros(69)
+            faps[3] = value  # open_jaw
+            g = FrameGeometry.of(face, faps)
+            lum.append(r.render_frame(g)[..., :3] @ [.299, .587, .114])
+    finally:
+        r.close()
+    loop = np.concatenate([g.vertices, g.lips])[list(lip_curve.layout(face).loop)]
+    return lum[0], lum[1], polygon_mask(loop, lum[0].shape)
+
+
+def test_lips_parted_a_pixel_show_the_mouths_shadow_not_its_teeth():
+    shut, parted, opening = parting(default_face(), 40)  # the inner lips 1 pixel apart
+    assert opening.sum() >= 20 and (parted < shut - 20)[opening].sum() >= 20  # a dark line
+    assert (parted - shut)[opening].max() < 10  # not light dashes of teeth along it
+

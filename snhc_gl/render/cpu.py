@@ -187,7 +187,7 @@ class CpuRenderer:
             mouth_hit = np.zeros(self._region.shape, bool)
             face_hit = np.zeros(self._region.shape, bool)
             eye_hit = self._eyes(frame, geometry)
-            self._forward_mouth(frame, mouth_hit, quads, geometry.mouth.bands)
+            self._forward_mouth(frame, mouth_hit, quads, geometry.mouth)
             self._forward_rows(frame, mouth_hit, geometry)
             self._forward_face(frame, face_hit, dst)
             loop = self.placement.apply(np.concatenate([geometry.vertices,
@@ -275,8 +275,8 @@ class CpuRenderer:
         xy = np.stack([xs.ravel() + 0.5, ys.ravel() + 0.5], axis=1)
         return xy, tex[ys.ravel(), xs.ravel()]
 
-    def _forward_mouth(self, frame, hit, quads, bands) -> None:
-        for quad, band in zip(quads, (BANDS[b] for b in bands)):
+    def _forward_mouth(self, frame, hit, quads, mouth) -> None:
+        for quad, band, opacity in zip(quads, (BANDS[b] for b in mouth.bands), mouth.opacity):
             level = self._mip_for(quad, band)
             xy, rgba = self._band_texels(level, band)
             src_quad = self._band_quad(level, band)
@@ -287,7 +287,8 @@ class CpuRenderer:
                     continue
                 inside = _inside(xy, s)
                 moved = affine.apply(T[0], xy[inside])
-                self._scatter(frame, hit, moved, rgba[inside, :3], rgba[inside, 3] / 255)
+                self._scatter(frame, hit, moved, rgba[inside, :3],
+                              rgba[inside, 3] / 255 * opacity)
 
     def _forward_rows(self, frame, hit, geometry: FrameGeometry) -> None:
         """The photo's own teeth: its pixels inside each row triangle, carried to where the
@@ -343,7 +344,8 @@ class CpuRenderer:
         ids = rasterise(dst, (h, w))
         # The mouth layer where the face leaves a hole, then the face triangles.
         hole = self._region & (ids < 0)
-        for quad, band in zip(quads, (BANDS[b] for b in geometry.mouth.bands)):
+        mouth = geometry.mouth
+        for quad, band, opacity in zip(quads, (BANDS[b] for b in mouth.bands), mouth.opacity):
             if not hole.any():
                 break
             level = self._mip_for(quad, band)
@@ -358,7 +360,7 @@ class CpuRenderer:
                 ys, xs = np.nonzero(pick)
                 uv = affine.apply(T[0], np.stack([xs + 0.5, ys + 0.5], axis=1))
                 rgba = bilinear(tex, uv[:, 0], uv[:, 1])
-                a = rgba[:, 3:] / 255
+                a = rgba[:, 3:] / 255 * opacity
                 frame[ys, xs] = rgba[:, :3] * a + frame[ys, xs] * (1 - a)
         rows = self.placement.apply(geometry.mouth.rows)
         if len(rows) and hole.any():  # the photo's own teeth

@@ -314,8 +314,8 @@ class GlRenderer:
         self._prog["u_place"].value = self._photo_place
         points, opening = self._with_feather(geometry.vertices, geometry.lips, geometry.scene)
         mq = geometry.mouth
-        ones = np.ones(mq.positions.shape[:2] + (1,))
-        self._mouth_vbo.write(np.concatenate([mq.positions, mq.uvs, ones], axis=2)
+        alpha = np.ones(mq.positions.shape[:2] + (1,)) * mq.opacity[:, None, None]
+        self._mouth_vbo.write(np.concatenate([mq.positions, mq.uvs, alpha], axis=2)
                               .astype("f4").tobytes())
         ctx.enable(moderngl.BLEND)
         ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA,

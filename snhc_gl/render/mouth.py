@@ -45,12 +45,18 @@ TEXTURE_HEIGHT = 256
 # Texture rows of each band, in draw order (later bands cover earlier ones).
 BANDS = {"cavity": (0, 128), "lower_teeth": (176, 224), "tongue": (224, 256),
          "upper_teeth": (128, 176)}
+#: A mouth barely parted shows the shadow behind the lips, not the teeth: the bundled teeth
+#: and tongue come out of it (their opacity 0 to 1) as the inner lips part from SHADOWED to
+#: LIT of the mouth's width at rest (the typical /IY/ opens 8-20% of it, /AA/ 25-40%);
+#: below, a hair-thin opening drew them as light dashes along the lips.
+SHADOWED, LIT = 0.02, 0.08
 
 
 @dataclass(frozen=True)
 class MouthQuads:
     """(n, 4, 2) corner positions in image pixels (top-left, top-right, bottom-right,
-    bottom-left), (n, 4, 2) texture coordinates and the BANDS each is, in draw order; then
+    bottom-left), (n, 4, 2) texture coordinates, the BANDS each is, in draw order, and how
+    opaque each is drawn; then
     the photo's own rows, drawn over them: (m, 3, 2) triangles in image pixels and where in
     the photo each corner is drawn from (m = 0 where the photo shows no teeth)."""
 
@@ -59,6 +65,11 @@ class MouthQuads:
     bands: tuple[str, ...] = tuple(BANDS)
     rows: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 2)))
     row_texels: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 2)))
+    alphas: np.ndarray | None = None  # (n,): each quad's opacity (None: all opaque)
+
+    @property
+    def opacity(self) -> np.ndarray:
+        return np.ones(len(self.positions)) if self.alphas is None else self.alphas
 
     def moved(self, move) -> MouthQuads:
         """The layer carried by `move` (points -> points: the head's motion)."""
@@ -103,7 +114,9 @@ def mouth_quads(face: Face, vertices: np.ndarray, faps: np.ndarray) -> MouthQuad
         + jaw - [0, raise_tongue]
     rows = photo_rows(face)
     if rows is None:
-        return MouthQuads(np.array([cavity, lower, tongue, upper], float), _UVS)
+        lit = np.clip((_parted(face, vertices) - SHADOWED) / (LIT - SHADOWED), 0.0, 1.0)
+        return MouthQuads(np.array([cavity, lower, tongue, upper], float), _UVS,
+                          alphas=np.array([1.0, lit, lit, lit]))
     top, split, bottom = rows
     # Where the frame's upper lip has risen above the photo's, the upper teeth reach up to
     # it (their gums, behind the lip) rather than leave the cavity showing above them.
@@ -115,6 +128,14 @@ def mouth_quads(face: Face, vertices: np.ndarray, faps: np.ndarray) -> MouthQuad
     return MouthQuads(np.array([cavity, tongue], float), _UVS[band], ("cavity", "tongue"),
                       np.concatenate([_strip(split + jaw, bottom + jaw), _strip(risen, split)]),
                       np.concatenate([_strip(split, bottom), _strip(top, split)]))
+
+
+def _parted(face: Face, vertices: np.ndarray) -> float:
+    """How far the inner lips are apart (the widest pair's gap) of the mouth's rest width."""
+    upper, lower = (vertices[[face.index[n] for n in chain[1:-1]]]
+                    for chain in (lip_curve.UPPER, lip_curve.LOWER))
+    width = np.linalg.norm(face.point("8.3") - face.point("8.4"))
+    return float(np.max(lower[:, 1] - upper[:, 1], initial=0.0)) / max(width, 1e-9)
 
 
 def _strip(top: np.ndarray, bottom: np.ndarray) -> np.ndarray:
