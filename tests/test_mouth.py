@@ -126,3 +126,8 @@ def test_lips_parted_a_pixel_show_the_mouths_shadow_not_its_teeth():
     assert opening.sum() >= 20 and (parted < shut - 20)[opening].sum() >= 20  # a dark line
     assert (parted - shut)[opening].max() < 10  # not light dashes of teeth along it
 
+
+def test_a_smiling_photos_own_teeth_stay_in_the_shadow_too(astronaut):
+    shut, parted, opening = parting(astronaut, 40)
+    assert opening.sum() >= 10 and (parted - shut)[opening].max() < 10
+

@@ -231,10 +231,11 @@ class CpuRenderer:
         else:
             self._splat(frame, hit, moved, self._src_rgb)
 
-    def _splat(self, frame, hit, xy, rgb) -> None:
+    def _splat(self, frame, hit, xy, rgb, opacity: float = 1.0) -> None:
         """Carry each source pixel to the four destination pixels around where it lands,
         weighted by overlap (bilinear), and normalise: sub-pixel positions are kept instead
-        of rounded away. Pixels no source pixel reaches stay null."""
+        of rounded away (laid over what is there at `opacity`). Pixels no source pixel
+        reaches stay null."""
         h, w = hit.shape
         fx, fy = xy[:, 0] - 0.5, xy[:, 1] - 0.5
         x0, y0 = np.floor(fx).astype(int), np.floor(fy).astype(int)
@@ -251,7 +252,8 @@ class CpuRenderer:
                 acc[:, c] += np.bincount(idx, wt[ok] * rgb[ok, c], h * w)
         flat = frame.reshape(-1, 3)
         reached = weight > 1e-6
-        flat[reached] = acc[reached] / weight[reached][:, None]
+        flat[reached] = opacity * (acc[reached] / weight[reached][:, None]) \
+            + (1 - opacity) * flat[reached]
         hit.reshape(-1)[reached] = True
 
     def _mip_for(self, quad: np.ndarray, band: tuple[int, int]) -> int:
@@ -304,7 +306,7 @@ class CpuRenderer:
         xy, tri, rgb = self._row_source
         T, _ = affine.local_transforms(texels, self.placement.apply(geometry.mouth.rows))
         moved = np.einsum("ni,nij->nj", affine.homogeneous(xy), T[tri])
-        self._splat(frame, hit, moved, rgb)
+        self._splat(frame, hit, moved, rgb, geometry.mouth.lit)
 
     def _sample_back(self, frame, triangles, texels, texture, blend: bool,
                      sample=bilinear) -> np.ndarray:
@@ -369,7 +371,9 @@ class CpuRenderer:
             back, _ = affine.local_transforms(rows, geometry.mouth.row_texels)
             src = np.einsum("ni,nij->nj", affine.homogeneous(np.stack([xs + 0.5, ys + 0.5], 1)),
                             back[rids[ys, xs]])
-            frame[ys, xs] = bilinear(self._photo, src[:, 0], src[:, 1])
+            lit = geometry.mouth.lit
+            frame[ys, xs] = lit * bilinear(self._photo, src[:, 0], src[:, 1]) \
+                + (1 - lit) * frame[ys, xs]
         ys, xs = np.nonzero(ids >= 0)
         back, _ = affine.local_transforms(dst, self._src_triangles)  # Eq. 4, frame -> photo
         src = np.einsum("ni,nij->nj", affine.homogeneous(np.stack([xs + 0.5, ys + 0.5], 1)),

@@ -326,7 +326,8 @@ class GlRenderer:
         if len(mq.rows):  # the photo's own teeth, over the cavity
             uv = mq.row_texels / self.face.size
             self._rows_vbo.orphan()  # no wait on the last frame's draw from it
-            self._rows_vbo.write(np.concatenate([mq.rows, uv, np.ones(mq.rows.shape[:2] + (1,))],
+            self._rows_vbo.write(np.concatenate([mq.rows, uv, np.full(mq.rows.shape[:2] + (1,),
+                                                                      mq.lit)],
                                                 axis=2).astype("f4").tobytes())
             self._photo.use(0)
             self._rows_vao.render(vertices=3 * len(mq.rows))

@@ -45,31 +45,32 @@ TEXTURE_HEIGHT = 256
 # Texture rows of each band, in draw order (later bands cover earlier ones).
 BANDS = {"cavity": (0, 128), "lower_teeth": (176, 224), "tongue": (224, 256),
          "upper_teeth": (128, 176)}
-#: A mouth barely parted shows the shadow behind the lips, not the teeth: the bundled teeth
-#: and tongue come out of it (their opacity 0 to 1) as the inner lips part from SHADOWED to
-#: LIT of the mouth's width at rest (the typical /IY/ opens 8-20% of it, /AA/ 25-40%);
-#: below, a hair-thin opening drew them as light dashes along the lips.
+#: A mouth barely parted shows the shadow behind the lips, not the teeth: the teeth (the
+#: bundled ones or the photo's) and tongue come out of it (their opacity 0 to 1) as the inner
+#: lips part from SHADOWED to LIT of the mouth's width at rest (the typical /IY/ opens 8-20%
+#: of it, /AA/ 25-40%); before, a hair-thin opening drew them as light dashes along the lips.
 SHADOWED, LIT = 0.02, 0.08
 
 
 @dataclass(frozen=True)
 class MouthQuads:
     """(n, 4, 2) corner positions in image pixels (top-left, top-right, bottom-right,
-    bottom-left), (n, 4, 2) texture coordinates, the BANDS each is, in draw order, and how
-    opaque each is drawn; then
-    the photo's own rows, drawn over them: (m, 3, 2) triangles in image pixels and where in
-    the photo each corner is drawn from (m = 0 where the photo shows no teeth)."""
+    bottom-left), (n, 4, 2) texture coordinates and the BANDS each is, in draw order; then the
+    photo's own rows, drawn over them: (m, 3, 2) triangles in image pixels and where in the
+    photo each corner is drawn from (m = 0 where the photo shows no teeth); and how far all
+    but the cavity are out of the mouth's shadow (their opacity: SHADOWED, LIT)."""
 
     positions: np.ndarray
     uvs: np.ndarray
     bands: tuple[str, ...] = tuple(BANDS)
     rows: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 2)))
     row_texels: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 2)))
-    alphas: np.ndarray | None = None  # (n,): each quad's opacity (None: all opaque)
+    lit: float = 1.0
 
     @property
     def opacity(self) -> np.ndarray:
-        return np.ones(len(self.positions)) if self.alphas is None else self.alphas
+        """Each quad's: the cavity whole, the rest `lit`."""
+        return np.array([1.0 if band == "cavity" else self.lit for band in self.bands])
 
     def moved(self, move) -> MouthQuads:
         """The layer carried by `move` (points -> points: the head's motion)."""
@@ -112,11 +113,10 @@ def mouth_quads(face: Face, vertices: np.ndarray, faps: np.ndarray) -> MouthQuad
     tw = 0.55 * half_w
     tongue = np.array(_rect(cx - tw, lip_y + 0.45 * mns, cx + tw, lip_y + 1.05 * mns)) \
         + jaw - [0, raise_tongue]
+    lit = float(np.clip((_parted(face, vertices) - SHADOWED) / (LIT - SHADOWED), 0.0, 1.0))
     rows = photo_rows(face)
     if rows is None:
-        lit = np.clip((_parted(face, vertices) - SHADOWED) / (LIT - SHADOWED), 0.0, 1.0)
-        return MouthQuads(np.array([cavity, lower, tongue, upper], float), _UVS,
-                          alphas=np.array([1.0, lit, lit, lit]))
+        return MouthQuads(np.array([cavity, lower, tongue, upper], float), _UVS, lit=lit)
     top, split, bottom = rows
     # Where the frame's upper lip has risen above the photo's, the upper teeth reach up to
     # it (their gums, behind the lip) rather than leave the cavity showing above them.
@@ -127,7 +127,7 @@ def mouth_quads(face: Face, vertices: np.ndarray, faps: np.ndarray) -> MouthQuad
     band = [list(BANDS).index(b) for b in ("cavity", "tongue")]
     return MouthQuads(np.array([cavity, tongue], float), _UVS[band], ("cavity", "tongue"),
                       np.concatenate([_strip(split + jaw, bottom + jaw), _strip(risen, split)]),
-                      np.concatenate([_strip(split, bottom), _strip(top, split)]))
+                      np.concatenate([_strip(split, bottom), _strip(top, split)]), lit)
 
 
 def _parted(face: Face, vertices: np.ndarray) -> float:
