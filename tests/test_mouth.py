@@ -81,7 +81,7 @@ def test_the_cavity_is_darkest_at_the_back_and_lit_toward_the_lips():
 @pytest.mark.parametrize("shape", [(256, 256, 4), (64, 256, 4), (256, 32, 4)])
 def test_the_mouths_mipmaps_made_here_are_the_ones_gl_makes(shape):
     from snhc_gl.render.gl import create_context
-    from snhc_gl.render.texels import halves, mip_levels
+    from snhc_gl.render.texels import mip_levels
     picture = np.random.default_rng(sum(shape)).integers(0, 256, shape, np.uint8)
     ctx = create_context()
     try:
@@ -94,9 +94,8 @@ def test_the_mouths_mipmaps_made_here_are_the_ones_gl_makes(shape):
             assert np.array_equal(gl, level), f"level {i}"
     finally:
         ctx.release()
-    assert halves(shape) and not halves((6, 8, 4))  # a level 3 high: GL's own there
-    assert [m.shape[:2] for m in mip_levels(np.zeros((6, 8, 4)))] == [(6, 8), (3, 4), (1, 2),
-                                                                      (1, 1)]
+    assert [m.shape[:2] for m in mip_levels(np.zeros((6, 9, 3)))] == [(6, 9), (3, 4), (1, 2),
+                                                                      (1, 1)]  # as GL's
 
 
 

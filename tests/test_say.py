@@ -191,10 +191,14 @@ def test_a_transparent_person_is_the_same_face_matted_onto_nothing(tmp_path):
     for a, b in zip(opaque[::5], matted[::5]):
         alpha = b[..., 3]
         assert alpha[:20, :20].max() == 0 and alpha[150, 128] == 255  # corner off, nose on
-        # the person itself: the opaque render's pixels (within 2 levels, where the
-        # shrunk frame mixes in the cut-out's edge, whose colour lacks the background's)
+        # the person itself: the opaque render's pixels, within 2 levels a pixel inside the
+        # edge and 4 at it (where the shrunk frame's mipmaps mix in the cut-out's edge, whose
+        # colour lacks the background's)
         inside = alpha == 255
-        assert inside.mean() > 0.05 and np.abs(a[inside].astype(int) - b[..., :3][inside]).max() <= 2
+        core = inside & np.roll(inside, 1, 0) & np.roll(inside, -1, 0) \
+            & np.roll(inside, 1, 1) & np.roll(inside, -1, 1)
+        differ = np.abs(a.astype(int) - b[..., :3]).max(2)
+        assert inside.mean() > 0.05 and differ[core].max() <= 2 and differ[inside].max() <= 4
     r = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-v", "error", "-c:v", "libvpx-vp9",
                         "-i", str(tmp_path / "head.webm"), "-frames:v", "1", "-f", "rawvideo",
                         "-pix_fmt", "rgba", "-"], capture_output=True, check=True)
@@ -257,3 +261,29 @@ def frames_of_video(path):
                         "-f", "rawvideo", "-pix_fmt", "rgb24", "-"], capture_output=True,
                        check=True)
     return np.frombuffer(r.stdout, np.uint8).reshape(-1, 300, 256, 3)
+
+
+def test_a_detailed_photo_drawn_small_is_its_own_picture_scaled_down(tmp_path):
+    # A photo four times the output's size, with camera-resolution grain (skin, fabric,
+    # hair): drawn at a quarter of its size from mipmaps it is near its own-size render
+    # scaled down (39.7 dB; sampled without them it was 31.2 dB from it, and shimmered as
+    # the head moved).
+    from snhc_gl.face.model import Face
+    small = default_face()
+    w, h = small.size
+    grain = np.random.default_rng(0).normal(0, 14, (4 * h, 4 * w, 1))
+    big = np.asarray(Image.open(small.photo).convert("RGB").resize((4 * w, 4 * h),
+                                                                     Image.LANCZOS))
+    Image.fromarray(np.clip(big + grain, 0, 255).astype(np.uint8)).save(tmp_path / "big.png")
+    face = Face.from_parts(tmp_path / "big.png", small.names, small.neutral * 4,
+                           small.triangles, texture=small.texture * 4)
+    faps = np.zeros(69)
+    faps[[3, 48, 49]] = 200, 3000, 4000  # the jaw open, the head turned and nodding
+    still = FrameGeometry.of(face, faps)
+    drawn = []
+    for size in ((w, h), (4 * w, 4 * h)):
+        r = GlRenderer(face, size)
+        drawn.append(r.render_frame(still)[..., :3].copy())
+        r.close()
+    scaled = np.asarray(Image.fromarray(drawn[1]).resize((w, h), Image.BOX))
+    assert psnr(drawn[0], scaled) > 36

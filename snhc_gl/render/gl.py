@@ -29,7 +29,7 @@ from ..face.matte import cutout, lit_like
 from .eyes import eye_layer, hidden, iris_atlas
 from .mouth import ROW_TRIANGLES, interior_texture
 from .sprites import COLUMNS, TRIANGLES
-from .texels import halves, mip_levels
+from .texels import mip_levels
 
 _QUAD_INDEX = np.array([0, 1, 2, 0, 2, 3], np.int32)
 # The mouth opening's edge, anti-aliased: a pixel centred on the edge is half lip, one half a
@@ -83,7 +83,9 @@ def _flush() -> None:
 # glTexImage2D(target, level, internal format, width, height, border, format, type, pixels)
 _TEX_IMAGE = ("glTexImage2D", ctypes.c_uint, *[ctypes.c_int] * 5, ctypes.c_uint, ctypes.c_uint,
               ctypes.c_void_p)
-GL_TEXTURE_2D, GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE = 0x0DE1, 0x8058, 0x1908, 0x1401
+_PIXEL_STORE = ("glPixelStorei", ctypes.c_uint, ctypes.c_int)
+GL_TEXTURE_2D, GL_UNSIGNED_BYTE, GL_UNPACK_ALIGNMENT = 0x0DE1, 0x1401, 0x0CF5
+_FORMATS = {3: (0x8051, 0x1907), 4: (0x8058, 0x1908)}  # channels: (GL_RGB8, GL_RGB), RGBA's
 
 
 def create_context() -> moderngl.Context:
@@ -140,7 +142,10 @@ class GlRenderer:
         if self._person:  # the person cut out, lit like the scene unless asked not to
             cut = cutout(photo, matte)
             photo = lit_like(cut, scene) if light_match else cut
-        self._photo = self._texture(photo)
+        # drawn smaller than itself, a photo is sampled from its mipmaps: a detailed one
+        # drawn at a quarter of its size shimmered as the head swayed (32 dB to a render
+        # at its own size scaled down, 45 dB from mipmaps)
+        self._photo = self._mipmapped(photo) if p.scale < 1 else self._texture(photo)
         atlas, _ = iris_atlas(face)
         self._irises = self._texture(atlas)
         self._atlas_size = (atlas.shape[1], atlas.shape[0])
@@ -243,18 +248,20 @@ class GlRenderer:
         tex.repeat_x = tex.repeat_y = False
         return tex
 
-    def _mipmapped(self, rgba: np.ndarray) -> moderngl.Texture:
-        """An RGBA texture with its mipmaps, made here (texels.mip_levels, each level given
-        by glTexImage2D) where every level halves exactly: the same texels as llvmpipe's
-        glGenerateMipmap, without the 80 ms its shaders take to compile in each process;
-        else made by GL."""
-        tex, image = self._texture(rgba), _gl(*_TEX_IMAGE)
-        if not halves(rgba.shape) or rgba.shape[2] != 4 or image is None:
+    def _mipmapped(self, picture: np.ndarray) -> moderngl.Texture:
+        """A texture (RGB or RGBA) sampled trilinearly from its mipmaps, made here
+        (texels.mip_levels, each level given by glTexImage2D: where every side is a power
+        of two the texels of llvmpipe's glGenerateMipmap, without the 80 ms its shaders take
+        to compile in each process); GL's own where EGL lacks glTexImage2D."""
+        tex, image, store = self._texture(picture), _gl(*_TEX_IMAGE), _gl(*_PIXEL_STORE)
+        if image is None or store is None:
             tex.build_mipmaps()
         else:
+            inner, layout = _FORMATS[picture.shape[2]]
             tex.use(0)  # (made while the renderer's context is current, as all of it is)
-            for i, level in enumerate(mip_levels(rgba)[1:], 1):
-                image(GL_TEXTURE_2D, i, GL_RGBA8, level.shape[1], level.shape[0], 0, GL_RGBA,
+            store(GL_UNPACK_ALIGNMENT, 1)  # RGB rows of any width
+            for i, level in enumerate(mip_levels(picture)[1:], 1):
+                image(GL_TEXTURE_2D, i, inner, level.shape[1], level.shape[0], 0, layout,
                       GL_UNSIGNED_BYTE, level.ctypes.data)
         tex.filter = (moderngl.LINEAR_MIPMAP_LINEAR, moderngl.LINEAR)
         return tex

@@ -34,9 +34,8 @@ def trilinear(pyramid: tuple[list[np.ndarray], float], x: np.ndarray, y: np.ndar
 
 def mip_levels(rgba: np.ndarray) -> list[np.ndarray]:
     """An 8-bit picture's mipmap pyramid down to 1x1 as llvmpipe's glGenerateMipmap builds
-    it (each texel the rounded mean of its pair across, then of the two pairs down): the
-    GPU path's levels where every side halves exactly (`halves`), the CPU path's always (a
-    side left odd loses its last row or column)."""
+    it where every side is a power of two (each texel the rounded mean of its pair across,
+    then of the two pairs down); a side left odd loses its last row or column first."""
     levels = [np.asarray(rgba, np.uint8)]
     while max(levels[-1].shape[:2]) > 1:
         q = levels[-1].astype(np.uint16)
@@ -45,9 +44,3 @@ def mip_levels(rgba: np.ndarray) -> list[np.ndarray]:
         q = q if q.shape[0] == 1 else (q[0::2] + q[1::2] + 1) // 2
         levels.append(q.astype(np.uint8))
     return levels
-
-
-def halves(shape: tuple[int, ...]) -> bool:
-    """Whether every mip level of a picture this shape is half the one before (each side
-    a power of two), so that mip_levels are GL's own."""
-    return all(n & (n - 1) == 0 for n in shape[:2])
