@@ -79,6 +79,20 @@ def test_every_synthesis_of_a_process_gives_the_same_samples():
         assert np.array_equal(samples, runs[0][0]) and events == runs[0][2]
 
 
+def test_a_synthesis_after_reading_phonemes_is_a_fresh_processes():
+    # espeak's own front end moves the same statics: a first synthesis after it, in a
+    # process that had read phonemes (a benchmark, a test beside the others), once shifted
+    # its phoneme events and so the visemes of every frame.
+    import subprocess
+    import sys
+    code = ("import sys; from snhc_gl.speech import espeak\n"
+            "if sys.argv[1] == 'read': espeak.text_to_phonemes('hello there', 'en-us')\n"
+            "print(espeak.synthesize('Good morning, and welcome.', 'en-us', 175, 50)[2])")
+    said = [subprocess.run([sys.executable, "-c", code, how], capture_output=True, text=True,
+                           check=True).stdout for how in ("fresh", "read")]
+    assert said[0] == said[1] and said[0].count("(") > 10
+
+
 def test_the_synthesis_server_reports_errors_and_survives_its_own_death():
     from snhc_gl.speech import espeak
     espeak.synthesize("Hi.", "en-us", 175, 50)  # so that what follows runs in the server

@@ -137,9 +137,7 @@ def frames_of(path: Path) -> list[np.ndarray]:
 
 def assert_same_clip(page, server, item, tmp_path, text: str, *say_args) -> None:
     """The studio's clip `item` is what `snhc-gl say TEXT SAY_ARGS` makes: the same frames
-    drawn (the traces equal, pose by pose) and the same pictures: equal, or (once in CI, in
-    about ten runs, the decoded pictures differed by 1-2 levels in every frame, from
-    x264's rate control) each frame within 45 dB of the other; the message says which."""
+    drawn (the traces equal, pose by pose) and the same pictures."""
     with page.expect_download() as download:
         item.locator("a.download").click()
     download.value.save_as(tmp_path / "studio.mp4")
@@ -150,9 +148,9 @@ def assert_same_clip(page, server, item, tmp_path, text: str, *say_args) -> None
     assert trace_of(page, server, item)["frames"] == drawn
     a, b = frames_of(tmp_path / "studio.mp4"), frames_of(tmp_path / "say.mp4")
     assert len(a) == len(b) == len(drawn)
-    worst = min((psnr(x, y) for x, y in zip(a, b)), default=np.inf)
-    differ = sum(not np.array_equal(x, y) for x, y in zip(a, b))
-    assert worst >= 45, f"{differ} of {len(a)} frames differ, the worst at {worst:.1f} dB"
+    differ = [k for k, (x, y) in enumerate(zip(a, b)) if not np.array_equal(x, y)]
+    assert not differ, f"{len(differ)} of {len(a)} frames differ, the worst at " \
+        f"{min(psnr(a[k], b[k]) for k in differ):.1f} dB"
 
 
 def psnr(a: np.ndarray, b: np.ndarray) -> float:

@@ -8,8 +8,8 @@ libespeak-ng keeps synthesis state in function statics that no API resets (the f
 phase `Flutter_ix` in wavegen.c, among others), so in one process the same phonemes give
 slightly different samples and timings each time. Speech must be reproducible (same text,
 same frames), so only the first synthesis of a process runs here, with the statics still
-at their initial values; every later one runs in a child forked for it from a clean
-server process.
+at their initial values (and only if no phonemes were read here before it); every later one
+runs in a child forked for it from a clean server process.
 """
 
 from __future__ import annotations
@@ -252,13 +252,16 @@ def has_dictionary(identifier: str, code: str) -> bool:
 
 def text_to_phonemes(text: str, voice: str) -> str:
     """espeak-ng's own front end: the phoneme mnemonics of `text`, space-separated
-    (espeak_TextToPhonemes); used to compare front ends, not for speech."""
+    (espeak_TextToPhonemes); used to compare front ends, not for speech. It moves the
+    library's statics as a synthesis does: every later synthesis runs in a forked child."""
+    global _used_here
     lib, _ = _library()
     lib.espeak_TextToPhonemes.restype = ctypes.c_char_p
     lib.espeak_TextToPhonemes.argtypes = [ctypes.POINTER(ctypes.c_char_p), ctypes.c_int,
                                           ctypes.c_int]
     out = []
     with _lock:
+        _used_here = True
         if lib.espeak_SetVoiceByName(voice.encode()) != 0:
             raise ValueError(f"espeak-ng has no voice {voice!r}")
         buf = ctypes.c_char_p(text.encode("utf-8"))
