@@ -106,3 +106,24 @@ def test_degenerate_triangle_is_rejected(face):
     v[c] = (v[a] + v[b]) / 2
     with pytest.raises(SnhcError):
         validate_mesh(v, face.triangles, face.size)
+
+
+def test_what_is_worked_out_from_a_face_goes_with_it():
+    # A server loads a face for every clip: what is made from one (its photo's pixels, the
+    # matte, the eye layer, the mouth's interior) must not outlive it in a cache.
+    import gc
+    import weakref
+    from snhc_gl.core.paths import asset_path
+    from snhc_gl.face import lips, matte
+    from snhc_gl.face.model import Face
+    from snhc_gl.render import FrameGeometry
+    from snhc_gl.render.gl import GlRenderer
+    face = Face.load(asset_path("grace_hopper.face.json"))
+    r = GlRenderer(face, (128, 150), matte=matte.matte_of(face))
+    r.render_frame(FrameGeometry.of(face, np.zeros(69)))
+    r.close()
+    assert lips.colours(face) is lips.colours(face)  # made once a face
+    gone = weakref.ref(face)
+    del face, r
+    gc.collect()
+    assert gone() is None

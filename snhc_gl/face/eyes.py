@@ -18,7 +18,6 @@ where a row has none) (the other side's colour alone where the iris touches a co
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,6 +25,7 @@ import numpy as np
 from .affine import polygon_mask
 from .lips import pixels_of
 from .model import EYE_LOOPS, PUPILS, Face
+from .derived import per_face
 
 IRIS_SHARE = 0.21  # iris radius / eye width
 MIN_OPENING = 3.0  # photo pixels between the lids
@@ -124,7 +124,7 @@ def _fill_behind(photo: np.ndarray, eye: PhotoEye, polygon: np.ndarray) -> None:
         photo[row, covered] = np.rint(a + (b - a) * u[:, None]).astype(photo.dtype)
 
 
-@functools.cache
+@per_face
 def of_face(face: Face) -> tuple[PhotoEye | None, PhotoEye | None]:
     """The face's two eyes (right, left) as its photo shows them; None for one without an
     eye layer."""

@@ -9,7 +9,6 @@ are redder (saturation 0.24-0.30 on the fixtures' faces, teeth 0.14).
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,6 +16,7 @@ import numpy as np
 from .affine import polygon_mask
 from .model import Face, LIP_PAIRS, MOUTH_LOOP, OUTER_LOOP, signed_areas
 from .pictures import load_photo
+from .derived import per_face
 
 ENAMEL_SATURATION = 0.2
 ENAMEL_LIGHT = 0.6
@@ -148,25 +148,25 @@ def texture_of(photo: np.ndarray, names: list[str], vertices: np.ndarray,
     return texture if np.all(area > 1e-3) or np.all(area < -1e-3) else None
 
 
-@functools.cache
+@per_face
 def pixels_of(face: Face) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """The face's photo (RGB) and its points where the photo shows them (its texture)."""
     return (np.asarray(load_photo(face.photo)),
             {n: face.texture[i] for i, n in enumerate(face.names)})
 
 
-@functools.cache
+@per_face
 def of_face(face: Face) -> MouthShown:
     """What the face's photo shows of its mouth, from where its vertices are drawn from."""
     return shown(*pixels_of(face))
 
 
-@functools.cache
+@per_face
 def lips_value_of(face: Face) -> float:
     return _lips_value(*pixels_of(face))
 
 
-@functools.cache
+@per_face
 def colours(face: Face) -> tuple[np.ndarray, np.ndarray]:
     """(skin, lips): the median RGB of the cheeks beside the mouth and of the lips."""
     photo, pts = pixels_of(face)

@@ -30,6 +30,7 @@ from ..core.files import write_bytes
 from ..core.paths import asset_path, cache_folder
 from .pictures import load_photo
 from .scene import ring_of
+from .derived import per_face
 
 MODEL = "selfie_segmentation.tflite"
 VERSION = 1  # of how a matte is made: a cached one of another version is made again
@@ -52,7 +53,7 @@ def cache_path(photo: Path) -> Path:
     return cache_folder("mattes") / f"{digest}-v{VERSION}.png"
 
 
-@functools.cache
+@per_face
 def matte_of(face) -> np.ndarray | None:
     """The person's matte in the face's photo: the photo's own matte file, the cached one,
     or one made now (and cached); None where none can be had."""

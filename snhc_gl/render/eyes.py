@@ -12,7 +12,6 @@ it), so it never leaves it, and the eye at rest is the photo's.
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -21,6 +20,7 @@ from ..core.fap import Fap
 from ..face import eyes as photo_eyes
 from ..face.lips import pixels_of
 from ..face.model import Face
+from ..face.derived import per_face
 
 EYEBALL = 0.45  # its radius / the eye's width
 PLATE = 1.6  # how far past the opening (from its centre) the sclera is drawn
@@ -56,13 +56,13 @@ def _patch(eye: photo_eyes.PhotoEye) -> tuple[int, int, int]:
     return x0, y0, int(np.ceil(2 * half)) + 1
 
 
-@functools.cache
+@per_face
 def layered_eyes(face: Face) -> tuple[tuple[int, photo_eyes.PhotoEye], ...]:
     """(index in EYE_LOOPS, eye) of the face's eyes that have a layer."""
     return tuple((k, e) for k, e in enumerate(photo_eyes.of_face(face)) if e is not None)
 
 
-@functools.cache
+@per_face
 def hidden(face: Face) -> np.ndarray:
     """Which of the face's triangles lie inside an eye layer's opening: not drawn."""
     out = np.zeros(len(face.triangles), bool)
@@ -72,7 +72,7 @@ def hidden(face: Face) -> np.ndarray:
     return out
 
 
-@functools.cache
+@per_face
 def iris_atlas(face: Face) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
     """The photo's irises side by side as RGBA (alpha: the disc, its edge a pixel soft), and
     each one's corners in it (atlas pixels). The disc carries a rim of the white around
@@ -103,7 +103,7 @@ def _fan(polygon: np.ndarray, scale: float) -> np.ndarray:
     return np.array([[c, ring[i], ring[(i + 1) % len(ring)]] for i in range(len(ring))])
 
 
-@functools.cache
+@per_face
 def _at_rest(face: Face) -> tuple[EyeLayer, tuple[tuple[int, photo_eyes.PhotoEye, float], ...]]:
     """The face's eye layer at rest, and each layered eye's (index in EYE_LOOPS, the eye,
     its eyeball's radius): what every frame's layer starts from."""

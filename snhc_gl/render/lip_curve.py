@@ -11,12 +11,12 @@ photo's rows of teeth beneath follow the same curves (render/mouth.py).
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..face.model import LIP_PAIRS, Face
+from ..face.derived import per_face
 
 K = 4  # curve points between two of the mesh's inner-lip vertices
 UPPER = ("2.5", *(u for u, _ in LIP_PAIRS), "2.4")  # corner to corner, over the top
@@ -72,7 +72,7 @@ class Layout:
     fans: tuple[tuple[int, int, tuple[int, ...]], ...]
 
 
-@functools.cache
+@per_face
 def layout(face: Face) -> Layout:
     nv = len(face.neutral)
     upper = tuple(face.index[n] for n in UPPER)
@@ -147,7 +147,7 @@ def extras(face: Face, vertices: np.ndarray) -> np.ndarray:
     return pts.reshape(-1, 2)
 
 
-@functools.cache
+@per_face
 def _fan_ends(face: Face) -> tuple[np.ndarray, np.ndarray]:
     """(8, 3): each fan's chord ends and outer corner, in the order of extras' points; and
     (8,): which edges have no lip triangle (a hand-made mesh's: drawn as their chord)."""

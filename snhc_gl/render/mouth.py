@@ -13,7 +13,6 @@ row moving with the jaw, drawn from the photo over the cavity (and the tongue).
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -24,6 +23,7 @@ from ..core.paths import asset_path
 from ..face import lips
 from ..face.model import Face, MOUTH_LOOP
 from . import lip_curve
+from ..face.derived import per_face
 
 TEXTURE = "mouth_interior.png"
 def strip_triangles(n: int) -> np.ndarray:
@@ -142,7 +142,7 @@ def _strip(top: np.ndarray, bottom: np.ndarray) -> np.ndarray:
     return np.concatenate([top, bottom])[_STRIP]
 
 
-@functools.cache
+@per_face
 def photo_rows(face: Face) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """The photo's mouth as three chains across it, corner to corner, in photo pixels: its
     inner upper lip, the upper teeth's biting edge down each inner-lip pair, its inner lower
@@ -161,7 +161,7 @@ def photo_rows(face: Face) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     return top, lip_curve.through(np.array([right, *edge, left])), bottom
 
 
-@functools.cache
+@per_face
 def interior_texture(face: Face) -> np.ndarray:
     """The bundled interior texture (RGBA) in the face's colours: the cavity and tongue
     from its lips, darkened; the teeth a warm white from its skin, in the mouth's shade."""
