@@ -143,8 +143,8 @@ class GlRenderer:
             cut = cutout(photo, matte)
             photo = lit_like(cut, scene) if light_match else cut
         # drawn smaller than itself, a photo is sampled from its mipmaps: a detailed one
-        # drawn at a quarter of its size shimmered as the head swayed (32 dB to a render
-        # at its own size scaled down, 45 dB from mipmaps)
+        # drawn at a quarter of its size shimmered as the head swayed (31 dB from a render
+        # at its own size scaled down; 40 dB from mipmaps, tests/test_say.py)
         self._photo = self._mipmapped(photo) if p.scale < 1 else self._texture(photo)
         atlas, _ = iris_atlas(face)
         self._irises = self._texture(atlas)
@@ -333,9 +333,8 @@ class GlRenderer:
         if len(mq.rows):  # the photo's own teeth, over the cavity
             uv = mq.row_texels / self.face.size
             self._rows_vbo.orphan()  # no wait on the last frame's draw from it
-            self._rows_vbo.write(np.concatenate([mq.rows, uv, np.full(mq.rows.shape[:2] + (1,),
-                                                                      mq.lit)],
-                                                axis=2).astype("f4").tobytes())
+            lit = np.full(mq.rows.shape[:2] + (1,), mq.lit)  # in the mouth's shadow or not
+            self._rows_vbo.write(np.concatenate([mq.rows, uv, lit], axis=2).astype("f4").tobytes())
             self._photo.use(0)
             self._rows_vao.render(vertices=3 * len(mq.rows))
         self._photo.use(0)
