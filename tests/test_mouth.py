@@ -98,7 +98,6 @@ def test_the_mouths_mipmaps_made_here_are_the_ones_gl_makes(shape):
                                                                       (1, 1)]  # as GL's
 
 
-
 def parting(face, jaw: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """`face` drawn at its photo's size with the jaw dropped `jaw` units and with it shut
     (luminance of each, head, eyes and all else still), and the pixels inside the lips'
@@ -129,4 +128,3 @@ def test_lips_parted_a_pixel_show_the_mouths_shadow_not_its_teeth():
 def test_a_smiling_photos_own_teeth_stay_in_the_shadow_too(astronaut):
     shut, parted, opening = parting(astronaut, 40)
     assert opening.sum() >= 10 and (parted - shut)[opening].max() < 10
-

@@ -18,7 +18,7 @@ from pathlib import Path
 import imageio_ffmpeg
 import numpy as np
 import pytest
-from conftest import dask_cluster
+from conftest import dask_cluster, psnr
 
 playwright = pytest.importorskip("playwright.sync_api")
 pytest.importorskip("starlette")
@@ -151,11 +151,6 @@ def assert_same_clip(page, server, item, tmp_path, text: str, *say_args) -> None
     differ = [k for k, (x, y) in enumerate(zip(a, b)) if not np.array_equal(x, y)]
     assert not differ, f"{len(differ)} of {len(a)} frames differ, the worst at " \
         f"{min(psnr(a[k], b[k]) for k in differ):.1f} dB"
-
-
-def psnr(a: np.ndarray, b: np.ndarray) -> float:
-    mse = np.mean((a.astype(np.float64) - b) ** 2)
-    return np.inf if mse == 0 else 10 * np.log10(255 ** 2 / mse)
 
 
 def test_a_typed_sentence_renders_plays_and_equals_say(server, browser, tmp_path, capsys):

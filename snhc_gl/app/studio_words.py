@@ -21,7 +21,7 @@ PLAIN = ((re.compile(r"^the request line \d+: "), ""),
 
 def plain(message: str) -> str:
     """A message for the page: in its user's words (PLAIN), no path of the server's."""
-    message = PATHS.sub("the file", message)
+    message = detail(message)
     for pattern, said in PLAIN:
         message = pattern.sub(said, message)
     return message

@@ -23,9 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .affine import polygon_mask
+from .derived import per_face
 from .lips import pixels_of
 from .model import EYE_LOOPS, PUPILS, Face
-from .derived import per_face
 
 IRIS_SHARE = 0.21  # iris radius / eye width
 MIN_OPENING = 3.0  # photo pixels between the lids

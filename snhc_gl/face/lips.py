@@ -14,9 +14,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .affine import polygon_mask
+from .derived import per_face
 from .model import Face, LIP_PAIRS, MOUTH_LOOP, OUTER_LOOP, signed_areas
 from .pictures import load_photo
-from .derived import per_face
 
 ENAMEL_SATURATION = 0.2
 ENAMEL_LIGHT = 0.6

@@ -28,9 +28,9 @@ from PIL import Image
 
 from ..core.files import write_bytes
 from ..core.paths import asset_path, cache_folder
+from .derived import per_face
 from .pictures import load_photo
 from .scene import ring_of
-from .derived import per_face
 
 MODEL = "selfie_segmentation.tflite"
 VERSION = 1  # of how a matte is made: a cached one of another version is made again

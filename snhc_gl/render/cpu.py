@@ -123,10 +123,10 @@ class CpuRenderer:
         self._photo = without_irises(face, photo).astype(np.float64)
         self._atlas = iris_atlas(face)[0].astype(np.float64)
         self._eye_loops = [list(e.loop) for _, e in layered_eyes(face)]
-        self._mips = [m.astype(np.float64) for m in mip_levels(interior_texture(face))]
+        self._mips = _float_mips(interior_texture(face))
         self._row_source = None  # the photo's pixels inside its rows, found at first use
         self._sprites = None if face.mouths is None else \
-            [m.astype(np.float64) for m in mip_levels(face.mouths.atlas)]
+            _float_mips(face.mouths.atlas)
         # The background: the photo placed in the frame, black around it (letterbox).
         gy, gx = np.mgrid[0:h, 0:w]
         sx = (gx.ravel() + 0.5 - p.offset[0]) / p.scale
@@ -393,3 +393,8 @@ class CpuRenderer:
 
     def close(self) -> None:
         pass
+
+
+def _float_mips(picture: np.ndarray) -> list[np.ndarray]:
+    """The GPU's mipmap pyramid of a picture (texels.mip_levels), as floats to sample."""
+    return [level.astype(np.float64) for level in mip_levels(picture)]

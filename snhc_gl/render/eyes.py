@@ -18,9 +18,9 @@ import numpy as np
 
 from ..core.fap import Fap
 from ..face import eyes as photo_eyes
+from ..face.derived import per_face
 from ..face.lips import pixels_of
 from ..face.model import Face
-from ..face.derived import per_face
 
 EYEBALL = 0.45  # its radius / the eye's width
 PLATE = 1.6  # how far past the opening (from its centre) the sclera is drawn

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..face.model import LIP_PAIRS, Face
 from ..face.derived import per_face
+from ..face.model import LIP_PAIRS, Face
 
 K = 4  # curve points between two of the mesh's inner-lip vertices
 UPPER = ("2.5", *(u for u, _ in LIP_PAIRS), "2.4")  # corner to corner, over the top

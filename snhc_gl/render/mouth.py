@@ -21,9 +21,9 @@ from PIL import Image
 from ..core.fap import Fap
 from ..core.paths import asset_path
 from ..face import lips
+from ..face.derived import per_face
 from ..face.model import Face, MOUTH_LOOP
 from . import lip_curve
-from ..face.derived import per_face
 
 TEXTURE = "mouth_interior.png"
 def strip_triangles(n: int) -> np.ndarray:
